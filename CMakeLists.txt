@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.25)
+project(tvcbf VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TVCBF_BUILD_TESTS "Build the test suite" ON)
+option(TVCBF_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(TVCBF_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(TVCBF_NATIVE "Optimise for the build machine (-march=native)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings for our own targets only.
+set(TVCBF_WARNINGS -Wall -Wextra -Werror)
+if(TVCBF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(TVCBF_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# ---------------------------------------------------------------- library core
+add_library(tvcbf
+  src/tvcbf/geometry/pose.cc
+  src/tvcbf/geometry/shape.cc
+  src/tvcbf/collision/conic_ipm.cc
+  src/tvcbf/collision/support_raycast.cc
+  src/tvcbf/collision/scaling.cc
+)
+add_library(tvcbf::tvcbf ALIAS tvcbf)
+target_include_directories(tvcbf PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(tvcbf PUBLIC Eigen3::Eigen)
+target_compile_options(tvcbf PRIVATE ${TVCBF_WARNINGS})
+set_target_properties(tvcbf PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---------------------------------------------------------------- tool
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+add_executable(tvcbf_cli
+  tools/tvcbf/main.cc
+  tools/tvcbf/shape_json.cc
+  tools/tvcbf/scaling_command.cc
+)
+set_target_properties(tvcbf_cli PROPERTIES OUTPUT_NAME tvcbf)
+target_include_directories(tvcbf_cli PRIVATE tools)
+target_link_libraries(tvcbf_cli PRIVATE tvcbf::tvcbf nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_options(tvcbf_cli PRIVATE ${TVCBF_WARNINGS})
+
+# ---------------------------------------------------------------- tests
+if(TVCBF_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(fcl 0.7 REQUIRED)
+  include(GoogleTest)
+  function(tvcbf_add_test name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE tvcbf::tvcbf GTest::gtest_main ${TVCBF_TEST_EXTRA_LIBS})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_compile_options(${name} PRIVATE ${TVCBF_WARNINGS})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endfunction()
+  tvcbf_add_test(shape_test src/tvcbf/geometry/test/shape_test.cc)
+  tvcbf_add_test(pose_test src/tvcbf/geometry/test/pose_test.cc)
+  tvcbf_add_test(scaling_test src/tvcbf/collision/test/scaling_test.cc)
+  tvcbf_add_test(scaling_fcl_test src/tvcbf/collision/test/scaling_fcl_test.cc)
+  target_link_libraries(scaling_fcl_test PRIVATE fcl)
+  tvcbf_add_test(scaling_alloc_test src/tvcbf/collision/test/scaling_alloc_test.cc)
+  tvcbf_add_test(support_raycast_test src/tvcbf/collision/test/support_raycast_test.cc)
+
+  # The command-line contract, exercised through the built tool.
+  find_program(TVCBF_PYTHON /usr/bin/python3 python3)
+  add_test(NAME cli_scaling_contract
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/scaling_cli_test.py $<TARGET_FILE:tvcbf_cli>)
+endif()
+
+# ---------------------------------------------------------------- benchmarks
+if(TVCBF_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  find_package(fcl 0.7 REQUIRED)
+  add_executable(scaling_bench bench/scaling_bench.cc)
+  target_link_libraries(scaling_bench PRIVATE tvcbf::tvcbf benchmark::benchmark fcl)
+  target_compile_options(scaling_bench PRIVATE ${TVCBF_WARNINGS})
+endif()

@@ -1,0 +1,68 @@
+#include "tvcbf/collision/scaling.h"
+
+#include <cmath>
+
+namespace tvcbf {
+
+std::string_view ScalingStatusName(ScalingStatus status) {
+  switch (status) {
+    case ScalingStatus::kSolved: return "solved";
+    case ScalingStatus::kMaxIterations: return "max_iterations";
+    case ScalingStatus::kNumericalError: return "numerical_error";
+    case ScalingStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+std::string_view ScalingMethodName(ScalingMethod method) {
+  switch (method) {
+    case ScalingMethod::kInteriorPoint: return "interior_point";
+    case ScalingMethod::kSupportRaycast: return "support_raycast";
+  }
+  return "unknown";
+}
+
+void FillScalingGradients(const Pose& X_WA, const Pose& X_WB, ScalingResult& r) {
+  const Eigen::Vector3d& n = r.n_W;
+  r.grad_A.head<3>() = -n;
+  r.grad_A.tail<3>() = n.cross(r.p_W - X_WA.p_WB);
+  r.grad_B.head<3>() = n;
+  r.grad_B.tail<3>() = -n.cross(r.p_W - X_WB.p_WB);
+}
+
+ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
+                             const ScalingSettings& settings) {
+  ScalingResult r;
+  if (!X_WA.p_WB.allFinite() || !X_WA.R_WB.allFinite() || !X_WB.p_WB.allFinite() || !X_WB.R_WB.allFinite()) {
+    r.status = ScalingStatus::kInvalidInput;
+    return r;
+  }
+  // Work relative to r_A: coordinates far from the origin lose no precision.
+  const Pose X_A(Eigen::Vector3d::Zero(), X_WA.R_WB);
+  const Pose X_B(X_WB.p_WB - X_WA.p_WB, X_WB.R_WB);
+  const double scale = std::max(A.bounding_radius(), B.bounding_radius());
+  if (X_B.p_WB.norm() <= 1e-15 * scale) {
+    // Coincident origins: alpha* = 0, not differentiable there.
+    r.status = ScalingStatus::kSolved;
+    r.alpha = 0;
+    r.p_W = X_WA.p_WB;
+    return r;
+  }
+  if (settings.method == ScalingMethod::kSupportRaycast) {
+    internal::SolveScalingSupportRaycast(A, X_A, B, X_B, settings, r);
+  } else {
+    internal::SolveScalingInteriorPoint(A, X_A, B, X_B, settings, r);
+  }
+  r.p_W += X_WA.p_WB;
+  if (!std::isfinite(r.alpha) || !r.p_W.allFinite() || !r.n_W.allFinite()) {
+    r.status = ScalingStatus::kNumericalError;
+    r.alpha = 0;
+    r.p_W = X_WA.p_WB;
+    r.n_W.setZero();
+    return r;
+  }
+  if (settings.compute_gradients) FillScalingGradients(X_WA, X_WB, r);
+  return r;
+}
+
+}  // namespace tvcbf

@@ -1,0 +1,77 @@
+#pragma once
+// Minimum uniform scaling factor alpha* between two convex primitives and its
+// exact derivatives with respect to both poses (paper eq. differentiable_collision).
+//
+//   alpha* = min alpha  s.t.  p in r_A + alpha R_A A,  p in r_B + alpha R_B B,
+//
+// each shape scaled about its own body origin. alpha* > 1: separated;
+// alpha* <= 1: touching or overlapping. Equivalently alpha* is the gauge of the
+// Minkowski difference R_A A - R_B B evaluated at r_B - r_A.
+//
+// Derivatives (envelope theorem at the solution): with n the optimal
+// separating normal scaled so that d alpha*/d r_B = n,
+//   grad_A = [-n;  n x (p* - r_A)]   grad_B = [n; -n x (p* - r_B)]
+// in the world-frame convention [d/dp, d/dtheta] with R <- exp([dtheta]x) R.
+// They are exact wherever alpha* is differentiable (n unique). At coincident
+// origins (alpha* = 0) alpha* is not differentiable and both gradients are 0.
+
+#include <cstdint>
+#include <string_view>
+
+#include "tvcbf/geometry/pose.h"
+#include "tvcbf/geometry/shape.h"
+
+namespace tvcbf {
+
+enum class ScalingStatus : std::uint8_t {
+  kSolved,          ///< converged to the requested tolerance
+  kMaxIterations,   ///< iteration limit hit; alpha is the best iterate (an upper bound for the IPM)
+  kNumericalError,  ///< loss of definiteness or non-finite iterate; alpha is the last good iterate
+  kInvalidInput,    ///< non-finite pose; alpha is reported as 0 (treated as collision)
+};
+std::string_view ScalingStatusName(ScalingStatus status);
+
+enum class ScalingMethod : std::uint8_t {
+  kInteriorPoint,   ///< primal-dual conic IPM (reference method)
+  kSupportRaycast,  ///< ray cast on the support-mapped Minkowski difference (fast method)
+};
+std::string_view ScalingMethodName(ScalingMethod method);
+
+struct ScalingSettings {
+  /// Target relative accuracy of alpha*.
+  double tolerance = 1e-10;
+  /// Iteration cap (IPM iterations or ray-cast refinements).
+  int max_iterations = 60;
+  ScalingMethod method = ScalingMethod::kInteriorPoint;
+  bool compute_gradients = true;
+};
+
+struct ScalingResult {
+  ScalingStatus status = ScalingStatus::kInvalidInput;
+  double alpha = 0;                                  ///< alpha*
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();     ///< witness point p* (world)
+  Eigen::Vector3d n_W = Eigen::Vector3d::Zero();     ///< d alpha*/d r_B (world, 1/m)
+  Vector6d grad_A = Vector6d::Zero();                ///< d alpha*/d pose_A
+  Vector6d grad_B = Vector6d::Zero();                ///< d alpha*/d pose_B
+  int iterations = 0;
+  bool ok() const { return status == ScalingStatus::kSolved; }
+};
+
+/// Solves the minimum-scaling problem for the ordered pair (A, B). Never
+/// throws; allocates no heap memory.
+ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
+                             const ScalingSettings& settings = {});
+
+/// Fills result.grad_A / grad_B from result.alpha, p_W and n_W (envelope theorem).
+void FillScalingGradients(const Pose& X_WA, const Pose& X_WB, ScalingResult& result);
+
+namespace internal {
+// The two solvers; both fill status, alpha, p_W, n_W and iterations only.
+// Positions are passed relative to a common origin chosen by the caller.
+void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
+                               const ScalingSettings& settings, ScalingResult& result);
+void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
+                                const ScalingSettings& settings, ScalingResult& result);
+}  // namespace internal
+
+}  // namespace tvcbf

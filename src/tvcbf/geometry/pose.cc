@@ -1,0 +1,39 @@
+#include "tvcbf/geometry/pose.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace tvcbf {
+
+Pose Pose::FromPositionQuaternion(const Eigen::Vector3d& p, const Eigen::Vector4d& wxyz) {
+  if (!p.allFinite()) {
+    std::ostringstream os;
+    os << "position must be finite, got [" << p.transpose() << "]";
+    throw std::invalid_argument(os.str());
+  }
+  const double norm = wxyz.norm();
+  if (!wxyz.allFinite() || !(norm > 1e-12)) {
+    std::ostringstream os;
+    os << "quaternion must be finite and non-zero, got [" << wxyz.transpose() << "]";
+    throw std::invalid_argument(os.str());
+  }
+  const Eigen::Quaterniond q(wxyz[0] / norm, wxyz[1] / norm, wxyz[2] / norm, wxyz[3] / norm);
+  return Pose(p, q.toRotationMatrix());
+}
+
+Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
+  const double theta = w.norm();
+  if (theta < 1e-12) {
+    Eigen::Matrix3d K;
+    K << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+    return Eigen::Matrix3d::Identity() + K;
+  }
+  return Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
+}
+
+Pose Pose::Perturbed(const Vector6d& delta) const {
+  return Pose(p_WB + delta.head<3>(), ExpSO3(delta.tail<3>()) * R_WB);
+}
+
+}  // namespace tvcbf
