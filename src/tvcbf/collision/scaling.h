@@ -38,8 +38,11 @@ enum class ScalingMethod : std::uint8_t {
 std::string_view ScalingMethodName(ScalingMethod method);
 
 struct ScalingSettings {
-  /// Target relative accuracy of alpha*.
-  double tolerance = 1e-10;
+  /// Stopping tolerance: relative duality gap (IPM) or relative bracket
+  /// width (ray cast) on alpha*. alpha* is then accurate to about this
+  /// relative error; the gradients, which depend on the contact normal and
+  /// witness point, to about its square root.
+  double tolerance = 1e-12;
   /// Iteration cap (IPM iterations or ray-cast refinements).
   int max_iterations = 60;
   ScalingMethod method = ScalingMethod::kInteriorPoint;
