@@ -1,2 +1,68 @@
+// Proves that ComputeScaling allocates no heap memory, for every ordered pair
+// of primitive types and both methods, by counting calls to the global
+// allocation functions (replaced below for this test binary only).
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
 #include <gtest/gtest.h>
-TEST(Placeholder, Empty) {}
+
+#include "test_shapes.h"
+#include "tvcbf/collision/scaling.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+thread_local bool g_counting = false;
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace tvcbf {
+namespace {
+
+TEST(ScalingAllocation, CountingWorks) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* v = new std::vector<double>(100);
+  g_counting = false;
+  delete v;
+  EXPECT_GE(g_allocations.load(), 1);
+}
+
+TEST(ScalingAllocation, NoHeapAllocationPerQuery) {
+  const auto shapes = testing::AllTestShapes();
+  testing::PoseSampler rng(2);
+  std::vector<Pose> poses;
+  for (int i = 0; i < 16; ++i) poses.push_back(rng.Random(Eigen::Vector3d::Zero(), 1.0));
+  for (ScalingMethod method : {ScalingMethod::kInteriorPoint, ScalingMethod::kSupportRaycast}) {
+    ScalingSettings settings;
+    settings.method = method;
+    double sum = 0;
+    g_allocations = 0;
+    g_counting = true;
+    for (const auto& A : shapes) {
+      for (const auto& B : shapes) {
+        for (int i = 0; i < 16; ++i) sum += ComputeScaling(A.shape, poses[i], B.shape, poses[(i + 5) % 16], settings).alpha;
+      }
+    }
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0) << ScalingMethodName(method);
+    EXPECT_TRUE(std::isfinite(sum));
+  }
+}
+
+}  // namespace
+}  // namespace tvcbf
