@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The main job: set up, build, and run what tvcbf reproduces so far, writing
+# the summary table and figures under out/ (and docs/benchmarks.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh release
+mkdir -p out
+echo "== scaling engine: benchmark table -> docs/benchmarks.md"
+/usr/bin/python3 scripts/benchmark_table.py --binary build/scaling_bench --out docs/benchmarks.md --json out/scaling_bench.json
+echo "== example query"
+build/tvcbf scaling --input examples/scaling_query.json | tee out/scaling_query_result.json
+echo "main job done: docs/benchmarks.md, out/"
