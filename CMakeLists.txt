@@ -53,6 +53,7 @@ add_executable(tvcbf_cli
 set_target_properties(tvcbf_cli PROPERTIES OUTPUT_NAME tvcbf)
 target_include_directories(tvcbf_cli PRIVATE tools)
 target_link_libraries(tvcbf_cli PRIVATE tvcbf::tvcbf nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_definitions(tvcbf_cli PRIVATE TVCBF_VERSION="${PROJECT_VERSION}")
 target_compile_options(tvcbf_cli PRIVATE ${TVCBF_WARNINGS})
 
 # ---------------------------------------------------------------- tests

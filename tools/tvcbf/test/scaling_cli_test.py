@@ -19,9 +19,11 @@ TVCBF = None  # set from argv in main
 OK_KEYS = ["status", "alpha", "point", "grad_a", "grad_b", "iterations"]
 SHAPE_TYPES = ["sphere", "capsule", "cylinder", "cone", "ellipsoid", "box", "polytope", "padded_polygon"]
 
-# Solver accuracy expected with "tolerance": 1e-12 (relative on alpha).
+# Accuracy checked with "tolerance": 1e-12. ScalingSettings::tolerance
+# promises alpha to about that relative error and the point/gradients to
+# about its square root; the bounds leave a margin over both.
 ALPHA_RTOL = 1e-8
-VEC_ATOL = 1e-7
+VEC_ATOL = 1e-6
 
 
 def run_tvcbf(args, stdin_text=""):
