@@ -473,7 +473,7 @@ class Ipm {
       // Predictor: d = -lambda o lambda.
       JordanProduct(pr_, lambda_.v, lambda_.v, d_.v);
       for (int i = 0; i < pr_.m; ++i) d_.v[i] = -d_.v[i];
-      Direction(d_, dx_, ds_, dz_);
+      Direction(d_, 0, dx_, ds_, dz_);
       const double step_aff = std::min(MaxStep(pr_, s_.v, ds_.v, 1.0), MaxStep(pr_, z_.v, dz_.v, 1.0));
       const double sigma = std::pow(1.0 - step_aff, 3);
 
@@ -483,7 +483,7 @@ class Ipm {
       JordanProduct(pr_, tmp_.v, col_.v, d2_.v);
       for (int i = 0; i < pr_.m; ++i) d_.v[i] -= d2_.v[i];
       AddIdentity(pr_, sigma * mu, d_.v);
-      Direction(d_, dx_, ds_, dz_);
+      Direction(d_, 1, dx_, ds_, dz_);
       double step = std::min(MaxStep(pr_, s_.v, ds_.v, 1e300), MaxStep(pr_, z_.v, dz_.v, 1e300));
       step = std::min(1.0, 0.99 * step);
       if (!(step > 0)) return ScalingStatus::kNumericalError;
@@ -529,7 +529,7 @@ class Ipm {
 
   // Newton direction for complementarity right-hand side d, using the current
   // factorisation, W and W^{-1} r_z.
-  void Direction(const Vec& d, XVec& dx, Vec& ds, Vec& dz) {
+  void Direction(const Vec& d, int refinements, XVec& dx, Vec& ds, Vec& dz) {
     JordanDivide(pr_, lambda_.v, d.v, dst_.v);
     // q = W^{-1} r_z + ds~ ; rhs = -r_x - Gt^T q
     for (int i = 0; i < pr_.m; ++i) q_.v[i] = Winv_rz_.v[i] + dst_.v[i];
@@ -545,7 +545,7 @@ class Ipm {
     // Iterative refinement of the dual equation G^T dz = -r_x, which the
     // normal equations (ill-conditioned near the optimum, regularised) only
     // satisfy approximately: solve H e = -r_x - G^T dz and correct.
-    for (int pass = 0; pass < 2; ++pass) {
+    for (int pass = 0; pass < refinements; ++pass) {
       MulGt(pr_, dz.v, ex_.v);
       double emax = 0, rmax = 0;
       for (int j = 0; j < pr_.n; ++j) {
