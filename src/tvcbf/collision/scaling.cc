@@ -50,6 +50,12 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, c
   }
   if (settings.method == ScalingMethod::kSupportRaycast) {
     internal::SolveScalingSupportRaycast(A, X_A, B, X_B, settings, r);
+    if (r.status != ScalingStatus::kSolved && settings.fallback_to_interior_point) {
+      const int raycast_iterations = r.iterations;
+      r = ScalingResult{};
+      internal::SolveScalingInteriorPoint(A, X_A, B, X_B, settings, r);
+      r.iterations += raycast_iterations;
+    }
   } else {
     internal::SolveScalingInteriorPoint(A, X_A, B, X_B, settings, r);
   }

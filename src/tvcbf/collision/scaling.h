@@ -25,7 +25,7 @@ namespace tvcbf {
 
 enum class ScalingStatus : std::uint8_t {
   kSolved,          ///< converged to the requested tolerance
-  kMaxIterations,   ///< iteration limit hit; alpha is the best iterate (an upper bound for the IPM)
+  kMaxIterations,   ///< iteration limit hit; alpha is the last iterate (ray cast: an upper bound on alpha*)
   kNumericalError,  ///< loss of definiteness or non-finite iterate; alpha is the last good iterate
   kInvalidInput,    ///< non-finite pose; alpha is reported as 0 (treated as collision)
 };
@@ -45,7 +45,12 @@ struct ScalingSettings {
   double tolerance = 1e-12;
   /// Iteration cap (IPM iterations or ray-cast refinements).
   int max_iterations = 60;
-  ScalingMethod method = ScalingMethod::kInteriorPoint;
+  /// The ray cast is the default (fast); the interior-point method is the
+  /// reference.
+  ScalingMethod method = ScalingMethod::kSupportRaycast;
+  /// With the ray cast: if it does not report kSolved, solve again with the
+  /// interior-point method and return that result (iterations add up).
+  bool fallback_to_interior_point = true;
   bool compute_gradients = true;
 };
 

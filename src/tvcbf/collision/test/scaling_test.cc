@@ -21,6 +21,7 @@ ScalingSettings Settings(ScalingMethod method, double tol = ScalingSettings{}.to
   ScalingSettings s;
   s.method = method;
   s.tolerance = tol;
+  s.fallback_to_interior_point = false;  // each method is checked on its own
   return s;
 }
 
@@ -297,6 +298,24 @@ TEST_P(ScalingMethodTest, IterationLimitIsReportedWithoutNaN) {
   EXPECT_EQ(r.status, ScalingStatus::kMaxIterations);
   EXPECT_TRUE(std::isfinite(r.alpha));
   EXPECT_TRUE(r.p_W.allFinite() && r.grad_A.allFinite() && r.grad_B.allFinite());
+}
+
+TEST(ScalingFallback, RaycastFailureFallsBackToInteriorPoint) {
+  ScalingSettings s;
+  s.max_iterations = 1;
+  s.fallback_to_interior_point = true;
+  const Shape A = Shape::Cylinder(0.3, 0.8), B = Shape::Cone(0.5, 0.3);
+  const Pose XA = At(0, 0, 0), XB = At(Eigen::Vector3d(1.1, 0.4, -0.3), ExpSO3(Eigen::Vector3d(0.3, 0.2, 0.1)));
+  s.fallback_to_interior_point = false;
+  const auto alone = ComputeScaling(A, XA, B, XB, s);
+  ASSERT_NE(alone.status, ScalingStatus::kSolved);
+  s.fallback_to_interior_point = true;
+  const auto both = ComputeScaling(A, XA, B, XB, s);
+  // Both ran: the IPM's iteration(s) add to the ray cast's.
+  EXPECT_GT(both.iterations, alone.iterations);
+  // And with room to converge the default settings solve it.
+  const auto def = ComputeScaling(A, XA, B, XB);
+  EXPECT_EQ(def.status, ScalingStatus::kSolved);
 }
 
 // The two methods agree on random poses of every ordered pair.

@@ -28,6 +28,7 @@ ScalingSettings Raycast(double tol = ScalingSettings{}.tolerance) {
   ScalingSettings s;
   s.method = ScalingMethod::kSupportRaycast;
   s.tolerance = tol;
+  s.fallback_to_interior_point = false;  // the ray cast on its own
   return s;
 }
 
