@@ -169,7 +169,7 @@ int RunScalingCommand(const ScalingCommandOptions& options, std::ostream& out, s
 Command AddScalingCommand(CLI::App& app) {
   struct State {
     ScalingCommandOptions options;
-    std::string method = std::string(ScalingMethodName(ScalingMethod::kInteriorPoint));
+    std::string method = std::string(ScalingMethodName(ScalingSettings{}.method));
   };
   auto state = std::make_shared<State>();
 

@@ -13,7 +13,7 @@ namespace tvcbf::tool {
 
 struct ScalingCommandOptions {
   std::string input = "-";  ///< input file; "-" is stdin
-  ScalingMethod method = ScalingMethod::kInteriorPoint;
+  ScalingMethod method = ScalingSettings{}.method;
 };
 
 /// Registers the `scaling` subcommand on `app`.
