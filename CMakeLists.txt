@@ -75,6 +75,9 @@ if(TVCBF_BUILD_TESTS)
   tvcbf_add_test(scaling_fcl_test src/tvcbf/collision/test/scaling_fcl_test.cc)
   target_link_libraries(scaling_fcl_test PRIVATE fcl)
   tvcbf_add_test(scaling_alloc_test src/tvcbf/collision/test/scaling_alloc_test.cc)
+  # The test replaces the global allocation functions (malloc/free based) on
+  # purpose; GCC's inliner then mistakes them for a new/free mismatch.
+  target_compile_options(scaling_alloc_test PRIVATE -Wno-mismatched-new-delete)
   tvcbf_add_test(support_raycast_test src/tvcbf/collision/test/support_raycast_test.cc)
 
   # The command-line contract, exercised through the built tool.
