@@ -228,7 +228,7 @@ bool ComputeScaling(const Problem& pr, const Vec& s, const Vec& z, Scaling& W, V
     const double ss = SocDet(s.v + o, d), zz = SocDet(z.v + o, d);
     if (!(ss > 0) || !(zz > 0) || !(s.v[o] > 0) || !(z.v[o] > 0)) return false;
     const double sn = std::sqrt(ss), zn = std::sqrt(zz);
-    double sb[4], zb[4];
+    double sb[4] = {0, 0, 0, 0}, zb[4] = {0, 0, 0, 0};
     for (int i = 0; i < d; ++i) {
       sb[i] = s.v[o + i] / sn;
       zb[i] = z.v[o + i] / zn;
@@ -349,14 +349,21 @@ void AddIdentity(const Problem& pr, double a, double* u) {
 // ---------------------------------------------------------------- linear algebra
 
 struct Chol {
-  int n = 0;
   double L[kMaxVars][kMaxVars];
 };
 
+template <int N>
+inline double DotN(const double* a, const double* b) {
+  double s = 0;
+  for (int i = 0; i < N; ++i) s += a[i] * b[i];
+  return s;
+}
+
 // Cholesky of H + delta I, increasing delta on failure. Returns false if the
 // matrix cannot be made definite.
-bool Factor(const double (&H)[kMaxVars][kMaxVars], int n, Chol& c) {
-  c.n = n;
+template <int N>
+bool Factor(const double (&H)[kMaxVars][kMaxVars], Chol& c) {
+  constexpr int n = N;
   double maxdiag = 0;
   for (int i = 0; i < n; ++i) maxdiag = std::max(maxdiag, H[i][i]);
   if (!(maxdiag > 0) || !std::isfinite(maxdiag)) return false;
@@ -383,8 +390,9 @@ bool Factor(const double (&H)[kMaxVars][kMaxVars], int n, Chol& c) {
   return false;
 }
 
+template <int N>
 void Solve(const Chol& c, double* x) {
-  const int n = c.n;
+  constexpr int n = N;
   for (int i = 0; i < n; ++i) {
     double v = x[i];
     for (int k = 0; k < i; ++k) v -= c.L[i][k] * x[k];
@@ -398,20 +406,23 @@ void Solve(const Chol& c, double* x) {
 }
 
 // y = G x
+template <int N>
 void MulG(const Problem& pr, const double* x, double* y) {
-  for (int i = 0; i < pr.m; ++i) y[i] = Dot(pr.G[i], x, pr.n);
+  for (int i = 0; i < pr.m; ++i) y[i] = DotN<N>(pr.G[i], x);
 }
 // y = G^T v
+template <int N>
 void MulGt(const Problem& pr, const double* v, double* y) {
-  for (int j = 0; j < pr.n; ++j) y[j] = 0;
+  for (int j = 0; j < N; ++j) y[j] = 0;
   for (int i = 0; i < pr.m; ++i) {
     const double vi = v[i];
-    for (int j = 0; j < pr.n; ++j) y[j] += pr.G[i][j] * vi;
+    for (int j = 0; j < N; ++j) y[j] += pr.G[i][j] * vi;
   }
 }
 
 // ---------------------------------------------------------------- the method
 
+template <int N>
 class Ipm {
  public:
   explicit Ipm(const Problem& pr) : pr_(pr) {}
@@ -433,14 +444,14 @@ class Ipm {
 
     for (int it = 0; it <= settings.max_iterations; ++it) {
       // Residuals: r_x = G^T z + c, r_z = G x + s - h.
-      MulGt(pr_, z_.v, rx_.v);
+      MulGt<N>(pr_, z_.v, rx_.v);
       rx_.v[kAlpha] += 1.0;
-      MulG(pr_, x_.v, rz_.v);
+      MulG<N>(pr_, x_.v, rz_.v);
       for (int i = 0; i < pr_.m; ++i) rz_.v[i] += s_.v[i] - pr_.h[i];
       const double gap = Dot(s_.v, z_.v, pr_.m);
       double pres = 0, dres = 0;
       for (int i = 0; i < pr_.m; ++i) pres = std::max(pres, std::abs(rz_.v[i]));
-      for (int j = 0; j < pr_.n; ++j) dres = std::max(dres, std::abs(rx_.v[j]));
+      for (int j = 0; j < N; ++j) dres = std::max(dres, std::abs(rx_.v[j]));
       pres /= (1 + hnorm);
       const double alpha = x_.v[kAlpha];
       if (!std::isfinite(gap) || !std::isfinite(pres) || !std::isfinite(dres) || !std::isfinite(alpha)) {
@@ -455,19 +466,19 @@ class Ipm {
 
       if (!ComputeScaling(pr_, s_, z_, W_, lambda_)) return ScalingStatus::kNumericalError;
       // Gt = W^{-1} G (column by column), H = Gt^T Gt.
-      for (int j = 0; j < pr_.n; ++j) {
+      for (int j = 0; j < N; ++j) {
         for (int i = 0; i < pr_.m; ++i) col_.v[i] = pr_.G[i][j];
         ApplyW(pr_, W_, true, col_.v, tmp_.v);
         for (int i = 0; i < pr_.m; ++i) Gt_[i][j] = tmp_.v[i];
       }
-      for (int a = 0; a < pr_.n; ++a) {
+      for (int a = 0; a < N; ++a) {
         for (int b = 0; b <= a; ++b) {
           double v = 0;
           for (int i = 0; i < pr_.m; ++i) v += Gt_[i][a] * Gt_[i][b];
           H_[a][b] = H_[b][a] = v;
         }
       }
-      if (!Factor(H_, pr_.n, chol_)) return ScalingStatus::kNumericalError;
+      if (!Factor<N>(H_, chol_)) return ScalingStatus::kNumericalError;
       ApplyW(pr_, W_, true, rz_.v, Winv_rz_.v);
 
       // Predictor: d = -lambda o lambda.
@@ -487,7 +498,7 @@ class Ipm {
       double step = std::min(MaxStep(pr_, s_.v, ds_.v, 1e300), MaxStep(pr_, z_.v, dz_.v, 1e300));
       step = std::min(1.0, 0.99 * step);
       if (!(step > 0)) return ScalingStatus::kNumericalError;
-      for (int j = 0; j < pr_.n; ++j) x_.v[j] += step * dx_.v[j];
+      for (int j = 0; j < N; ++j) x_.v[j] += step * dx_.v[j];
       for (int i = 0; i < pr_.m; ++i) {
         s_.v[i] += step * ds_.v[i];
         z_.v[i] += step * dz_.v[i];
@@ -503,23 +514,23 @@ class Ipm {
   // CVXOPT-style start: x = argmin |G x - h|, s = h - G x, z = argmin |z|
   // s.t. G^T z + c = 0, both shifted into the cone interior.
   bool Initialise() {
-    for (int a = 0; a < pr_.n; ++a) {
+    for (int a = 0; a < N; ++a) {
       for (int b = 0; b <= a; ++b) {
         double v = 0;
         for (int i = 0; i < pr_.m; ++i) v += pr_.G[i][a] * pr_.G[i][b];
         H_[a][b] = H_[b][a] = v;
       }
     }
-    if (!Factor(H_, pr_.n, chol_)) return false;
-    MulGt(pr_, pr_.h, x_.v);
-    Solve(chol_, x_.v);
-    MulG(pr_, x_.v, s_.v);
+    if (!Factor<N>(H_, chol_)) return false;
+    MulGt<N>(pr_, pr_.h, x_.v);
+    Solve<N>(chol_, x_.v);
+    MulG<N>(pr_, x_.v, s_.v);
     for (int i = 0; i < pr_.m; ++i) s_.v[i] = pr_.h[i] - s_.v[i];
     XVec c{};
-    for (int j = 0; j < pr_.n; ++j) c.v[j] = 0;
+    for (int j = 0; j < N; ++j) c.v[j] = 0;
     c.v[kAlpha] = 1.0;
-    Solve(chol_, c.v);
-    MulG(pr_, c.v, z_.v);
+    Solve<N>(chol_, c.v);
+    MulG<N>(pr_, c.v, z_.v);
     for (int i = 0; i < pr_.m; ++i) z_.v[i] = -z_.v[i];
     const double as = ConeViolation(pr_, s_.v), az = ConeViolation(pr_, z_.v);
     if (as >= -1e-8) AddIdentity(pr_, 1 + std::max(as, 0.0), s_.v);
@@ -533,34 +544,34 @@ class Ipm {
     JordanDivide(pr_, lambda_.v, d.v, dst_.v);
     // q = W^{-1} r_z + ds~ ; rhs = -r_x - Gt^T q
     for (int i = 0; i < pr_.m; ++i) q_.v[i] = Winv_rz_.v[i] + dst_.v[i];
-    for (int j = 0; j < pr_.n; ++j) {
+    for (int j = 0; j < N; ++j) {
       double v = -rx_.v[j];
       for (int i = 0; i < pr_.m; ++i) v -= Gt_[i][j] * q_.v[i];
       dx.v[j] = v;
     }
-    Solve(chol_, dx.v);
+    Solve<N>(chol_, dx.v);
     // dz = W^{-1} (Gt dx + q); ds = -r_z - G dx
-    for (int i = 0; i < pr_.m; ++i) tmp_.v[i] = Dot(Gt_[i], dx.v, pr_.n) + q_.v[i];
+    for (int i = 0; i < pr_.m; ++i) tmp_.v[i] = DotN<N>(Gt_[i], dx.v) + q_.v[i];
     ApplyW(pr_, W_, true, tmp_.v, dz.v);
     // Iterative refinement of the dual equation G^T dz = -r_x, which the
     // normal equations (ill-conditioned near the optimum, regularised) only
     // satisfy approximately: solve H e = -r_x - G^T dz and correct.
     for (int pass = 0; pass < refinements; ++pass) {
-      MulGt(pr_, dz.v, ex_.v);
+      MulGt<N>(pr_, dz.v, ex_.v);
       double emax = 0, rmax = 0;
-      for (int j = 0; j < pr_.n; ++j) {
+      for (int j = 0; j < N; ++j) {
         ex_.v[j] = -rx_.v[j] - ex_.v[j];
         emax = std::max(emax, std::abs(ex_.v[j]));
         rmax = std::max(rmax, std::abs(rx_.v[j]));
       }
       if (emax <= 1e-15 * (1 + rmax)) break;
-      Solve(chol_, ex_.v);
-      for (int j = 0; j < pr_.n; ++j) dx.v[j] += ex_.v[j];
-      for (int i = 0; i < pr_.m; ++i) tmp_.v[i] = Dot(Gt_[i], ex_.v, pr_.n);
+      Solve<N>(chol_, ex_.v);
+      for (int j = 0; j < N; ++j) dx.v[j] += ex_.v[j];
+      for (int i = 0; i < pr_.m; ++i) tmp_.v[i] = DotN<N>(Gt_[i], ex_.v);
       ApplyW(pr_, W_, true, tmp_.v, col_.v);
       for (int i = 0; i < pr_.m; ++i) dz.v[i] += col_.v[i];
     }
-    MulG(pr_, dx.v, ds.v);
+    MulG<N>(pr_, dx.v, ds.v);
     for (int i = 0; i < pr_.m; ++i) ds.v[i] = -rz_.v[i] - ds.v[i];
   }
 
@@ -573,15 +584,9 @@ class Ipm {
   Chol chol_;
 };
 
-}  // namespace
-
-void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
-                               const ScalingSettings& settings, ScalingResult& result) {
-  const double ell = std::max(A.bounding_radius(), B.bounding_radius());
-  const double k = 1.0 / ell;
-  Problem pr;
-  BuildProblem(A, X_WA.R_WB, k * X_WA.p_WB, B, X_WB.R_WB, k * X_WB.p_WB, k, pr);
-  Ipm ipm(pr);
+template <class Solver>
+void Finish(Solver&& ipm, const Problem& pr, const ScalingSettings& settings, double ell, double k,
+            ScalingResult& result) {
   int iterations = 0;
   result.status = ipm.Run(settings, iterations);
   result.iterations = iterations;
@@ -597,6 +602,23 @@ void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, const Shape& B,
     (pr.owner[i] == 0 ? nA : nB) += z.v[i] * gi;
   }
   result.n_W = 0.5 * (nA - nB) * k;
+}
+
+}  // namespace
+
+void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
+                               const ScalingSettings& settings, ScalingResult& result) {
+  const double ell = std::max(A.bounding_radius(), B.bounding_radius());
+  const double k = 1.0 / ell;
+  Problem pr;
+  BuildProblem(A, X_WA.R_WB, k * X_WA.p_WB, B, X_WB.R_WB, k * X_WB.p_WB, k, pr);
+  switch (pr.n) {
+    case 4: Finish(Ipm<4>(pr), pr, settings, ell, k, result); break;
+    case 5: Finish(Ipm<5>(pr), pr, settings, ell, k, result); break;
+    case 6: Finish(Ipm<6>(pr), pr, settings, ell, k, result); break;
+    case 7: Finish(Ipm<7>(pr), pr, settings, ell, k, result); break;
+    default: Finish(Ipm<8>(pr), pr, settings, ell, k, result); break;
+  }
 }
 
 }  // namespace tvcbf::internal
