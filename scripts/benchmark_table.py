@@ -1,0 +1,285 @@
+#!/usr/bin/python3
+"""Runs bench/scaling_bench and writes docs/benchmarks.md.
+
+Usage (from anywhere; paths default relative to the repository root):
+
+  scripts/benchmark_table.py                       # run build/scaling_bench
+  scripts/benchmark_table.py --binary build-fcl/scaling_bench
+  scripts/benchmark_table.py --json results.json   # tabulate an existing run
+  scripts/benchmark_table.py --save-json out.json  # also keep the raw JSON
+
+The benchmark is run as
+
+  <binary> --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+           --benchmark_format=json [--benchmark_min_time=T] [--benchmark_filter=F]
+
+and the tables report the median (over the repetitions) CPU time per call, per
+ordered pair (row = shape A, column = shape B). Standard library only.
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import shlex
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+TYPES = ["sphere", "capsule", "cylinder", "cone", "ellipsoid", "box", "polytope", "padded_polygon"]
+FCL_TYPES = TYPES[:-1]
+SMALL_SET = ["sphere", "capsule", "box"]  # the "sphere/capsule/box pairs" target
+TARGET_SMALL_US = 2.0  # alpha + gradients, max over sphere/capsule/box pairs
+TARGET_ALL_US = 3.0  # alpha + gradients, max over all pairs
+
+VARIANTS = [
+    # (key, title)
+    ("ipm/alpha", "Interior point, alpha only"),
+    ("ipm/grad", "Interior point, alpha + both gradients"),
+    ("raycast/alpha", "Support ray cast, alpha only"),
+    ("raycast/grad", "Support ray cast, alpha + both gradients"),
+    ("fcl", "FCL 0.7 `fcl::distance` (GST_INDEP, nearest points) on the same poses"),
+]
+
+NAME_RE = re.compile(r"^BM_Scaling/(ipm|raycast)/(alpha|grad)/([a-z_]+)/([a-z_]+)$")
+FCL_RE = re.compile(r"^BM_FclDistance/([a-z_]+)/([a-z_]+)$")
+
+TO_US = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
+
+
+def parse_args():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--binary", help="scaling_bench executable (default: build/scaling_bench, else build-fcl/)")
+    p.add_argument("--json", help="read this benchmark JSON instead of running the binary")
+    p.add_argument("--save-json", help="write the raw benchmark JSON here")
+    p.add_argument("--output", default=os.path.join(ROOT, "docs", "benchmarks.md"), help="markdown output")
+    p.add_argument("--repetitions", type=int, default=5)
+    p.add_argument("--min-time", default="0.1",
+                   help="--benchmark_min_time per repetition, seconds ('' for the library default 0.5)")
+    p.add_argument("--filter", default="", help="--benchmark_filter regex")
+    return p.parse_args()
+
+
+def default_binary():
+    for d in ("build", "build-fcl"):
+        path = os.path.join(ROOT, d, "scaling_bench")
+        if os.access(path, os.X_OK):
+            return path
+    sys.exit("no scaling_bench binary found; build it or pass --binary")
+
+
+def run_benchmark(args):
+    binary = os.path.abspath(args.binary or default_binary())
+    cmd = [binary, "--benchmark_repetitions=%d" % args.repetitions, "--benchmark_report_aggregates_only=true",
+           "--benchmark_format=json"]
+    if args.min_time:
+        cmd.append("--benchmark_min_time=%s" % args.min_time)
+    if args.filter:
+        cmd.append("--benchmark_filter=%s" % args.filter)
+    print("running: " + " ".join(shlex.quote(c) for c in cmd), file=sys.stderr)
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, check=True)
+    data = json.loads(proc.stdout.decode())
+    data["tvcbf_command"] = " ".join(shlex.quote(c) for c in cmd)
+    data["tvcbf_binary"] = binary
+    return data
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            models = [line.split(":", 1)[1].strip() for line in f if line.startswith("model name")]
+        if models:
+            return "%s (%d logical CPUs)" % (models[0], len(models))
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def build_info(binary):
+    """Build type, flags and compiler from the CMakeCache.txt next to the binary."""
+    if not binary:
+        return {}
+    cache = os.path.join(os.path.dirname(binary), "CMakeCache.txt")
+    info = {}
+    try:
+        with open(cache) as f:
+            for line in f:
+                m = re.match(r"^(CMAKE_BUILD_TYPE|TVCBF_NATIVE|TVCBF_SANITIZE|CMAKE_CXX_COMPILER):[A-Z]+=(.*)$",
+                             line.strip())
+                if m:
+                    info[m.group(1)] = m.group(2)
+    except OSError:
+        return info
+    comp = info.get("CMAKE_CXX_COMPILER")
+    if comp:
+        try:
+            out = subprocess.run([comp, "--version"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+            info["compiler"] = out.stdout.decode().splitlines()[0]
+        except (OSError, IndexError):
+            pass
+    return info
+
+
+def collect(data):
+    """{variant: {(A, B): median_us}}, {variant: {(A, B): failures}}."""
+    med = {key: {} for key, _ in VARIANTS}
+    fails = {key: {} for key, _ in VARIANTS}
+    benchmarks = data.get("benchmarks", [])
+    aggregated = any(b.get("run_type") == "aggregate" for b in benchmarks)
+    for b in benchmarks:
+        if aggregated and (b.get("run_type") != "aggregate" or b.get("aggregate_name") != "median"):
+            continue
+        name = b.get("run_name", b["name"])
+        t = b["cpu_time"] * TO_US[b.get("time_unit", "ns")]
+        m = NAME_RE.match(name)
+        if m:
+            key = "%s/%s" % (m.group(1), m.group(2))
+            pair = (m.group(3), m.group(4))
+        else:
+            m = FCL_RE.match(name)
+            if not m:
+                continue
+            key, pair = "fcl", (m.group(1), m.group(2))
+        med[key][pair] = t
+        if b.get("failures"):
+            fails[key][pair] = b["failures"]
+    return med, fails
+
+
+def repetitions(data, default):
+    for b in data.get("benchmarks", []):
+        if "repetitions" in b:
+            return b["repetitions"]
+    return default
+
+
+def fmt(us):
+    if us is None:
+        return "n/a"
+    return "%.2f" % us if us < 10 else "%.1f" % us
+
+
+def table(values, types):
+    lines = ["| A \\ B | " + " | ".join(t.replace("_", " ") for t in types) + " |",
+             "|---|" + "---:|" * len(types)]
+    for a in types:
+        cells = [fmt(values.get((a, b))) for b in types]
+        lines.append("| **%s** | " % a.replace("_", " ") + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def maximum(values, types):
+    """(max time, "A/B" of the max, plus " of k/n pairs" if some pairs are missing)."""
+    pairs = [(values[(a, b)], a, b) for a in types for b in types if (a, b) in values]
+    if not pairs:
+        return None, None
+    t, a, b = max(pairs)
+    where = "%s/%s" % (a, b)
+    if len(pairs) < len(types) ** 2:
+        where += "; only %d of %d pairs measured" % (len(pairs), len(types) ** 2)
+    return t, where
+
+
+def mean(values):
+    return sum(values.values()) / len(values) if values else None
+
+
+def main():
+    args = parse_args()
+    if args.json:
+        with open(args.json) as f:
+            data = json.load(f)
+        command = data.get("tvcbf_command", "(read from %s; command not recorded)" % args.json)
+    else:
+        data = run_benchmark(args)
+        command = data["tvcbf_command"]
+    if args.save_json:
+        with open(args.save_json, "w") as f:
+            json.dump(data, f, indent=1)
+    med, fails = collect(data)
+    ctx = data.get("context", {})
+    binary = data.get("tvcbf_binary") or (os.path.abspath(args.binary) if args.binary else None)
+    build = build_info(binary)
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+    out = []
+    out.append("# Benchmarks: minimum scaling factor alpha* and its gradients\n")
+    out.append("Generated by `scripts/benchmark_table.py` from `bench/scaling_bench.cc`. Times are the **median "
+               "over %s repetitions of the CPU time per call, in microseconds**. Each benchmark cycles through 16 "
+               "fixed configurations of its ordered pair (8 separated, alpha* in [1.1, 2.5]; 8 overlapping, "
+               "alpha* in [0.3, 0.9]); rows are shape A, columns shape B. `ipm` and `raycast` run alone (no "
+               "fallback). FCL's distance is measured on the unscaled shapes at the same poses; for the "
+               "overlapping half it returns as soon as its GJK detects the intersection (no penetration "
+               "depth), so it is not the same computation, only a familiar yardstick.\n"
+               % repetitions(data, args.repetitions))
+    out.append("## Machine and command\n")
+    out.append("- Date: %s (benchmark run: %s)" % (now, ctx.get("date", "?")))
+    out.append("- CPU: %s; benchmark library reports %s CPUs at %s MHz, CPU scaling %s, load average %s"
+               % (cpu_model(), ctx.get("num_cpus", "?"), ctx.get("mhz_per_cpu", "?"),
+                  "enabled" if ctx.get("cpu_scaling_enabled") else "disabled",
+                  ", ".join("%.2f" % x for x in ctx.get("load_avg", [])) or "?"))
+    out.append("- OS: %s" % platform.platform())
+    if build:
+        out.append("- Build: CMAKE_BUILD_TYPE=%s, TVCBF_NATIVE=%s, TVCBF_SANITIZE=%s; %s"
+                   % (build.get("CMAKE_BUILD_TYPE", "?"), build.get("TVCBF_NATIVE", "?"),
+                      build.get("TVCBF_SANITIZE", "?"), build.get("compiler", build.get("CMAKE_CXX_COMPILER", "?"))))
+    if ctx.get("library_build_type") == "debug":
+        out.append("- Note: the Google Benchmark library (Debian package) reports itself as a debug build; this "
+                   "affects only the harness, not the measured code.")
+    out.append("- Command:\n\n```\n%s\n```\n" % command)
+
+    out.append("## Summary (alpha + both gradients)\n")
+    out.append("| method | max over sphere/capsule/box pairs (target <= %.0f us) | max over all pairs (target <= "
+               "%.0f us) | mean over all pairs |" % (TARGET_SMALL_US, TARGET_ALL_US))
+    out.append("|---|---|---|---:|")
+    for key, label in (("ipm/grad", "interior point"), ("raycast/grad", "support ray cast")):
+        vals = med[key]
+        ts, ps = maximum(vals, SMALL_SET)
+        ta, pa = maximum(vals, TYPES)
+        if ts is None:
+            out.append("| %s | n/a | n/a | n/a |" % label)
+            continue
+        out.append("| %s | %s (%s) %s | %s (%s) %s | %s |"
+                   % (label, fmt(ts), ps, "**met**" if ts <= TARGET_SMALL_US else "**missed**",
+                      fmt(ta), pa, "**met**" if ta <= TARGET_ALL_US else "**missed**", fmt(mean(vals))))
+    out.append("")
+    out.append("| variant | max over sphere/capsule/box pairs | max over all pairs | mean over all pairs |")
+    out.append("|---|---:|---:|---:|")
+    for key, title in VARIANTS:
+        vals = med[key]
+        types = FCL_TYPES if key == "fcl" else TYPES
+        ts, ps = maximum(vals, SMALL_SET)
+        ta, pa = maximum(vals, types)
+        if ts is None and ta is None:
+            continue
+        out.append("| %s | %s (%s) | %s (%s) | %s |" % (key, fmt(ts), ps, fmt(ta), pa, fmt(mean(vals))))
+    ray, fcl = med["raycast/grad"], med["fcl"]
+    ratios = sorted(ray[p] / fcl[p] for p in fcl if p in ray and fcl[p] > 0)
+    if ratios:
+        out.append("\nRay cast with gradients vs FCL distance, per FCL-representable pair: median ratio %.2f "
+                   "(range %.2f to %.2f).\n" % (ratios[len(ratios) // 2], ratios[0], ratios[-1]))
+    bad = [(k, p, n) for k in fails for p, n in fails[k].items()]
+    if bad:
+        out.append("Benchmarks whose solver did not report `solved` on some calls (mean count per repetition): "
+                   + ", ".join("%s %s/%s: %g" % (k, p[0], p[1], n) for k, p, n in sorted(bad)) + "\n")
+    else:
+        out.append("Every timed call returned `solved`.\n")
+
+    for key, title in VARIANTS:
+        if not med[key]:
+            continue
+        out.append("## %s\n" % title)
+        out.append(table(med[key], FCL_TYPES if key == "fcl" else TYPES))
+        out.append("")
+
+    os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
+    with open(args.output, "w") as f:
+        f.write("\n".join(out))
+    print("wrote " + args.output, file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
