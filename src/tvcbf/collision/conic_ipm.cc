@@ -49,8 +49,9 @@ struct BodyRow {
 // factor k = 1/ell. 'lp' selects the orthant rows or the SOC block.
 class RowWriter {
  public:
-  RowWriter(Problem& pr, const Eigen::Matrix3d& R, const Eigen::Vector3d& r, int owner, int extra_index)
-      : pr_(pr), R_(R), r_(r), owner_(owner), extra_(extra_index) {}
+  RowWriter(Problem& pr, const Eigen::Matrix3d& R, const Eigen::Vector3d& r, double scale, int owner,
+            int extra_index)
+      : pr_(pr), R_(R), r_(r), scale_(scale), owner_(owner), extra_(extra_index) {}
 
   void Add(const BodyRow& row) {
     const int i = pr_.m++;
@@ -59,7 +60,8 @@ class RowWriter {
     pr_.G[i][0] = -fw.x();
     pr_.G[i][1] = -fw.y();
     pr_.G[i][2] = -fw.z();
-    pr_.G[i][kAlpha] = -row.g;
+    // x in alpha (s S): only the alpha coefficient (the shape's size) scales.
+    pr_.G[i][kAlpha] = -scale_ * row.g;
     if (row.e0 != 0) pr_.G[i][extra_] = -row.e0;
     if (row.e1 != 0) pr_.G[i][extra_ + 1] = -row.e1;
     pr_.h[i] = -fw.dot(r_);
@@ -70,6 +72,7 @@ class RowWriter {
   Problem& pr_;
   const Eigen::Matrix3d& R_;
   const Eigen::Vector3d& r_;
+  double scale_;
   int owner_;
   int extra_;
 };
@@ -167,13 +170,13 @@ int AddSocRows(const Shape& s, double k, RowWriter& w) {
   }
 }
 
-void BuildProblem(const Shape& A, const Eigen::Matrix3d& RA, const Eigen::Vector3d& rA, const Shape& B,
-                  const Eigen::Matrix3d& RB, const Eigen::Vector3d& rB, double k, Problem& pr) {
+void BuildProblem(const Shape& A, const Eigen::Matrix3d& RA, const Eigen::Vector3d& rA, double sA, const Shape& B,
+                  const Eigen::Matrix3d& RB, const Eigen::Vector3d& rB, double sB, double k, Problem& pr) {
   const int ea = NumExtras(A);
   pr.n = 4 + ea + NumExtras(B);
   pr.m = 0;
-  RowWriter wa(pr, RA, rA, 0, 4);
-  RowWriter wb(pr, RB, rB, 1, 4 + ea);
+  RowWriter wa(pr, RA, rA, sA, 0, 4);
+  RowWriter wb(pr, RB, rB, sB, 1, 4 + ea);
   AddOrthantRows(A, k, wa);
   AddOrthantRows(B, k, wb);
   pr.n_lp = pr.m;
@@ -606,12 +609,12 @@ void Finish(Solver&& ipm, const Problem& pr, const ScalingSettings& settings, do
 
 }  // namespace
 
-void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
-                               const ScalingSettings& settings, ScalingResult& result) {
-  const double ell = std::max(A.bounding_radius(), B.bounding_radius());
+void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, double sA, const Shape& B, const Pose& X_WB,
+                               double sB, const ScalingSettings& settings, ScalingResult& result) {
+  const double ell = std::max(sA * A.bounding_radius(), sB * B.bounding_radius());
   const double k = 1.0 / ell;
   Problem pr;
-  BuildProblem(A, X_WA.R_WB, k * X_WA.p_WB, B, X_WB.R_WB, k * X_WB.p_WB, k, pr);
+  BuildProblem(A, X_WA.R_WB, k * X_WA.p_WB, sA, B, X_WB.R_WB, k * X_WB.p_WB, sB, k, pr);
   switch (pr.n) {
     case 4: Finish(Ipm<4>(pr), pr, settings, ell, k, result); break;
     case 5: Finish(Ipm<5>(pr), pr, settings, ell, k, result); break;

@@ -32,15 +32,21 @@ void FillScalingGradients(const Pose& X_WA, const Pose& X_WB, ScalingResult& r) 
 
 ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
                              const ScalingSettings& settings) {
+  return ComputeScaling(A, X_WA, 1.0, B, X_WB, 1.0, settings);
+}
+
+ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const Shape& B, const Pose& X_WB,
+                             double sB, const ScalingSettings& settings) {
   ScalingResult r;
-  if (!X_WA.p_WB.allFinite() || !X_WA.R_WB.allFinite() || !X_WB.p_WB.allFinite() || !X_WB.R_WB.allFinite()) {
+  if (!X_WA.p_WB.allFinite() || !X_WA.R_WB.allFinite() || !X_WB.p_WB.allFinite() || !X_WB.R_WB.allFinite() ||
+      !std::isfinite(sA) || !(sA > 0) || !std::isfinite(sB) || !(sB > 0)) {
     r.status = ScalingStatus::kInvalidInput;
     return r;
   }
   // Work relative to r_A: coordinates far from the origin lose no precision.
   const Pose X_A(Eigen::Vector3d::Zero(), X_WA.R_WB);
   const Pose X_B(X_WB.p_WB - X_WA.p_WB, X_WB.R_WB);
-  const double scale = std::max(A.bounding_radius(), B.bounding_radius());
+  const double scale = std::max(sA * A.bounding_radius(), sB * B.bounding_radius());
   if (X_B.p_WB.norm() <= 1e-15 * scale) {
     // Coincident origins: alpha* = 0, not differentiable there.
     r.status = ScalingStatus::kSolved;
@@ -49,15 +55,15 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, c
     return r;
   }
   if (settings.method == ScalingMethod::kSupportRaycast) {
-    internal::SolveScalingSupportRaycast(A, X_A, B, X_B, settings, r);
+    internal::SolveScalingSupportRaycast(A, X_A, sA, B, X_B, sB, settings, r);
     if (r.status != ScalingStatus::kSolved && settings.fallback_to_interior_point) {
       const int raycast_iterations = r.iterations;
       r = ScalingResult{};
-      internal::SolveScalingInteriorPoint(A, X_A, B, X_B, settings, r);
+      internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
       r.iterations += raycast_iterations;
     }
   } else {
-    internal::SolveScalingInteriorPoint(A, X_A, B, X_B, settings, r);
+    internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
   }
   r.p_W += X_WA.p_WB;
   if (!std::isfinite(r.alpha) || !r.p_W.allFinite() || !r.n_W.allFinite()) {

@@ -70,16 +70,25 @@ struct ScalingResult {
 ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
                              const ScalingSettings& settings = {});
 
+/// The same problem with A replaced by scale_A * A and B by scale_B * B, each
+/// shape scaled about its own origin (for example an obstacle inflated by the
+/// actuation-aware factor s_a). Gradients are those of the scaled problem with
+/// the scales held fixed. A non-finite or non-positive scale gives
+/// kInvalidInput.
+ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double scale_A, const Shape& B, const Pose& X_WB,
+                             double scale_B, const ScalingSettings& settings = {});
+
 /// Fills result.grad_A / grad_B from result.alpha, p_W and n_W (envelope theorem).
 void FillScalingGradients(const Pose& X_WA, const Pose& X_WB, ScalingResult& result);
 
 namespace internal {
 // The two solvers; both fill status, alpha, p_W, n_W and iterations only.
 // Positions are passed relative to a common origin chosen by the caller.
-void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
-                               const ScalingSettings& settings, ScalingResult& result);
-void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
-                                const ScalingSettings& settings, ScalingResult& result);
+// scale_A, scale_B > 0 multiply the shapes about their origins.
+void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, double scale_A, const Shape& B, const Pose& X_WB,
+                               double scale_B, const ScalingSettings& settings, ScalingResult& result);
+void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, double scale_A, const Shape& B, const Pose& X_WB,
+                                double scale_B, const ScalingSettings& settings, ScalingResult& result);
 }  // namespace internal
 
 }  // namespace tvcbf

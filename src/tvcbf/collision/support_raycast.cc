@@ -96,19 +96,22 @@ double Sign(double v) { return v >= 0 ? 1.0 : -1.0; }
 
 class ShapeCtx {
  public:
-  void Init(const Shape& shape, const Matrix3d& R, const Matrix32d& E) {
+  // scale > 0 multiplies the shape about its origin: every size scales, the
+  // support point and the support function's Hessian scale with it.
+  void Init(const Shape& shape, double scale, const Matrix3d& R, const Matrix32d& E) {
     shape_ = &shape;
+    scale_ = scale;
     type_ = shape.type();
     R_ = R;
     F_ = R.transpose() * E;
-    r_ = shape.radius();
-    half_length_ = 0.5 * shape.length();
-    height_ = shape.height();
+    r_ = scale * shape.radius();
+    half_length_ = 0.5 * scale * shape.length();
+    height_ = scale * shape.height();
     if (type_ == ShapeType::kEllipsoid) {
-      P_inv_ = shape.P_inv();
+      P_inv_ = (scale * scale) * shape.P_inv();
       FPF_ = F_.transpose() * P_inv_ * F_;
     }
-    if (type_ == ShapeType::kBox) half_size_ = shape.half_size();
+    if (type_ == ShapeType::kBox) half_size_ = scale * shape.half_size();
   }
 
   const Matrix3d& R() const { return R_; }
@@ -187,7 +190,7 @@ class ShapeCtx {
             best = i;
           }
         }
-        part.c = verts[best];
+        part.c = scale_ * verts[best];
         part.feature = best;
         if (type_ == ShapeType::kPaddedPolygon) part.smooth = Smooth::kBall;
         break;
@@ -241,7 +244,7 @@ class ShapeCtx {
             *H = (FPF_ - fw * fw.transpose() / q) / sq;
           }
         } else {
-          s.x() += 1.0 / std::sqrt(shape_->P()(0, 0));
+          s.x() += scale_ / std::sqrt(shape_->P()(0, 0));
         }
         break;
       }
@@ -257,7 +260,7 @@ class ShapeCtx {
   Matrix3d P_inv_ = Matrix3d::Zero();
   Matrix2d FPF_ = Matrix2d::Zero();
   Vector3d half_size_ = Vector3d::Zero();
-  double r_ = 0, half_length_ = 0, height_ = 0;
+  double r_ = 0, half_length_ = 0, height_ = 0, scale_ = 1;
 };
 
 // A support point of D with its two shape-space parts.
@@ -808,8 +811,8 @@ bool NewtonStage(const Problem& P, const Portal* portal, const Vector3d& n, cons
 
 }  // namespace
 
-void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
-                                const ScalingSettings& settings, ScalingResult& result) {
+void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, double scale_A, const Shape& B, const Pose& X_WB,
+                                double scale_B, const ScalingSettings& settings, ScalingResult& result) {
   result.iterations = 0;
   result.n_W.setZero();
   result.p_W.setZero();
@@ -833,8 +836,8 @@ void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, const Shape& B
     P.E.col(0) = e1;
     P.E.col(1) = P.d.cross(e1);
   }
-  P.A.Init(A, X_WA.R_WB, P.E);
-  P.B.Init(B, X_WB.R_WB, P.E);
+  P.A.Init(A, scale_A, X_WA.R_WB, P.E);
+  P.B.Init(B, scale_B, X_WB.R_WB, P.E);
   P.tol = std::isfinite(settings.tolerance) && settings.tolerance > 0 ? settings.tolerance : 1e-10;
   const int cap = std::clamp(settings.max_iterations, 1, kInternalIterationCap);
   const bool curved = P.A.curved() || P.B.curved();

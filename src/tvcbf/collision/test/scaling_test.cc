@@ -3,6 +3,7 @@
 #include "tvcbf/collision/scaling.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -245,6 +246,31 @@ TEST_P(ScalingMethodTest, ScalingSizesAndDistanceTogether) {
         EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-8) << "s = " << s;
       }
     }
+  }
+}
+
+// Scaling a shape through the scale arguments equals building the scaled shape.
+TEST_P(ScalingMethodTest, ScaleArgumentsMatchScaledShapes) {
+  const auto shapes = AllTestShapes();
+  PoseSampler rng(17);
+  for (const auto& A : shapes) {
+    for (const auto& B : shapes) {
+      SCOPED_TRACE(A.name + " vs " + B.name);
+      for (const auto& [sa, sb] : {std::pair{1.0, 2.5}, std::pair{0.4, 1.0}, std::pair{3.0, 0.7}}) {
+        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
+        const auto r = ComputeScaling(A.shape, XA, sa, B.shape, XB, sb, Settings(GetParam()));
+        const auto e = ComputeScaling(Scaled(A.shape, sa), XA, Scaled(B.shape, sb), XB, Settings(GetParam()));
+        ASSERT_EQ(r.status, ScalingStatus::kSolved);
+        ASSERT_EQ(e.status, ScalingStatus::kSolved);
+        EXPECT_LT(RelErr(r.alpha, e.alpha), 1e-8) << sa << " " << sb;
+        EXPECT_LT((r.grad_B - e.grad_B).norm(), 1e-5 * e.grad_B.norm()) << sa << " " << sb;
+      }
+    }
+  }
+  for (double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    const auto r = ComputeScaling(shapes[0].shape, At(0, 0, 0), 1.0, shapes[1].shape, At(2, 0, 0), bad);
+    EXPECT_EQ(r.status, ScalingStatus::kInvalidInput) << bad;
+    EXPECT_EQ(r.alpha, 0.0);
   }
 }
 
