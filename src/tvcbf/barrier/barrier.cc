@@ -1,0 +1,131 @@
+#include "tvcbf/barrier/barrier.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace tvcbf {
+namespace {
+
+void Require(bool ok, const char* where, const char* field, double value, const char* what) {
+  if (ok) return;
+  std::ostringstream os;
+  os.precision(17);
+  os << where << "." << field << " " << what << ", got " << value;
+  throw std::invalid_argument(os.str());
+}
+
+// h at the obstacle position p (orientation of the mean), with inflation s.
+ScalingResult At(const Shape& robot, const Pose& X_WR, const Shape& obstacle, const Pose& X_WO,
+                 const Eigen::Vector3d& p, double s, const ScalingSettings& settings) {
+  return ComputeScaling(robot, X_WR, 1.0, obstacle, Pose(p, X_WO.R_WB), s, settings);
+}
+
+}  // namespace
+
+void Validate(const BarrierParams& p, const char* where) {
+  Require(std::isfinite(p.gamma) && p.gamma > 0, where, "gamma", p.gamma, "must be finite and > 0");
+  Require(std::isfinite(p.beta) && p.beta > 0, where, "beta", p.beta, "must be finite and > 0");
+  Require(std::isfinite(p.k) && p.k >= 0, where, "k", p.k, "must be finite and >= 0");
+  Require(std::isfinite(p.b) && p.b >= 0, where, "b", p.b, "must be finite and >= 0");
+}
+
+double ApproachSpeed(const Eigen::Vector3d& p_r, const Eigen::Vector3d& v_r, const Eigen::Vector3d& p_o,
+                     const Eigen::Vector3d& v_o) {
+  const Eigen::Vector3d d = p_r - p_o;
+  const double n = d.norm();
+  if (!(n > 1e-12)) return 0;
+  return (v_o - v_r).dot(d) / n;
+}
+
+Eigen::Vector3d DangerPosition(const Eigen::Vector3d& mu, const Eigen::Matrix3d& Sigma, double k,
+                               const Eigen::Vector3d& g) {
+  const double gn = g.norm();
+  if (!(k > 0) || !(gn > 0) || !std::isfinite(gn)) return mu;
+  const Eigen::Vector3d d = -g / gn;
+  const Eigen::LLT<Eigen::Matrix3d> llt(Sigma);
+  if (llt.info() != Eigen::Success) return mu;
+  const double q = d.dot(llt.solve(d));
+  if (!(q > 0) || !std::isfinite(q)) return mu;
+  return mu + (k / std::sqrt(q)) * d;
+}
+
+PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Shape& obstacle,
+                         const ObstacleState& os, const PairOptions& opt) {
+  PairBarrier out;
+  const BarrierParams& prm = opt.params;
+  const Eigen::Vector3d& mu = os.X_WO.p_WB;
+  out.a_v = ApproachSpeed(rs.X_WR.p_WB, rs.v_WR, mu, os.v_WO);
+  out.s_a = prm.b > 0 ? std::max(1.0, prm.b * out.a_v) : 1.0;
+  if (!std::isfinite(out.s_a)) out.s_a = 1.0;
+
+  ScalingResult r = At(robot, rs.X_WR, obstacle, os.X_WO, mu, out.s_a, opt.scaling);
+  out.p_D = mu;
+  if (r.ok() && prm.k > 0) {
+    const Eigen::Vector3d pD = DangerPosition(mu, os.Sigma_p, prm.k, r.grad_B.head<3>());
+    ScalingResult rD = At(robot, rs.X_WR, obstacle, os.X_WO, pD, out.s_a, opt.scaling);
+    if (rD.ok()) {
+      out.p_D = pD;
+      r = rD;
+    }
+    if (opt.danger == DangerMode::kExact && out.p_D != mu) {
+      // Minimise h over {p : (p - mu)^T Sigma^-1 (p - mu) <= k^2}: the linear
+      // model's minimiser on the ellipsoid is mu - k Sigma g / sqrt(g^T Sigma g);
+      // move towards it with backtracking, accepting only decreases of h (so
+      // the result is never worse than the paper's construction).
+      for (int it = 0; it < opt.exact_iterations; ++it) {
+        const Eigen::Vector3d g = r.grad_B.head<3>();
+        const Eigen::Vector3d Sg = os.Sigma_p * g;
+        const double q = g.dot(Sg);
+        if (!(q > 0)) break;
+        const Eigen::Vector3d target = mu - (prm.k / std::sqrt(q)) * Sg;
+        bool improved = false;
+        for (double t = 1.0; t > 1.0 / 64; t *= 0.5) {
+          const Eigen::Vector3d p = out.p_D + t * (target - out.p_D);
+          const ScalingResult rt = At(robot, rs.X_WR, obstacle, os.X_WO, p, out.s_a, opt.scaling);
+          if (rt.ok() && rt.alpha < r.alpha - 1e-12 * std::max(1.0, r.alpha)) {
+            r = rt;
+            out.p_D = p;
+            improved = true;
+            break;
+          }
+        }
+        if (!improved) break;
+      }
+    }
+  }
+  if (!r.ok()) {
+    out.status = PairStatus::kScalingFailed;
+    out.alpha = 0;
+    out.h = -prm.beta;
+    return out;
+  }
+  out.status = PairStatus::kOk;
+  out.alpha = r.alpha;
+  out.h = r.alpha - prm.beta;
+  out.grad_robot = r.grad_A;
+  out.grad_obstacle = r.grad_B;
+  switch (opt.dhdt) {
+    case DhDtMode::kStatic: out.dhdt = 0; break;
+    case DhDtMode::kFiniteDifference:
+      if (os.fd_dt > 0 && std::isfinite(os.fd_dt)) {
+        // The same danger offset applied to the predicted mean.
+        const Eigen::Vector3d p_next = os.X_WO_next.p_WB + (out.p_D - mu);
+        const ScalingResult rn = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(p_next, os.X_WO_next.R_WB),
+                                                out.s_a, opt.scaling);
+        if (rn.ok()) {
+          out.dhdt = (rn.alpha - r.alpha) / os.fd_dt;
+          break;
+        }
+      }
+      [[fallthrough]];
+    case DhDtMode::kAnalytic:
+      out.dhdt = r.grad_B.head<3>().dot(os.v_WO) + r.grad_B.tail<3>().dot(os.w_WO);
+      break;
+  }
+  return out;
+}
+
+}  // namespace tvcbf

@@ -1,0 +1,105 @@
+#pragma once
+// Time-varying barrier for one robot primitive x obstacle primitive pair
+// (paper sections sec:method-tvcbf, sec:measurement_noise, sec:method-actuation):
+//
+//   h = alpha*(robot primitive, obstacle primitive scaled by s_a at psi_D) - beta
+//
+// with
+//   s_a   = max(1, b a_v),  a_v = (v_o - v_r)^T (p_r - p_o) / |p_r - p_o|
+//           (actuation-aware inflation about the obstacle's own origin; off when b = 0),
+//   psi_D = (p_D, R_mean), p_D = mu_p + k d / sqrt(d^T Sigma_p^-1 d)
+//           (noise-aware "most dangerous" pose on the k-Mahalanobis ellipsoid; off
+//           when k = 0). d is the unit direction that DECREASES h, i.e. moves the
+//           obstacle towards the robot: d = -grad_{p_o} h / |grad_{p_o} h| at the mean
+//           (the paper leaves the sign implicit; this is the choice that makes
+//           Theorem 1's bound meaningful).
+//
+// The TVCBF constraint (eq:tvcbf-constraint) for the pair is
+//   (dh/dx) xdot + dh/dt >= -gamma h,
+// with dh/dx = grad_A^T J for the primitive's world-aligned Jacobian J (twist
+// [v; w] = J u) and dh/dt = grad_B . [v_o; w_o] (analytic), a finite difference
+// over the estimator's prediction, or 0 (static, time-invariant CBF).
+
+#include <cstdint>
+
+#include "tvcbf/collision/scaling.h"
+
+namespace tvcbf {
+
+/// Barrier parameters (paper: gamma = 1, beta = 1.03 in all experiments).
+struct BarrierParams {
+  double gamma = 1.0;  ///< class-K gain in dh/dt >= -gamma h
+  double beta = 1.03;  ///< offset: h = alpha* - beta
+  double k = 0.0;      ///< Mahalanobis radius of psi_D; 0 disables the noise-aware pose
+  double b = 0.0;      ///< inflation gain of s_a = max(1, b a_v); 0 disables inflation
+};
+/// Throws std::invalid_argument naming the field and value if a parameter is
+/// out of range (gamma > 0, beta > 0, k >= 0, b >= 0, all finite).
+void Validate(const BarrierParams& params, const char* where = "barrier");
+
+enum class DhDtMode : std::uint8_t {
+  kAnalytic,          ///< grad_B . [v_o; w_o] from the estimated twist
+  kFiniteDifference,  ///< (h(psi(t + dt)) - h(psi(t))) / dt over the estimator's prediction
+  kStatic,            ///< dh/dt = 0 (time-invariant CBF)
+};
+
+enum class DangerMode : std::uint8_t {
+  kPaper,  ///< eq:p_danger along the descent direction of h
+  kExact,  ///< iterative minimisation of h over the k-ellipsoid (Theorem 1), started from kPaper
+};
+
+/// The obstacle as the estimator sees it at the current time.
+struct ObstacleState {
+  Pose X_WO;                                          ///< mean pose
+  Eigen::Vector3d v_WO = Eigen::Vector3d::Zero();     ///< linear velocity of the origin
+  Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();     ///< angular velocity (world)
+  Eigen::Matrix3d Sigma_p = Eigen::Matrix3d::Zero();  ///< position covariance (used when k > 0)
+  /// Predicted mean pose at t + fd_dt (used by kFiniteDifference only).
+  Pose X_WO_next;
+  double fd_dt = 0;
+};
+
+/// The robot primitive's pose and velocity.
+struct PrimitiveState {
+  Pose X_WR;
+  Eigen::Vector3d v_WR = Eigen::Vector3d::Zero();  ///< velocity of the primitive's origin (for a_v)
+};
+
+struct PairOptions {
+  BarrierParams params;
+  DhDtMode dhdt = DhDtMode::kAnalytic;
+  DangerMode danger = DangerMode::kPaper;
+  int exact_iterations = 8;  ///< kExact: maximum refinement iterations
+  ScalingSettings scaling;
+};
+
+enum class PairStatus : std::uint8_t { kOk, kScalingFailed };
+
+struct PairBarrier {
+  PairStatus status = PairStatus::kScalingFailed;
+  double h = 0;                                      ///< alpha* - beta at psi_D with s_a
+  double alpha = 0;
+  double dhdt = 0;                                   ///< partial dh/dt
+  Vector6d grad_robot = Vector6d::Zero();            ///< dh/d pose of the robot primitive
+  Vector6d grad_obstacle = Vector6d::Zero();         ///< dh/d pose of the obstacle (at psi_D)
+  double a_v = 0;                                    ///< approach speed
+  double s_a = 1;                                    ///< inflation used
+  Eigen::Vector3d p_D = Eigen::Vector3d::Zero();     ///< obstacle position used (= mean if k = 0)
+};
+
+/// Evaluates the barrier of one pair. Allocation-free. On a scaling failure the
+/// status says so and h is a conservative -beta (alpha = 0: treated as collision).
+PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& robot_state, const Shape& obstacle,
+                         const ObstacleState& obstacle_state, const PairOptions& options);
+
+/// The noise-aware position p_D of eq:p_danger for a descent direction of h
+/// given as the position gradient g = dh/dp_o: p_D = mu + k d / sqrt(d^T Sigma^-1 d),
+/// d = -g / |g|. Returns mu if g = 0, k = 0 or Sigma is not positive definite.
+Eigen::Vector3d DangerPosition(const Eigen::Vector3d& mu, const Eigen::Matrix3d& Sigma, double k,
+                               const Eigen::Vector3d& g);
+
+/// Actuation-aware inflation: a_v and s_a = max(1, b a_v).
+double ApproachSpeed(const Eigen::Vector3d& p_r, const Eigen::Vector3d& v_r, const Eigen::Vector3d& p_o,
+                     const Eigen::Vector3d& v_o);
+
+}  // namespace tvcbf

@@ -1,0 +1,173 @@
+#include "tvcbf/barrier/barrier.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "test_shapes.h"
+
+namespace tvcbf {
+namespace {
+
+using testing::AllTestShapes;
+using testing::PoseSampler;
+
+Pose At(double x, double y, double z) { return Pose(Eigen::Vector3d(x, y, z), Eigen::Matrix3d::Identity()); }
+
+TEST(Barrier, ApproachSpeedAndInflation) {
+  // Paper's moving circles: robot at (-5, -0.5), obstacle at (5, 0) moving at -4 m/s.
+  const Eigen::Vector3d pr(-5, -0.5, 0), po(5, 0, 0), vo(-4, 0, 0);
+  const double av = ApproachSpeed(pr, Eigen::Vector3d::Zero(), po, vo);
+  EXPECT_NEAR(av, 4 * 10 / std::hypot(10, 0.5), 1e-12);
+  EXPECT_NEAR(ApproachSpeed(pr, Eigen::Vector3d::Zero(), po, -vo), -av, 1e-12);  // receding
+  // The robot moving towards the obstacle adds to the approach speed.
+  EXPECT_NEAR(ApproachSpeed(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 0), po, vo), 5.0, 1e-12);
+
+  PairOptions opt;
+  opt.params.b = 1.0;
+  PrimitiveState rs{Pose(pr, Eigen::Matrix3d::Identity()), Eigen::Vector3d::Zero()};
+  ObstacleState os;
+  os.X_WO = Pose(po, Eigen::Matrix3d::Identity());
+  os.v_WO = vo;
+  const PairBarrier pb = EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.5), os, opt);
+  ASSERT_EQ(pb.status, PairStatus::kOk);
+  EXPECT_NEAR(pb.s_a, av, 1e-12);
+  // Sphere-sphere with the obstacle inflated by s_a about its centre.
+  EXPECT_NEAR(pb.alpha, (pr - po).norm() / (0.5 + 1.5 * av), 1e-9);
+  EXPECT_NEAR(pb.h, pb.alpha - 1.03, 1e-15);
+  // Receding: no inflation.
+  os.v_WO = -vo;
+  EXPECT_EQ(EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.5), os, opt).s_a, 1.0);
+  // b = 0 disables it.
+  os.v_WO = vo;
+  opt.params.b = 0;
+  EXPECT_EQ(EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.5), os, opt).s_a, 1.0);
+}
+
+// psi_D lies on the k-ellipsoid, lowers h, and the exact option lowers it further.
+TEST(Barrier, DangerPoseOnEllipsoidAndDecreasesH) {
+  const auto shapes = AllTestShapes();
+  PoseSampler rng(21);
+  int strict_improvements = 0, cases = 0;
+  for (const auto& R : shapes) {
+    for (const auto& O : shapes) {
+      SCOPED_TRACE(R.name + " vs " + O.name);
+      for (int t = 0; t < 4; ++t) {
+        PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
+        ObstacleState os;
+        os.X_WO = rng.Random(Eigen::Vector3d(1.5, 0, 0), 0.5);
+        Eigen::Matrix3d L = Eigen::Matrix3d::Random() * 0.1;
+        os.Sigma_p = L * L.transpose() + 0.002 * Eigen::Matrix3d::Identity();
+        PairOptions opt;
+        const PairBarrier mean = EvaluatePair(R.shape, rs, O.shape, os, opt);
+        opt.params.k = 2.0;
+        const PairBarrier paper = EvaluatePair(R.shape, rs, O.shape, os, opt);
+        opt.danger = DangerMode::kExact;
+        const PairBarrier exact = EvaluatePair(R.shape, rs, O.shape, os, opt);
+        ASSERT_EQ(mean.status, PairStatus::kOk);
+        ASSERT_EQ(paper.status, PairStatus::kOk);
+        ASSERT_EQ(exact.status, PairStatus::kOk);
+        const Eigen::Vector3d e = paper.p_D - os.X_WO.p_WB;
+        EXPECT_NEAR(std::sqrt(e.dot(os.Sigma_p.ldlt().solve(e))), 2.0, 1e-9);
+        const Eigen::Vector3d ex = exact.p_D - os.X_WO.p_WB;
+        EXPECT_LE(std::sqrt(ex.dot(os.Sigma_p.ldlt().solve(ex))), 2.0 + 1e-9);
+        EXPECT_LE(paper.h, mean.h + 1e-12);
+        EXPECT_LE(exact.h, paper.h + 1e-12);
+        strict_improvements += exact.h < paper.h - 1e-9;
+        ++cases;
+      }
+    }
+  }
+  // The exact worst case is found strictly lower on anisotropic covariances.
+  EXPECT_GT(strict_improvements, cases / 10);
+}
+
+TEST(Barrier, DangerDirectionMovesObstacleTowardsRobot) {
+  // Isotropic covariance, spheres: p_D is k sigma closer along the centre line.
+  PrimitiveState rs{At(0, 0, 0), Eigen::Vector3d::Zero()};
+  ObstacleState os;
+  os.X_WO = At(3, 4, 0);
+  os.Sigma_p = 0.25 * Eigen::Matrix3d::Identity();  // sigma = 0.5
+  PairOptions opt;
+  opt.params.k = 1.5;
+  const PairBarrier pb = EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.0), os, opt);
+  EXPECT_TRUE((pb.p_D - Eigen::Vector3d(3, 4, 0) * (1 - 0.75 / 5)).norm() < 1e-9) << pb.p_D.transpose();
+  EXPECT_NEAR(pb.alpha, (5 - 0.75) / 1.5, 1e-9);
+}
+
+// dh/dt from the estimated twist matches a finite difference of h along the
+// obstacle's motion, for translation and rotation, on every pair.
+TEST(Barrier, AnalyticDhDtMatchesMotion) {
+  const auto shapes = AllTestShapes();
+  PoseSampler rng(8);
+  for (const auto& R : shapes) {
+    for (const auto& O : shapes) {
+      SCOPED_TRACE(R.name + " vs " + O.name);
+      PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
+      ObstacleState os;
+      os.X_WO = rng.Random(Eigen::Vector3d(1.2, 0.3, 0), 0.3);
+      os.v_WO = rng.Gaussian3(1.0);
+      os.w_WO = rng.Gaussian3(1.0);
+      PairOptions opt;
+      opt.scaling.tolerance = 1e-14;
+      const PairBarrier pb = EvaluatePair(R.shape, rs, O.shape, os, opt);
+      ASSERT_EQ(pb.status, PairStatus::kOk);
+      const double dt = 1e-6;
+      Vector6d step;
+      step << os.v_WO * dt, os.w_WO * dt;
+      ObstacleState fwd = os, bwd = os;
+      fwd.X_WO = os.X_WO.Perturbed(step);
+      bwd.X_WO = os.X_WO.Perturbed(-step);
+      const double fd = (EvaluatePair(R.shape, rs, O.shape, fwd, opt).h - EvaluatePair(R.shape, rs, O.shape, bwd, opt).h) /
+                        (2 * dt);
+      EXPECT_NEAR(pb.dhdt, fd, 1e-4 * (1 + std::abs(fd)));
+
+      // The finite-difference mode over the prediction agrees too.
+      PairOptions fdo = opt;
+      fdo.dhdt = DhDtMode::kFiniteDifference;
+      ObstacleState pred = os;
+      pred.fd_dt = 1e-5;
+      Vector6d s2;
+      s2 << os.v_WO * pred.fd_dt, os.w_WO * pred.fd_dt;
+      pred.X_WO_next = os.X_WO.Perturbed(s2);
+      EXPECT_NEAR(EvaluatePair(R.shape, rs, O.shape, pred, fdo).dhdt, pb.dhdt, 1e-3 * (1 + std::abs(pb.dhdt)));
+
+      PairOptions st = opt;
+      st.dhdt = DhDtMode::kStatic;
+      EXPECT_EQ(EvaluatePair(R.shape, rs, O.shape, os, st).dhdt, 0.0);
+    }
+  }
+}
+
+TEST(Barrier, ParamsValidation) {
+  BarrierParams p;
+  EXPECT_NO_THROW(Validate(p));
+  p.beta = -1;
+  try {
+    Validate(p, "obstacles[2]");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacles[2].beta"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << e.what();
+  }
+  p = BarrierParams{};
+  p.k = std::nan("");
+  EXPECT_THROW(Validate(p), std::invalid_argument);
+  p = BarrierParams{};
+  p.gamma = 0;
+  EXPECT_THROW(Validate(p), std::invalid_argument);
+}
+
+TEST(Barrier, ScalingFailureIsConservative) {
+  PrimitiveState rs{At(0, 0, 0), Eigen::Vector3d::Zero()};
+  rs.X_WR.p_WB.x() = std::nan("");
+  ObstacleState os;
+  os.X_WO = At(2, 0, 0);
+  const PairBarrier pb = EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.0), os, PairOptions{});
+  EXPECT_EQ(pb.status, PairStatus::kScalingFailed);
+  EXPECT_EQ(pb.h, -1.03);
+  EXPECT_TRUE(pb.grad_robot.allFinite());
+}
+
+}  // namespace
+}  // namespace tvcbf
