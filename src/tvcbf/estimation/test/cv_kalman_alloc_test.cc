@@ -1,0 +1,93 @@
+// Proves that the per-tick calls of CvKalmanFilter (Initialize, Predict,
+// Update on every status path, PredictAt and the queries) allocate no heap
+// memory after construction, by counting calls to the global allocation
+// functions (replaced below for this test binary only).
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tvcbf/estimation/cv_kalman.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+thread_local bool g_counting = false;
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace tvcbf {
+namespace {
+
+TEST(CvKalmanAllocation, CountingWorks) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* v = new std::vector<double>(100);
+  g_counting = false;
+  delete v;
+  EXPECT_GE(g_allocations.load(), 1);
+}
+
+TEST(CvKalmanAllocation, NoHeapAllocationPerTick) {
+  CvKalmanSettings settings;
+  settings.measurement_covariance << 0.0025, 0.0005, 0, 0.0005, 0.0025, 0, 0, 0, 0.004;
+  settings.process_noise_density = Eigen::Vector3d(0.5, 1.0, 0.2).asDiagonal();
+  settings.gate_chi2 = 16.27;
+  CvKalmanFilter filter(settings);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double sum = 0;
+  g_allocations = 0;
+  g_counting = true;
+  for (int track = 0; track < 3; ++track) {
+    // First tick initialises through Update (or Initialize with a velocity).
+    if (track == 1) {
+      filter.Initialize(0.0, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.2, 0, 0));
+    } else {
+      filter.Update(0.0, Eigen::Vector3d(0, 0, 1));
+    }
+    for (int k = 1; k <= 500; ++k) {
+      const double t = 0.02 * k;
+      const Eigen::Vector3d z(0.3 * t + 0.01 * std::sin(17.0 * k), -0.1 * t + 0.01 * std::cos(13.0 * k), 1.0);
+      if (k % 5 == 0) {
+        filter.Predict(t);  // coast
+      } else {
+        sum += static_cast<int>(filter.Update(t, z));
+      }
+      if (k % 50 == 0) {
+        sum += static_cast<int>(filter.Update(t, z + Eigen::Vector3d(5, 0, 0)));  // outlier
+        sum += static_cast<int>(filter.Update(t - 1.0, z));                       // out of order
+        sum += static_cast<int>(filter.Update(t, Eigen::Vector3d(nan, 0, 0)));    // invalid
+        sum += filter.Predict(t - 1.0);
+      }
+      if (const auto ahead = filter.PredictAt(t + 0.01)) {
+        sum += ahead->position().sum() + ahead->position_covariance().trace() + ahead->covariance.trace();
+      }
+      sum += filter.position().sum() + filter.velocity().sum() + filter.position_covariance().trace() +
+             filter.covariance().trace() + filter.mean().sum() + filter.time();
+    }
+    filter.Reset();
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
+}
+
+}  // namespace
+}  // namespace tvcbf

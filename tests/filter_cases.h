@@ -1,0 +1,118 @@
+#pragma once
+// Two fixed safety-filter workloads shared by the allocation test and the
+// benchmark: the paper's moving rectangle (one sphere vs one box, 2 inputs,
+// with the estimator) and an arm-sized case (7 primitives x 2 boxes, 7 inputs).
+
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "tvcbf/estimation/cv_kalman.h"
+#include "tvcbf/filter/safety_filter.h"
+
+namespace tvcbf::testing {
+
+struct FilterCase {
+  SafetyFilter filter;
+  std::vector<RobotPrimitiveState> robot;
+  std::vector<ObstacleState> obstacles;
+  std::vector<CvKalmanFilter> estimators;
+  Eigen::VectorXd u_ref;
+  std::vector<Eigen::Vector3d> true_position, true_velocity;
+  double t = 0, dt = 0.01;
+  std::mt19937 rng{1};
+  std::normal_distribution<double> noise{0.0, 1.0};
+  double noise_std = 0.05;
+
+  // One tick: measure (noisy), update each estimator, predict one step ahead
+  // for psi and its covariance, run the filter.
+  const FilterOutput& Tick() {
+    t += dt;
+    for (size_t j = 0; j < obstacles.size(); ++j) {
+      true_position[j] += dt * true_velocity[j];
+      const Eigen::Vector3d z = true_position[j] + noise_std * Eigen::Vector3d(noise(rng), noise(rng), 0);
+      CvKalmanFilter& kf = estimators[j];
+      if (!kf.initialized()) {
+        kf.Initialize(t, z);
+      } else {
+        kf.Update(t, z);
+      }
+      const auto pred = kf.PredictAt(t + dt);
+      const CvKalmanEstimate& e = pred ? *pred : kf.estimate();
+      obstacles[j].X_WO.p_WB = e.position();
+      obstacles[j].v_WO = e.velocity();
+      obstacles[j].Sigma_p = e.position_covariance();
+    }
+    return filter.Step(robot, obstacles, u_ref);
+  }
+};
+
+inline CvKalmanSettings PlanarKalman(double noise_std) {
+  CvKalmanSettings s;
+  s.measurement_covariance = noise_std * noise_std * Eigen::Matrix3d::Identity();
+  s.measurement_covariance(2, 2) = 1e-6;  // planar: z is known
+  s.process_noise_density = 0.1 * Eigen::Matrix3d::Identity();
+  return s;
+}
+
+inline FilterCase RectangleCase() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  (void)kInf;
+  SafetyFilterConfig c;
+  c.num_inputs = 2;
+  c.u_min = Eigen::Vector2d(-1, -1);
+  c.u_max = Eigen::Vector2d(1, 1);
+  ObstacleModel box;
+  box.shapes = {Shape::Box({3, 0.4, 2})};
+  box.params.k = 1;
+  box.params.b = 1;
+  FilterCase fc{SafetyFilter(c, {Shape::Sphere(0.5)}, {box}), {}, {}, {}, Eigen::Vector2d(2, 0), {}, {}};
+  RobotPrimitiveState r;
+  r.state.X_WR = Pose(Eigen::Vector3d(-1.0, -0.5, 0), Eigen::Matrix3d::Identity());
+  r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
+  r.J(0, 0) = 1;
+  r.J(1, 1) = 1;
+  fc.robot = {r};
+  fc.obstacles.resize(1);
+  fc.estimators = {CvKalmanFilter(PlanarKalman(0.05))};
+  fc.true_position = {Eigen::Vector3d(2.0, 0, 0)};
+  fc.true_velocity = {Eigen::Vector3d(-4, 0, 0)};
+  return fc;
+}
+
+inline FilterCase ArmSizedCase() {
+  SafetyFilterConfig c;
+  c.num_inputs = 7;
+  c.u_min = -Eigen::VectorXd::Constant(7, 1.5);
+  c.u_max = Eigen::VectorXd::Constant(7, 1.5);
+  ObstacleModel a, b;
+  a.shapes = {Shape::Box({0.23, 0.25, 0.21})};
+  b.shapes = {Shape::Box({0.23, 0.25, 0.21})};
+  a.params.k = b.params.k = 3;
+  a.params.b = b.params.b = 1;
+  std::vector<Shape> prims = {Shape::Capsule(0.09, 0.15), Shape::Capsule(0.09, 0.12), Shape::Capsule(0.09, 0.10),
+                              Shape::Capsule(0.055, 0.14), Shape::Capsule(0.08, 0.06), Shape::Capsule(0.07, 0.14),
+                              Shape::Sphere(0.12)};
+  FilterCase fc{SafetyFilter(c, prims, {a, b}), {}, {}, {}, Eigen::VectorXd::Constant(7, 0.3), {}, {}};
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n;
+  for (int i = 0; i < 7; ++i) {
+    RobotPrimitiveState r;
+    const Eigen::Vector4d q(n(rng), n(rng), n(rng), n(rng));
+    r.state.X_WR = Pose::FromPositionQuaternion(Eigen::Vector3d(0.3, 0.05 * i, 0.3 + 0.1 * i), q);
+    r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 7);
+    for (int k = 0; k <= i; ++k) r.J.col(k) << 0.3 * n(rng), 0.3 * n(rng), 0.3 * n(rng), n(rng), n(rng), n(rng);
+    fc.robot.push_back(r);
+  }
+  fc.obstacles.resize(2);
+  for (auto& o : fc.obstacles) o.X_WO = Pose(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  CvKalmanSettings ks;
+  ks.measurement_covariance = 0.002 * 0.002 * Eigen::Matrix3d::Identity();
+  fc.estimators = {CvKalmanFilter(ks), CvKalmanFilter(ks)};
+  fc.noise_std = 0.002;
+  fc.true_position = {Eigen::Vector3d(0.7, -0.4, 0.1), Eigen::Vector3d(0.7, 0.4, 0.1)};
+  fc.true_velocity = {Eigen::Vector3d(-0.3, 0.3, 0.5), Eigen::Vector3d(-0.3, -0.3, 0.5)};
+  return fc;
+}
+
+}  // namespace tvcbf::testing
