@@ -22,8 +22,8 @@ void BM_FilterTick(benchmark::State& state, tvcbf::testing::FilterCase (*make)()
     fallback += out.status == tvcbf::FilterStatus::kFallback;
     benchmark::DoNotOptimize(out.u.data());
   }
-  state.counters["relaxed"] = relaxed;
-  state.counters["fallback"] = fallback;
+  state.counters["relaxed_fraction"] = benchmark::Counter(relaxed, benchmark::Counter::kAvgIterations);
+  state.counters["fallback_fraction"] = benchmark::Counter(fallback, benchmark::Counter::kAvgIterations);
 }
 
 BENCHMARK_CAPTURE(BM_FilterTick, rectangle_1x1_2inputs, &tvcbf::testing::RectangleCase);

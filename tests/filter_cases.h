@@ -43,7 +43,14 @@ struct FilterCase {
       obstacles[j].v_WO = e.velocity();
       obstacles[j].Sigma_p = e.position_covariance();
     }
-    return filter.Step(robot, obstacles, u_ref);
+    const FilterOutput& out = filter.Step(robot, obstacles, u_ref);
+    // Move every primitive by its twist J u over the tick (the plant).
+    for (RobotPrimitiveState& r : robot) {
+      Vector6d twist = r.J * out.u;
+      r.state.v_WR = twist.head<3>();
+      r.state.X_WR = r.state.X_WR.Perturbed(dt * twist);
+    }
+    return out;
   }
 };
 
@@ -64,18 +71,19 @@ inline FilterCase RectangleCase() {
   c.u_max = Eigen::Vector2d(1, 1);
   ObstacleModel box;
   box.shapes = {Shape::Box({3, 0.4, 2})};
-  box.params.k = 1;
-  box.params.b = 1;
+  box.params = BarrierParams{};
+  box.params->k = 1;  // the paper's rectangle: k = 1, b = 1
+  box.params->b = 1;
   FilterCase fc{SafetyFilter(c, {Shape::Sphere(0.5)}, {box}), {}, {}, {}, Eigen::Vector2d(2, 0), {}, {}};
   RobotPrimitiveState r;
-  r.state.X_WR = Pose(Eigen::Vector3d(-1.0, -0.5, 0), Eigen::Matrix3d::Identity());
+  r.state.X_WR = Pose(Eigen::Vector3d(-5.0, -0.5, 0), Eigen::Matrix3d::Identity());  // the paper's start
   r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
   r.J(0, 0) = 1;
   r.J(1, 1) = 1;
   fc.robot = {r};
   fc.obstacles.resize(1);
   fc.estimators = {CvKalmanFilter(PlanarKalman(0.05))};
-  fc.true_position = {Eigen::Vector3d(2.0, 0, 0)};
+  fc.true_position = {Eigen::Vector3d(5.0, 0, 0)};
   fc.true_velocity = {Eigen::Vector3d(-4, 0, 0)};
   return fc;
 }
@@ -88,8 +96,8 @@ inline FilterCase ArmSizedCase() {
   ObstacleModel a, b;
   a.shapes = {Shape::Box({0.23, 0.25, 0.21})};
   b.shapes = {Shape::Box({0.23, 0.25, 0.21})};
-  a.params.k = b.params.k = 3;
-  a.params.b = b.params.b = 1;
+  c.params.k = 3;  // the paper's two-box case: k = 3, b = 1 (global)
+  c.params.b = 1;
   std::vector<Shape> prims = {Shape::Capsule(0.09, 0.15), Shape::Capsule(0.09, 0.12), Shape::Capsule(0.09, 0.10),
                               Shape::Capsule(0.055, 0.14), Shape::Capsule(0.08, 0.06), Shape::Capsule(0.07, 0.14),
                               Shape::Sphere(0.12)};
@@ -110,8 +118,8 @@ inline FilterCase ArmSizedCase() {
   ks.measurement_covariance = 0.002 * 0.002 * Eigen::Matrix3d::Identity();
   fc.estimators = {CvKalmanFilter(ks), CvKalmanFilter(ks)};
   fc.noise_std = 0.002;
-  fc.true_position = {Eigen::Vector3d(0.7, -0.4, 0.1), Eigen::Vector3d(0.7, 0.4, 0.1)};
-  fc.true_velocity = {Eigen::Vector3d(-0.3, 0.3, 0.5), Eigen::Vector3d(-0.3, -0.3, 0.5)};
+  fc.true_position = {Eigen::Vector3d(1.0, -0.6, -0.3), Eigen::Vector3d(1.0, 0.6, -0.3)};
+  fc.true_velocity = {Eigen::Vector3d(-0.2, 0.2, 0.3), Eigen::Vector3d(-0.2, -0.2, 0.3)};
   return fc;
 }
 

@@ -68,9 +68,11 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
   if (!std::isfinite(config_.relaxation_weight) || !(config_.relaxation_weight > 0)) {
     Fail("relaxation_weight", "must be finite and > 0, got " + std::to_string(config_.relaxation_weight));
   }
+  Validate(config_.params, "safety_filter.params");
   for (size_t j = 0; j < obstacles_.size(); ++j) {
     const std::string where = "obstacles[" + std::to_string(j) + "]";
-    Validate(obstacles_[j].params, where.c_str());
+    if (!obstacles_[j].params) obstacles_[j].params = config_.params;
+    Validate(*obstacles_[j].params, where.c_str());
     if (!obstacles_[j].X_OP.empty() && obstacles_[j].X_OP.size() != obstacles_[j].shapes.size()) {
       Fail(where + ".X_OP", "must be empty or have one pose per shape");
     }
@@ -141,7 +143,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
     for (size_t j = 0; j < obstacles_.size(); ++j) {
       const ObstacleModel& model = obstacles_[j];
       const ObstacleState& body = obstacles[j];
-      opt.params = model.params;
+      opt.params = *model.params;
       for (size_t l = 0; l < model.shapes.size(); ++l, ++k) {
         // The primitive's pose and motion from the body's.
         ObstacleState prim = body;
@@ -154,7 +156,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
         pb = EvaluatePair(robot_[i], rp.state, model.shapes[l], prim, opt);
         // grad_robot^T J u >= -gamma h - dh/dt
         C_.row(k).noalias() = pb.grad_robot.transpose() * rp.J;
-        l_[k] = -model.params.gamma * pb.h - pb.dhdt;
+        l_[k] = -model.params->gamma * pb.h - pb.dhdt;
       }
     }
   }

@@ -20,6 +20,7 @@
 // allocates nothing.
 
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -32,11 +33,12 @@ namespace tvcbf {
 struct ObstacleModel {
   std::vector<Shape> shapes;
   std::vector<Pose> X_OP;  ///< empty: every primitive at the obstacle origin
-  BarrierParams params;    ///< this obstacle's gamma, beta, k, b
+  std::optional<BarrierParams> params;  ///< this obstacle's gamma, beta, k, b; unset: the global ones
 };
 
 struct SafetyFilterConfig {
   int num_inputs = 2;
+  BarrierParams params;          ///< global gamma, beta, k, b (an obstacle may override them)
   Eigen::VectorXd u_min, u_max;  ///< size num_inputs; +-infinity allowed
   Eigen::VectorXd weights;       ///< diagonal of W (> 0); empty: all ones
   DhDtMode dhdt = DhDtMode::kAnalytic;

@@ -79,8 +79,8 @@ TEST(SafetyFilter, SolutionSatisfiesRowsAndBounds) {
   SafetyFilterConfig c = PlanarConfig(-1, 1, -1, 1);
   ObstacleModel box;
   box.shapes = {Shape::Box({3, 0.4, 2})};
-  box.params.k = 1;
-  box.params.b = 1;
+  c.params.k = 1;  // global parameters, used by obstacles that set none
+  c.params.b = 1;
   SafetyFilter f(c, {Shape::Sphere(0.5)}, {box});
   std::vector<RobotPrimitiveState> robot{Planar({-1.5, -0.5, 0}, {0.5, 0})};
   std::vector<ObstacleState> obs(1);
@@ -94,7 +94,7 @@ TEST(SafetyFilter, SolutionSatisfiesRowsAndBounds) {
   const PairBarrier& pb = out.pairs[0];
   const double lhs = (pb.grad_robot.transpose() * robot[0].J * out.u)(0);
   if (out.status == FilterStatus::kOk) {
-    EXPECT_GE(lhs, -box.params.gamma * pb.h - pb.dhdt - 1e-7);
+    EXPECT_GE(lhs, -c.params.gamma * pb.h - pb.dhdt - 1e-7);
     // u_ref = (2, 0) is outside U, so the solution differs from it.
     EXPECT_GT((out.u - Eigen::Vector2d(2, 0)).norm(), 0.5);
   }
@@ -140,6 +140,23 @@ TEST(SafetyFilter, NonFiniteInputGivesFallback) {
   EXPECT_EQ(f.Step(robot, obs, Eigen::Vector2d(1, 0)).status, FilterStatus::kOk);
 }
 
+TEST(SafetyFilter, PerObstacleParamsOverrideGlobal) {
+  SafetyFilterConfig c = PlanarConfig(-1, 1, -1, 1);
+  c.params.beta = 1.03;
+  ObstacleModel plain, strict;
+  plain.shapes = strict.shapes = {Shape::Sphere(1.0)};
+  strict.params = BarrierParams{};
+  strict.params->beta = 2.0;
+  SafetyFilter f(c, {Shape::Sphere(0.5)}, {plain, strict});
+  std::vector<RobotPrimitiveState> robot{Planar({0, 0, 0}, {0, 0})};
+  std::vector<ObstacleState> obs(2);
+  obs[0].X_WO = obs[1].X_WO = Pose(Eigen::Vector3d(6, 0, 0), Eigen::Matrix3d::Identity());
+  const FilterOutput& out = f.Step(robot, obs, Eigen::Vector2d(0, 0));
+  ASSERT_EQ(out.num_pairs, 2);
+  EXPECT_NEAR(out.pairs[0].h, 4.0 - 1.03, 1e-9);
+  EXPECT_NEAR(out.pairs[1].h, 4.0 - 2.0, 1e-9);
+}
+
 TEST(SafetyFilter, ConfigValidationNamesField) {
   ObstacleModel o;
   o.shapes = {Shape::Sphere(1.0)};
@@ -160,7 +177,11 @@ TEST(SafetyFilter, ConfigValidationNamesField) {
   c.u_max = Eigen::Vector3d(1, 1, 1);
   expect(c, "u_max");
   c = PlanarConfig(-1, 1, -1, 1);
-  o.params.gamma = -1;
+  c.params.beta = 0;
+  expect(c, "params.beta");
+  c = PlanarConfig(-1, 1, -1, 1);
+  o.params = BarrierParams{};
+  o.params->gamma = -1;
   expect(c, "obstacles[0].gamma");
 }
 
