@@ -155,14 +155,17 @@ void RegisterAll(const std::vector<Shape>& shapes, std::vector<std::shared_ptr<P
           const std::string name = std::string("BM_Scaling/") + mname + (grad ? "/grad/" : "/alpha/") + pair;
           benchmark::RegisterBenchmark(name.c_str(), [data, settings](benchmark::State& state) {
             int k = 0, failures = 0;
+            double iterations = 0;
             for (auto _ : state) {
               const Config& c = data->configs[k];
               k = (k + 1) % kConfigs;
               ScalingResult r = ComputeScaling(*data->A, c.X_WA, *data->B, c.X_WB, settings);
               failures += !r.ok();
+              iterations += r.iterations;
               benchmark::DoNotOptimize(r);
             }
             state.counters["failures"] = failures;
+            state.counters["iterations_per_call"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
           });
         }
       }

@@ -60,7 +60,31 @@ def parse_args():
     p.add_argument("--min-time", default="0.1",
                    help="--benchmark_min_time per repetition, seconds ('' for the library default 0.5)")
     p.add_argument("--filter", default="", help="--benchmark_filter regex")
+    p.add_argument("--extra", action="append", default=[],
+                   help="another benchmark binary (e.g. build/filter_bench, build/qp_bench) whose medians are "
+                        "appended as a table of their own; repeatable")
     return p.parse_args()
+
+
+def run_extra(binary, args):
+    """Runs another benchmark binary; returns (command, [(name, median_us, counters)])."""
+    binary = os.path.abspath(binary)
+    cmd = [binary, "--benchmark_repetitions=%d" % args.repetitions, "--benchmark_report_aggregates_only=true",
+           "--benchmark_format=json"]
+    if args.min_time:
+        cmd.append("--benchmark_min_time=%s" % args.min_time)
+    print("running: " + " ".join(shlex.quote(c) for c in cmd), file=sys.stderr)
+    data = json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, check=True).stdout.decode())
+    rows = []
+    for b in data.get("benchmarks", []):
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        skip = {"name", "run_name", "run_type", "repetitions", "repetition_index", "threads", "iterations",
+                "real_time", "cpu_time", "time_unit", "aggregate_name", "aggregate_unit", "family_index",
+                "per_family_instance_index"}
+        counters = {k: v for k, v in b.items() if k not in skip and isinstance(v, (int, float))}
+        rows.append((b.get("run_name", b["name"]), b["cpu_time"] * TO_US[b.get("time_unit", "ns")], counters))
+    return " ".join(shlex.quote(c) for c in cmd), rows
 
 
 def default_binary():
@@ -124,9 +148,10 @@ def build_info(binary):
 
 
 def collect(data):
-    """{variant: {(A, B): median_us}}, {variant: {(A, B): failures}}."""
+    """{variant: {(A, B): median_us}}, {variant: {(A, B): failures}}, {variant: {(A, B): mean iterations}}."""
     med = {key: {} for key, _ in VARIANTS}
     fails = {key: {} for key, _ in VARIANTS}
+    iters = {key: {} for key, _ in VARIANTS}
     benchmarks = data.get("benchmarks", [])
     aggregated = any(b.get("run_type") == "aggregate" for b in benchmarks)
     for b in benchmarks:
@@ -146,7 +171,9 @@ def collect(data):
         med[key][pair] = t
         if b.get("failures"):
             fails[key][pair] = b["failures"]
-    return med, fails
+        if "iterations_per_call" in b:
+            iters[key][pair] = b["iterations_per_call"]
+    return med, fails, iters
 
 
 def repetitions(data, default):
@@ -162,7 +189,7 @@ def fmt(us):
     return "%.2f" % us if us < 10 else "%.1f" % us
 
 
-def table(values, types):
+def table(values, types, fmt=fmt):
     lines = ["| A \\ B | " + " | ".join(t.replace("_", " ") for t in types) + " |",
              "|---|" + "---:|" * len(types)]
     for a in types:
@@ -199,7 +226,7 @@ def main():
     if args.save_json:
         with open(args.save_json, "w") as f:
             json.dump(data, f, indent=1)
-    med, fails = collect(data)
+    med, fails, iters = collect(data)
     ctx = data.get("context", {})
     binary = data.get("tvcbf_binary") or (os.path.abspath(args.binary) if args.binary else None)
     build = build_info(binary)
@@ -273,6 +300,23 @@ def main():
             continue
         out.append("## %s\n" % title)
         out.append(table(med[key], FCL_TYPES if key == "fcl" else TYPES))
+        out.append("")
+
+    for key in ("ipm/grad", "raycast/grad"):
+        if iters.get(key):
+            out.append("## Mean iterations per call, %s\n" % key)
+            out.append(table(iters[key], TYPES, fmt=lambda v: "n/a" if v is None else "%.1f" % v))
+            out.append("")
+
+    for extra in args.extra:
+        cmd, rows = run_extra(extra, args)
+        out.append("## %s\n" % os.path.basename(extra))
+        out.append("Median over %d repetitions of the CPU time per call, microseconds. Command:\n\n```\n%s\n```\n"
+                   % (args.repetitions, cmd))
+        out.append("| benchmark | median (us) | counters |")
+        out.append("|---|---:|---|")
+        for name, us, counters in rows:
+            out.append("| %s | %s | %s |" % (name, fmt(us), ", ".join("%s = %.3g" % kv for kv in sorted(counters.items()))))
         out.append("")
 
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)

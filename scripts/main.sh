@@ -6,8 +6,9 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh release
 mkdir -p out
-echo "== scaling engine: benchmark table -> docs/benchmarks.md"
-/usr/bin/python3 scripts/benchmark_table.py --binary build/scaling_bench --output docs/benchmarks.md --save-json out/scaling_bench.json
+echo "== benchmarks (scaling engine, safety-filter tick, QP) -> docs/benchmarks.md"
+/usr/bin/python3 scripts/benchmark_table.py --binary build/scaling_bench --output docs/benchmarks.md --save-json out/scaling_bench.json \
+  --extra build/filter_bench --extra build/qp_bench
 echo "== example query"
 build/tvcbf scaling --input examples/scaling_query.json | tee out/scaling_query_result.json
 echo "main job done: docs/benchmarks.md, out/"
