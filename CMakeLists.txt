@@ -33,6 +33,10 @@ add_library(tvcbf
   src/tvcbf/collision/conic_ipm.cc
   src/tvcbf/collision/support_raycast.cc
   src/tvcbf/collision/scaling.cc
+  src/tvcbf/barrier/barrier.cc
+  src/tvcbf/filter/safety_filter.cc
+  src/tvcbf/qp/dense_qp.cc
+  src/tvcbf/estimation/cv_kalman.cc
 )
 add_library(tvcbf::tvcbf ALIAS tvcbf)
 target_include_directories(tvcbf PUBLIC
@@ -79,6 +83,16 @@ if(TVCBF_BUILD_TESTS)
   # purpose; GCC's inliner then mistakes them for a new/free mismatch.
   target_compile_options(scaling_alloc_test PRIVATE -Wno-mismatched-new-delete)
   tvcbf_add_test(support_raycast_test src/tvcbf/collision/test/support_raycast_test.cc)
+  tvcbf_add_test(dense_qp_test src/tvcbf/qp/test/dense_qp_test.cc)
+  tvcbf_add_test(dense_qp_alloc_test src/tvcbf/qp/test/dense_qp_alloc_test.cc)
+  target_compile_options(dense_qp_alloc_test PRIVATE -Wno-mismatched-new-delete)  # as scaling_alloc_test
+  tvcbf_add_test(barrier_test src/tvcbf/barrier/test/barrier_test.cc)
+  tvcbf_add_test(safety_filter_test src/tvcbf/filter/test/safety_filter_test.cc)
+  tvcbf_add_test(safety_filter_alloc_test src/tvcbf/filter/test/safety_filter_alloc_test.cc)
+  target_compile_options(safety_filter_alloc_test PRIVATE -Wno-mismatched-new-delete)  # as scaling_alloc_test
+  tvcbf_add_test(cv_kalman_test src/tvcbf/estimation/test/cv_kalman_test.cc)
+  tvcbf_add_test(cv_kalman_alloc_test src/tvcbf/estimation/test/cv_kalman_alloc_test.cc)
+  target_compile_options(cv_kalman_alloc_test PRIVATE -Wno-mismatched-new-delete)  # as scaling_alloc_test
 
   # The command-line contract, exercised through the built tool.
   find_program(TVCBF_PYTHON /usr/bin/python3 python3)
@@ -93,5 +107,12 @@ if(TVCBF_BUILD_BENCHMARKS)
   add_executable(scaling_bench bench/scaling_bench.cc)
   target_link_libraries(scaling_bench PRIVATE tvcbf::tvcbf benchmark::benchmark fcl)
   target_include_directories(scaling_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  add_executable(filter_bench bench/filter_bench.cc)
+  target_link_libraries(filter_bench PRIVATE tvcbf::tvcbf benchmark::benchmark)
+  target_include_directories(filter_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_compile_options(filter_bench PRIVATE ${TVCBF_WARNINGS})
   target_compile_options(scaling_bench PRIVATE ${TVCBF_WARNINGS})
+  add_executable(qp_bench bench/qp_bench.cc)
+  target_link_libraries(qp_bench PRIVATE tvcbf::tvcbf benchmark::benchmark)
+  target_compile_options(qp_bench PRIVATE ${TVCBF_WARNINGS})
 endif()
