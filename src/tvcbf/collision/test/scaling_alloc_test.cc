@@ -1,6 +1,6 @@
 // Proves that ComputeScaling allocates no heap memory, for every ordered pair
 // of primitive types and both methods, by counting calls to the global
-// allocation functions (replaced below for this test binary only).
+// allocation functions (replaced in alloc_counter.h for this test binary only).
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -9,26 +9,8 @@
 
 #include "test_shapes.h"
 #include "tvcbf/collision/scaling.h"
+#include "alloc_counter.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-thread_local bool g_counting = false;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tvcbf {
 namespace {

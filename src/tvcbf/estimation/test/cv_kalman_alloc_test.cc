@@ -1,7 +1,7 @@
 // Proves that the per-tick calls of CvKalmanFilter (Initialize, Predict,
 // Update on every status path, PredictAt and the queries) allocate no heap
 // memory after construction, by counting calls to the global allocation
-// functions (replaced below for this test binary only).
+// functions (replaced in alloc_counter.h for this test binary only).
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -12,26 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "tvcbf/estimation/cv_kalman.h"
+#include "alloc_counter.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-thread_local bool g_counting = false;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tvcbf {
 namespace {

@@ -1,7 +1,7 @@
 // Proves that DenseQp::Solve allocates no heap memory after construction, for
 // n = 2, 7, 60 and 100, on warm-started sequences, cold solves and every
 // failure path, by counting calls to the global allocation functions
-// (replaced below for this test binary only).
+// (replaced in alloc_counter.h for this test binary only).
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -10,26 +10,8 @@
 
 #include "tvcbf/qp/dense_qp.h"
 #include "tvcbf/qp/test/random_qp.h"
+#include "alloc_counter.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-thread_local bool g_counting = false;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tvcbf {
 namespace {
