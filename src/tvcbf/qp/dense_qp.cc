@@ -85,10 +85,13 @@ DenseQp::DenseQp(int n, int m, const QpSettings& settings)
   if (!std::isfinite(settings.tolerance) || !(settings.tolerance > 0)) {
     Fail("QpSettings", "tolerance", "must be finite and > 0, " + Got(settings.tolerance));
   }
-  if (settings.max_iterations < 1) Fail("QpSettings", "max_iterations", "must be >= 1, " + Got(settings.max_iterations));
+  if (settings.max_iterations < 0) {
+    Fail("QpSettings", "max_iterations", "must be >= 0 (0: automatic), " + Got(settings.max_iterations));
+  }
   if (!(settings.dependence_tolerance > 0 && settings.dependence_tolerance < 1)) {
     Fail("QpSettings", "dependence_tolerance", "must be in (0, 1), " + Got(settings.dependence_tolerance));
   }
+  max_iterations_ = settings.max_iterations > 0 ? settings.max_iterations : 5 * (n + m) + 100;
   result_.x = Eigen::VectorXd::Zero(n);
   result_.z_bounds = Eigen::VectorXd::Zero(n);
   result_.z_constraints = Eigen::VectorXd::Zero(m);
@@ -227,6 +230,7 @@ void DenseQp::AddToWorkingSet(int id, int side, double multiplier) {
   u_[q] = multiplier;
   in_set_[id] = 1;
   ++q_;
+  ignore_id_ = -1;
 }
 
 // Removes working-set entry k: deletes column k of R and restores the
@@ -260,6 +264,7 @@ void DenseQp::DropFromWorkingSet(int k) {
     }
   }
   --q_;
+  ignore_id_ = -1;
 }
 
 // x and u from scratch for the working set held as equalities:
@@ -310,7 +315,7 @@ bool DenseQp::RecomputeDualFeasible(const Problem& p, bool& hit_limit) {
       }
     }
     if (k < 0) return true;
-    if (iterations_ >= settings_.max_iterations) {
+    if (iterations_ >= max_iterations_) {
       hit_limit = true;
       return false;
     }
@@ -326,7 +331,7 @@ bool DenseQp::SelectViolated(const Problem& p, int& id, int& side, double& slack
   double best = 0;
   id = -1;
   for (int j = 0; j < n_; ++j) {
-    if (in_set_[j]) continue;
+    if (in_set_[j] || j == ignore_id_) continue;
     const double xj = x_[j], lo = p.lb[j], hi = p.ub[j];
     if (lo > -kInf) {
       const double v = lo - xj;
@@ -341,7 +346,7 @@ bool DenseQp::SelectViolated(const Problem& p, int& id, int& side, double& slack
     cx_.noalias() = p.C * x_;
     for (int i = 0; i < m_; ++i) {
       const double norm = row_norm_[i];
-      if (in_set_[n_ + i] || norm == 0) continue;
+      if (in_set_[n_ + i] || norm == 0 || n_ + i == ignore_id_) continue;
       const double lo = p.l[i], hi = p.u[i];
       if (lo > -kInf) {
         const double v = lo - cx_[i];
@@ -357,8 +362,9 @@ bool DenseQp::SelectViolated(const Problem& p, int& id, int& side, double& slack
 }
 
 QpStatus DenseQp::Run(const Problem& p) {
-  const int n = n_, m = m_, max_it = settings_.max_iterations;
+  const int n = n_, m = m_, max_it = max_iterations_;
   q_ = 0;
+  ignore_id_ = -1;
   std::fill(in_set_.begin(), in_set_.end(), 0);
   if (m > 0) row_norm_.noalias() = p.C.rowwise().norm();
   // A zero row constrains nothing, or is infeasible on its own.
@@ -425,10 +431,29 @@ QpStatus DenseQp::Run(const Problem& p) {
       }
       if (dependent) {
         if (k < 0) {
-          // n = N r with r <= 0 on the inequalities: Farkas certificate.
-          cert_id_ = id;
-          cert_side_ = side;
-          return QpStatus::kPrimalInfeasible;
+          // n = N r with r <= 0 on the inequalities. On the working set's
+          // manifold N^T x = b_A the slack of (id, side) is then the constant
+          // r^T b_A - b. Violated: infeasible, and (r, 1) is a Farkas
+          // certificate. Not violated: the selection was due to rounding
+          // drift in x; refresh x from the factorisation and carry on.
+          double s_exact = -p.Rhs(id, side);
+          for (int j = 0; j < q; ++j) s_exact += r_[j] * p.Rhs(active_id_[j], active_side_[j]);
+          const double norm = id < n ? 1.0 : row_norm_[id - n];
+          if (-s_exact > settings_.tolerance * (norm + std::abs(p.Rhs(id, side)))) {
+            cert_id_ = id;
+            cert_side_ = side;
+            return QpStatus::kPrimalInfeasible;
+          }
+          if (iterations_ >= max_it) return QpStatus::kMaxIterations;
+          ++iterations_;
+          const int q_before = q_;
+          if (!RecomputeDualFeasible(p, hit_limit)) {
+            return hit_limit ? QpStatus::kMaxIterations : QpStatus::kNumericalError;
+          }
+          fresh = true;
+          // Skip it until the working set changes (unless the refresh did).
+          if (q_ == q_before) ignore_id_ = id;
+          break;
         }
         u_.head(q) -= t1 * r_.head(q);
         u_new += t1;

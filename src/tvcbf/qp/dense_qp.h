@@ -40,11 +40,12 @@ namespace tvcbf {
 
 enum class QpStatus : std::uint8_t {
   kSolved,            ///< optimum found to the tolerance (x, multipliers valid)
-  kPrimalInfeasible,  ///< no x satisfies the constraints; multipliers hold a Farkas certificate
-  kMaxIterations,     ///< iteration limit hit; x is the last (dual feasible) iterate
+  kPrimalInfeasible,  ///< no x satisfies the constraints; the multipliers hold a Farkas certificate
+  kMaxIterations,     ///< iteration limit hit; x is the last iterate, clipped to the box
   kNumericalError,    ///< non-finite iterate (overflow); x is a finite fallback
-  kNonConvex,         ///< H not (numerically) positive definite: Cholesky failed
-  kInvalidInput,      ///< wrong dimensions, non-finite H/g/C, NaN bounds, lb > ub or l > u
+  kNonConvex,         ///< H not (numerically) positive definite; x is the previous x, clipped
+  kInvalidInput,      ///< wrong sizes, non-finite H/g/C, asymmetric H, NaN bounds, lb > ub, l > u;
+                      ///< x is left as it was
 };
 std::string_view QpStatusName(QpStatus status);
 
@@ -52,10 +53,13 @@ struct QpSettings {
   /// Feasibility tolerance. A constraint lo <= c^T x is violated when
   /// lo - c^T x > tolerance * (|c| + |lo|) (|c| = 1 for bounds), likewise for
   /// the upper side; the solver stops when no constraint is violated.
-  /// Multipliers of inequalities are >= 0 up to tolerance * (1 + max |z|).
+  /// Stationarity and the multiplier signs hold to rounding (the final x and
+  /// multipliers are recomputed from the factorised working set).
   double tolerance = 1e-9;
-  /// Cap on working-set changes (each added or dropped constraint counts one).
-  int max_iterations = 1000;
+  /// Cap on working-set changes (each added or dropped constraint counts
+  /// one); 0: automatic, 5 (n + m) + 100. A cold solve typically needs about
+  /// as many changes as there are active constraints at the optimum.
+  int max_iterations = 0;
   /// Start each solve from the previous successful solve's active set.
   bool warm_start = true;
   /// A constraint normal is treated as linearly dependent on the working set
@@ -72,7 +76,7 @@ struct QpResult {
   int iterations = 0;             ///< working-set changes (adds + drops) in this solve
   int num_active = 0;             ///< size of the final working set (bounds + rows)
   int num_warm_start = 0;         ///< constraints of the previous active set taken over
-  /// 1/2 x^T H x + g^T x at x (+inf for kInvalidInput).
+  /// 1/2 x^T H x + g^T x at the reported x (+inf for kInvalidInput).
   double objective = 0;
   bool ok() const { return status == QpStatus::kSolved; }
 };
@@ -125,8 +129,10 @@ class DenseQp {
   Eigen::VectorXd x_, d_, z_, r_, u_, w_, v_, h_, cx_, row_norm_;
   std::vector<int> active_id_, active_side_, prev_id_, prev_side_;
   std::vector<char> in_set_;
+  int max_iterations_ = 0;  // effective limit
   int q_ = 0, prev_q_ = 0, num_warm_ = 0, iterations_ = 0;
   bool j_ready_ = false;  // J_ formed for the current H
+  int ignore_id_ = -1;    // a dependent, consistent constraint skipped by the selection
   // Farkas certificate of the last infeasibility, as (constraint, side, weight).
   int cert_id_ = -1, cert_side_ = 0;
 };

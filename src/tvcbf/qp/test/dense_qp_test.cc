@@ -240,8 +240,8 @@ TEST(DenseQp, ConstructorValidates) {
   s.tolerance = kNaN;
   ExpectThrowWith([&] { DenseQp(2, 1, s); }, "QpSettings.tolerance");
   s = {};
-  s.max_iterations = 0;
-  ExpectThrowWith([&] { DenseQp(2, 1, s); }, "QpSettings.max_iterations must be >= 1, got 0");
+  s.max_iterations = -1;
+  ExpectThrowWith([&] { DenseQp(2, 1, s); }, "QpSettings.max_iterations must be >= 0 (0: automatic), got -1");
   s = {};
   s.dependence_tolerance = 1;
   ExpectThrowWith([&] { DenseQp(2, 1, s); }, "QpSettings.dependence_tolerance must be in (0, 1), got 1");
@@ -410,6 +410,56 @@ TEST(DenseQp, MediumAndLargeKkt) {
     const QpResult r = SolveOnce(P);
     ASSERT_TRUE(CheckKkt(P, r)) << "problem " << t << " n=" << n << " m=" << m;
   }
+}
+
+TEST(DenseQp, IllConditionedAndBadlyScaled) {
+  // cond(H) up to 1e11, rows scaled over 12 decades, degenerate rows and
+  // equalities: still solved, KKT to a looser 1e-6.
+  QpRng rng(14);
+  for (int t = 0; t < Scaled(3000); ++t) {
+    const int n = rng.Int(1, t % 10 == 0 ? 40 : 10), m = rng.Int(0, 3 * n);
+    FeasibleOptions o;
+    o.log10_cond = rng.Uniform(6, 11);
+    o.p_equality = rng.Uniform(0, 0.3);
+    o.p_degenerate = rng.Uniform(0, 0.6);
+    QpProblem P = RandomFeasibleQp(n, m, rng, o);
+    for (int i = 0; i < m; ++i) {
+      const double s = std::pow(10.0, rng.Uniform(-6, 6));
+      P.C.row(i) *= s;
+      P.l[i] *= s;
+      P.u[i] *= s;
+    }
+    const QpResult r = SolveOnce(P);
+    ASSERT_TRUE(CheckKkt(P, r, 1e-6)) << "problem " << t << "\n" << Describe(P);
+  }
+}
+
+TEST(DenseQp, ConsistentDependentConstraintAfterRoundingDrift) {
+  // Feasible by construction, found by a stress run: cond(H) ~ 1e9, row 2 is
+  // 13.8 x row 1 (parallel), row 0 tiny. With n = 4 constraints in the
+  // working set a further row looks violated only through rounding drift in
+  // x; it is dependent with no constraint to drop, but consistent with the
+  // working set (its exact slack there is ~0), so this is not infeasibility.
+  QpProblem P;
+  P.H.resize(4, 4);
+  P.H << 28743564.143023349, -27249510.02624917, -72046966.203353733, 69264.83986351639,  //
+      -27249510.02624917, 25923505.566334803, 67587124.593020156, 3112488.0727913044,     //
+      -72046966.203353733, 67587124.593020156, 186258780.04845104, -25354595.930812709,   //
+      69264.83986351639, 3112488.0727913044, -25354595.930812709, 111885241.34874427;
+  P.g.resize(4);
+  P.g << 94673561.419797689, -104742833.44423348, -118534586.95262997, -527488906.9642331;
+  P.lb.resize(4);
+  P.lb << -kInf, -1.2596185613498752, -0.49473540812974431, -kInf;
+  P.ub.resize(4);
+  P.ub << -2.1480593848600558, -1.2596185613498752, kInf, 1.459088353251355;
+  P.C.resize(3, 4);
+  P.C << -2.4268834717766838e-06, 2.1735430290935736e-06, 1.0033971608076426e-06, -1.5849513538731625e-06,  //
+      -2020.8943664082146, -1956.7376768389104, 0.31121100877618529, -1721.1940861068306,                   //
+      -27802.849831127478, -26920.201615858357, 4.281546372053266, -23679.664559264016;
+  P.l = Eigen::Vector3d(-4.8060029449982875e-06, 584.8031080116358, 59078.517136311479);
+  P.u = Eigen::Vector3d(6.8674577646036376e-06, kInf, 59078.517136311479);
+  const QpResult r = SolveOnce(P);
+  EXPECT_TRUE(CheckKkt(P, r, 1e-6)) << Describe(P);
 }
 
 TEST(DenseQp, ScaleInvariance) {
