@@ -169,6 +169,7 @@ TEST_P(ScalingMethodTest, WitnessInsideBothAndInvariances) {
   const auto shapes = AllTestShapes();
   PoseSampler rng(11);
   const ScalingSettings st = Settings(GetParam());
+  int samples = 0, mismatches = 0;
   for (const auto& A : shapes) {
     for (const auto& B : shapes) {
       SCOPED_TRACE(A.name + " vs " + B.name);
@@ -192,17 +193,20 @@ TEST_P(ScalingMethodTest, WitnessInsideBothAndInvariances) {
         const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, st);
         ASSERT_EQ(rt.status, ScalingStatus::kSolved);
         EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-8);
-        // Gradients rotate with the frame where alpha* is smooth (n unique).
+        // Gradients rotate with the frame where alpha* is smooth (n unique);
+        // a mismatch is only allowed at a kink (non-unique normal), which
+        // random poses hit rarely.
         const double scale = r.grad_B.head<3>().norm();
         const Eigen::Vector3d gB = T.R_WB * r.grad_B.head<3>();
+        ++samples;
         if ((rt.grad_B.head<3>() - gB).norm() > 1e-5 * scale) {
-          // Only allowed at a kink (non-unique normal); then the FD test below
-          // also skips it. Check the normal is still a valid subgradient:
+          ++mismatches;
           EXPECT_LT(std::abs(rt.n_W.dot(XB2.p_WB - XA2.p_WB) - rt.alpha), 1e-5 * rt.alpha);
         }
       }
     }
   }
+  EXPECT_LE(mismatches, samples / 50) << mismatches << " of " << samples << " gradients did not rotate with the frame";
 }
 
 // Scales every size of a shape by s.
