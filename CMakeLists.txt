@@ -18,6 +18,11 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Warnings for our own targets only.
 set(TVCBF_WARNINGS -Wall -Wextra -Werror)
+# GCC 12's -Wrestrict misfires on std::string concatenation at -O2 (GCC bug
+# 105651, fixed in GCC 13); it is a false positive, not a finding.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND TVCBF_WARNINGS -Wno-restrict)
+endif()
 if(TVCBF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -34,6 +39,7 @@ add_library(tvcbf
   src/tvcbf/collision/support_raycast.cc
   src/tvcbf/collision/scaling.cc
   src/tvcbf/barrier/barrier.cc
+  src/tvcbf/filter/cbf_qp.cc
   src/tvcbf/filter/safety_filter.cc
   src/tvcbf/qp/dense_qp.cc
   src/tvcbf/estimation/cv_kalman.cc
@@ -46,17 +52,41 @@ target_link_libraries(tvcbf PUBLIC Eigen3::Eigen)
 target_compile_options(tvcbf PRIVATE ${TVCBF_WARNINGS})
 set_target_properties(tvcbf PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# ---------------------------------------------------------------- simulation harness and baselines
+# The experiments' harness (obstacle motion, sensors, estimators, controllers,
+# plant) with FCL as the ground truth, and the MPC / circular-CBF baselines.
+# Still free of files and printing; the tool layer reads scenarios.
+find_package(fcl 0.7 REQUIRED)
+add_library(tvcbf_sim
+  src/tvcbf/sim/fcl_geometry.cc
+  src/tvcbf/sim/motion.cc
+  src/tvcbf/sim/scenario.cc
+  src/tvcbf/sim/planar_sim.cc
+  src/tvcbf/baselines/circular_cbf.cc
+  src/tvcbf/baselines/mpc.cc
+)
+add_library(tvcbf::sim ALIAS tvcbf_sim)
+target_link_libraries(tvcbf_sim PUBLIC tvcbf::tvcbf fcl)
+target_compile_options(tvcbf_sim PRIVATE ${TVCBF_WARNINGS})
+set_target_properties(tvcbf_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # ---------------------------------------------------------------- tool
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-add_executable(tvcbf_cli
-  tools/tvcbf/main.cc
+find_package(yaml-cpp REQUIRED)
+# Everything of the tool but main(), so tests (and bindings) can link it.
+add_library(tvcbf_tool STATIC
   tools/tvcbf/shape_json.cc
   tools/tvcbf/scaling_command.cc
+  tools/tvcbf/scenario_file.cc
+  tools/tvcbf/run_command.cc
 )
+target_include_directories(tvcbf_tool PUBLIC tools)
+target_link_libraries(tvcbf_tool PUBLIC tvcbf::tvcbf tvcbf::sim nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
+target_compile_options(tvcbf_tool PRIVATE ${TVCBF_WARNINGS})
+add_executable(tvcbf_cli tools/tvcbf/main.cc)
 set_target_properties(tvcbf_cli PROPERTIES OUTPUT_NAME tvcbf)
-target_include_directories(tvcbf_cli PRIVATE tools)
-target_link_libraries(tvcbf_cli PRIVATE tvcbf::tvcbf nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(tvcbf_cli PRIVATE tvcbf_tool)
 target_compile_definitions(tvcbf_cli PRIVATE TVCBF_VERSION="${PROJECT_VERSION}")
 target_compile_options(tvcbf_cli PRIVATE ${TVCBF_WARNINGS})
 
@@ -77,7 +107,7 @@ if(TVCBF_BUILD_TESTS)
   tvcbf_add_test(pose_test src/tvcbf/geometry/test/pose_test.cc)
   tvcbf_add_test(scaling_test src/tvcbf/collision/test/scaling_test.cc)
   tvcbf_add_test(scaling_fcl_test src/tvcbf/collision/test/scaling_fcl_test.cc)
-  target_link_libraries(scaling_fcl_test PRIVATE fcl)
+  target_link_libraries(scaling_fcl_test PRIVATE tvcbf_sim)
   tvcbf_add_test(scaling_alloc_test src/tvcbf/collision/test/scaling_alloc_test.cc)
   # The test replaces the global allocation functions (malloc/free based) on
   # purpose; GCC's inliner then mistakes them for a new/free mismatch.
@@ -94,6 +124,17 @@ if(TVCBF_BUILD_TESTS)
   tvcbf_add_test(cv_kalman_alloc_test src/tvcbf/estimation/test/cv_kalman_alloc_test.cc)
   target_compile_options(cv_kalman_alloc_test PRIVATE -Wno-mismatched-new-delete)  # as scaling_alloc_test
 
+  tvcbf_add_test(planar_sim_test src/tvcbf/sim/test/planar_sim_test.cc)
+  target_link_libraries(planar_sim_test PRIVATE tvcbf_sim)
+  tvcbf_add_test(mpc_test src/tvcbf/baselines/test/mpc_test.cc)
+  target_link_libraries(mpc_test PRIVATE tvcbf_sim)
+  target_compile_options(mpc_test PRIVATE -Wno-mismatched-new-delete)  # includes alloc_counter.h, as scaling_alloc_test
+  tvcbf_add_test(circular_cbf_test src/tvcbf/baselines/test/circular_cbf_test.cc)
+  target_link_libraries(circular_cbf_test PRIVATE tvcbf_sim)
+  tvcbf_add_test(scenario_file_test tools/tvcbf/test/scenario_file_test.cc)
+  target_link_libraries(scenario_file_test PRIVATE tvcbf_tool)
+  target_compile_definitions(scenario_file_test PRIVATE TVCBF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
   # The command-line contract, exercised through the built tool.
   find_program(TVCBF_PYTHON /usr/bin/python3 python3)
   add_test(NAME cli_scaling_contract
@@ -105,13 +146,17 @@ if(TVCBF_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   find_package(fcl 0.7 REQUIRED)
   add_executable(scaling_bench bench/scaling_bench.cc)
-  target_link_libraries(scaling_bench PRIVATE tvcbf::tvcbf benchmark::benchmark fcl)
+  target_link_libraries(scaling_bench PRIVATE tvcbf::tvcbf tvcbf_sim benchmark::benchmark)
   target_include_directories(scaling_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   add_executable(filter_bench bench/filter_bench.cc)
   target_link_libraries(filter_bench PRIVATE tvcbf::tvcbf benchmark::benchmark)
   target_include_directories(filter_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_compile_options(filter_bench PRIVATE ${TVCBF_WARNINGS})
   target_compile_options(scaling_bench PRIVATE ${TVCBF_WARNINGS})
+  add_executable(planar_bench bench/planar_bench.cc)
+  target_link_libraries(planar_bench PRIVATE tvcbf_tool benchmark::benchmark)
+  target_compile_definitions(planar_bench PRIVATE TVCBF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_options(planar_bench PRIVATE ${TVCBF_WARNINGS})
   add_executable(qp_bench bench/qp_bench.cc)
   target_link_libraries(qp_bench PRIVATE tvcbf::tvcbf benchmark::benchmark)
   target_compile_options(qp_bench PRIVATE ${TVCBF_WARNINGS})

@@ -318,6 +318,13 @@ def main():
         for name, us, counters in rows:
             out.append("| %s | %s | %s |" % (name, fmt(us), ", ".join("%s = %.3g" % kv for kv in sorted(counters.items()))))
         out.append("")
+        # Baseline ratios measured in the same run: X_mpc against X_tvcbf.
+        by_name = {name: us for name, us, _ in rows}
+        for name, us in by_name.items():
+            if name.endswith("_mpc"):
+                ours = name[: -len("_mpc")] + "_tvcbf"
+                if ours in by_name and by_name[ours] > 0:
+                    out.append("Ratio, same run: %s / %s = **%.1fx**\n" % (name, ours, us / by_name[ours]))
 
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
     with open(args.output, "w") as f:

@@ -23,22 +23,7 @@
 // separation of overlapping shapes); ReferenceScaling detects these and uses
 // the certificate instead.
 //
-// FCL conventions handled here (FCL 0.7):
-//  * capsule / cylinder: axis along the FCL z axis, centred at the midpoint;
-//    ours are along body x, centred at the body origin. The FCL frame F is
-//    placed in the body with R_BF = [e_y e_z e_x] (F's z = body x).
-//  * cone: FCL's apex is at z = +lz/2 and its base at z = -lz/2 (origin at
-//    the mid-height, centroid at z = -lz/4); ours has the apex at x = -3h/4,
-//    the base at x = +h/4 and the origin at the centroid. So F's z = body -x,
-//    R_BF = [e_y -e_z -e_x], and F's origin sits at body x = -h/4 (scaled by
-//    alpha together with the shape).
-//  * ellipsoid: FCL's is axis-aligned with radii (a, b, c); a general P is
-//    diagonalised P = V diag(lambda) V^T (V a rotation), radii 1/sqrt(lambda).
-//  * box: FCL takes full edge lengths, as we do.
-//  * polytope: fcl::Convex from Shape::vertices() and faces computed here
-//    from the half-spaces (vertices on each supporting plane, ordered
-//    counter-clockwise seen from outside).
-//  * padded polygon: not representable in FCL (FclRepresentable() = false).
+// Shape -> FCL conventions: tvcbf/sim/fcl_geometry.h.
 //
 // The oracle (see FclOracleScaling) relies on d(alpha) = dist(q, alpha M)
 // (q = r_B - r_A, M = R_A A - R_B B) being convex and decreasing on
@@ -86,124 +71,17 @@
 
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/sim/fcl_geometry.h"
 
 namespace tvcbf::fcl_oracle {
 
-/// Whether FCL can represent the primitive (everything but padded polygons).
-inline bool FclRepresentable(ShapeType type) { return type != ShapeType::kPaddedPolygon; }
-
-/// Faces of a polytope (or box) in fcl::Convex encoding: for each face its
-/// vertex count followed by indices into shape.vertices(), counter-clockwise
-/// seen from outside. Throws std::runtime_error on a degenerate face set.
-inline std::vector<int> PolytopeFaces(const Shape& shape, int* num_faces) {
-  const auto& verts = shape.vertices();
-  const auto& normals = shape.normals();
-  const auto& offsets = shape.offsets();
-  double scale = 0;
-  for (const auto& v : verts) scale = std::max(scale, v.norm());
-  const double eps = 1e-8 * std::max(scale, 1e-300);
-  std::vector<int> faces;
-  std::vector<std::vector<int>> seen;
-  *num_faces = 0;
-  for (size_t i = 0; i < normals.size(); ++i) {
-    std::vector<int> idx;
-    for (size_t k = 0; k < verts.size(); ++k) {
-      if (std::abs(normals[i].dot(verts[k]) - offsets[i]) <= eps) idx.push_back(static_cast<int>(k));
-    }
-    if (idx.size() < 3) continue;  // redundant half-space (touches an edge or a vertex only)
-    if (std::find(seen.begin(), seen.end(), idx) != seen.end()) continue;  // duplicate plane
-    seen.push_back(idx);
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int k : idx) c += verts[k];
-    c /= static_cast<double>(idx.size());
-    const Eigen::Vector3d& n = normals[i];
-    Eigen::Vector3d u = Eigen::Vector3d::Zero();
-    for (int k : idx) {
-      const Eigen::Vector3d t = (verts[k] - c) - n.dot(verts[k] - c) * n;
-      if (t.norm() > u.norm()) u = t;
-    }
-    if (!(u.norm() > eps)) throw std::runtime_error("PolytopeFaces: degenerate face");
-    u.normalize();
-    const Eigen::Vector3d w = n.cross(u);  // (u, w, n) right-handed: increasing angle = CCW from outside
-    std::vector<double> angle(verts.size(), 0);
-    for (int k : idx) angle[k] = std::atan2((verts[k] - c).dot(w), (verts[k] - c).dot(u));
-    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return angle[a] < angle[b]; });
-    faces.push_back(static_cast<int>(idx.size()));
-    faces.insert(faces.end(), idx.begin(), idx.end());
-    ++*num_faces;
-  }
-  if (*num_faces < 4) throw std::runtime_error("PolytopeFaces: fewer than 4 faces");
-  return faces;
-}
-
-/// alpha * shape as an FCL geometry, plus the placement X_BF of the FCL
-/// geometry frame F in the body frame B (so X_WF = X_WB * X_BF).
-struct FclShape {
-  std::shared_ptr<fcl::CollisionGeometryd> geometry;
-  fcl::Transform3d X_BF = fcl::Transform3d::Identity();
-};
-
-inline FclShape MakeFclShape(const Shape& s, double alpha = 1.0) {
-  FclShape out;
-  Eigen::Matrix3d R_BF = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d p_BF = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d ex = Eigen::Vector3d::UnitX(), ey = Eigen::Vector3d::UnitY(), ez = Eigen::Vector3d::UnitZ();
-  switch (s.type()) {
-    case ShapeType::kSphere:
-      out.geometry = std::make_shared<fcl::Sphered>(alpha * s.radius());
-      break;
-    case ShapeType::kCapsule:
-      out.geometry = std::make_shared<fcl::Capsuled>(alpha * s.radius(), alpha * s.length());
-      R_BF << ey, ez, ex;
-      break;
-    case ShapeType::kCylinder:
-      out.geometry = std::make_shared<fcl::Cylinderd>(alpha * s.radius(), alpha * s.length());
-      R_BF << ey, ez, ex;
-      break;
-    case ShapeType::kCone:
-      // s.radius() is the base radius h tan(half_angle).
-      out.geometry = std::make_shared<fcl::Coned>(alpha * s.radius(), alpha * s.height());
-      R_BF << ey, -ez, -ex;
-      p_BF = Eigen::Vector3d(-0.25 * alpha * s.height(), 0, 0);
-      break;
-    case ShapeType::kEllipsoid: {
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(s.P());
-      R_BF = eig.eigenvectors();
-      if (R_BF.determinant() < 0) R_BF.col(2) = -R_BF.col(2);
-      const Eigen::Vector3d radii = eig.eigenvalues().cwiseSqrt().cwiseInverse();
-      out.geometry = std::make_shared<fcl::Ellipsoidd>(alpha * radii);
-      break;
-    }
-    case ShapeType::kBox:
-      out.geometry = std::make_shared<fcl::Boxd>(2.0 * alpha * s.half_size());
-      break;
-    case ShapeType::kPolytope: {
-      int num_faces = 0;
-      auto faces = std::make_shared<const std::vector<int>>(PolytopeFaces(s, &num_faces));
-      auto verts = std::make_shared<std::vector<Eigen::Vector3d>>();
-      for (const auto& v : s.vertices()) verts->push_back(alpha * v);
-      out.geometry = std::make_shared<fcl::Convexd>(std::shared_ptr<const std::vector<Eigen::Vector3d>>(verts),
-                                                    num_faces, faces, /*throw_if_invalid=*/true);
-      break;
-    }
-    case ShapeType::kPaddedPolygon:
-      throw std::invalid_argument("fcl_oracle: padded polygons cannot be represented in FCL");
-  }
-  out.geometry->computeLocalAABB();
-  out.X_BF.linear() = R_BF;
-  out.X_BF.translation() = p_BF;
-  return out;
-}
-
-inline fcl::Transform3d ToFcl(const Pose& X_WB) {
-  fcl::Transform3d X = fcl::Transform3d::Identity();
-  X.linear() = X_WB.R_WB;
-  X.translation() = X_WB.p_WB;
-  return X;
-}
-
-/// World placement of an FCL geometry built by MakeFclShape.
-inline fcl::Transform3d FclTransform(const Pose& X_WB, const FclShape& f) { return ToFcl(X_WB) * f.X_BF; }
+// Shape -> FCL conversion lives in the library's simulation module.
+using sim::FclRepresentable;
+using sim::FclShape;
+using sim::FclTransform;
+using sim::MakeFclShape;
+using sim::PolytopeFaces;
+using sim::ToFcl;
 
 /// alpha * shape at X_WB as an FCL collision object.
 inline fcl::CollisionObjectd MakeFclObject(const Shape& s, const Pose& X_WB, double alpha = 1.0) {

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tvcbf/command.h"
+#include "tvcbf/run_command.h"
 #include "tvcbf/scaling_command.h"
 
 #ifndef TVCBF_VERSION
@@ -34,7 +35,8 @@ int Main(int argc, char** argv) {
 
   std::vector<Command> commands;
   commands.push_back(tvcbf::tool::AddScalingCommand(app));
-  // Future subcommands (run, batch, view, ...) are added here.
+  commands.push_back(tvcbf::tool::AddRunCommand(app));
+  // Future subcommands (batch, view, ...) are added here.
 
   app.footer("Run 'tvcbf SUBCOMMAND --help' for the options of a subcommand.");
 

@@ -61,11 +61,14 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
   out.s_a = prm.b > 0 ? std::max(1.0, prm.b * out.a_v) : 1.0;
   if (!std::isfinite(out.s_a)) out.s_a = 1.0;
 
-  ScalingResult r = At(robot, rs.X_WR, obstacle, os.X_WO, mu, out.s_a, opt.scaling);
+  // The solve that gives the constraint's gradients and dh/dt: inflated only
+  // under kWholeConstraint.
+  const double s_lhs = opt.inflation == InflationMode::kWholeConstraint ? out.s_a : 1.0;
+  ScalingResult r = At(robot, rs.X_WR, obstacle, os.X_WO, mu, s_lhs, opt.scaling);
   out.p_D = mu;
   if (r.ok() && prm.k > 0) {
     const Eigen::Vector3d pD = DangerPosition(mu, os.Sigma_p, prm.k, r.grad_B.head<3>());
-    ScalingResult rD = At(robot, rs.X_WR, obstacle, os.X_WO, pD, out.s_a, opt.scaling);
+    ScalingResult rD = At(robot, rs.X_WR, obstacle, os.X_WO, pD, s_lhs, opt.scaling);
     if (rD.ok()) {
       out.p_D = pD;
       r = rD;
@@ -84,7 +87,7 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
         bool improved = false;
         for (double t = 1.0; t > 1.0 / 64; t *= 0.5) {
           const Eigen::Vector3d p = out.p_D + t * (target - out.p_D);
-          const ScalingResult rt = At(robot, rs.X_WR, obstacle, os.X_WO, p, out.s_a, opt.scaling);
+          const ScalingResult rt = At(robot, rs.X_WR, obstacle, os.X_WO, p, s_lhs, opt.scaling);
           if (rt.ok() && rt.alpha < r.alpha - 1e-12 * std::max(1.0, r.alpha)) {
             r = rt;
             out.p_D = p;
@@ -96,15 +99,24 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
       }
     }
   }
-  if (!r.ok()) {
+  // The inflated barrier for the -gamma h term.
+  double alpha = r.alpha;
+  bool ok = r.ok();
+  if (ok && s_lhs != out.s_a) {
+    const ScalingResult ri = At(robot, rs.X_WR, obstacle, os.X_WO, out.p_D, out.s_a, opt.scaling);
+    ok = ri.ok();
+    alpha = ri.alpha;
+  }
+  if (!ok) {
     out.status = PairStatus::kScalingFailed;
-    out.alpha = 0;
+    out.alpha = out.alpha_lhs = 0;
     out.h = -prm.beta;
     return out;
   }
   out.status = PairStatus::kOk;
-  out.alpha = r.alpha;
-  out.h = r.alpha - prm.beta;
+  out.alpha = alpha;
+  out.alpha_lhs = r.alpha;
+  out.h = alpha - prm.beta;
   out.grad_robot = r.grad_A;
   out.grad_obstacle = r.grad_B;
   switch (opt.dhdt) {
@@ -114,7 +126,7 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
         // The same danger offset applied to the predicted mean.
         const Eigen::Vector3d p_next = os.X_WO_next.p_WB + (out.p_D - mu);
         const ScalingResult rn = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(p_next, os.X_WO_next.R_WB),
-                                                out.s_a, opt.scaling);
+                                                s_lhs, opt.scaling);
         if (rn.ok()) {
           out.dhdt = (rn.alpha - r.alpha) / os.fd_dt;
           break;

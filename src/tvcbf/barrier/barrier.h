@@ -43,6 +43,17 @@ enum class DhDtMode : std::uint8_t {
   kStatic,            ///< dh/dt = 0 (time-invariant CBF)
 };
 
+/// Where the actuation-aware inflation s_a enters the constraint.
+enum class InflationMode : std::uint8_t {
+  /// The paper's wording (sec:method-actuation: "on the right-hand side of the
+  /// TVCBFQP constraint ... we use alpha*(x, psi_B(s_a)) - beta"): the
+  /// constraint's gradient and dh/dt come from the uninflated obstacle at
+  /// psi_D, and the inflated barrier replaces h in -gamma h only.
+  kRightHandSide,
+  /// Every term (h, its gradients, dh/dt) from the inflated obstacle.
+  kWholeConstraint,
+};
+
 enum class DangerMode : std::uint8_t {
   kPaper,  ///< eq:p_danger along the descent direction of h
   kExact,  ///< iterative minimisation of h over the k-ellipsoid (Theorem 1), started from kPaper
@@ -69,6 +80,7 @@ struct PairOptions {
   BarrierParams params;
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
+  InflationMode inflation = InflationMode::kRightHandSide;
   int exact_iterations = 8;  ///< kExact: maximum refinement iterations
   ScalingSettings scaling;
 };
@@ -77,8 +89,9 @@ enum class PairStatus : std::uint8_t { kOk, kScalingFailed };
 
 struct PairBarrier {
   PairStatus status = PairStatus::kScalingFailed;
-  double h = 0;                                      ///< alpha* - beta at psi_D with s_a
-  double alpha = 0;
+  double h = 0;                                      ///< alpha* - beta at psi_D with s_a (the -gamma h term)
+  double alpha = 0;                                  ///< alpha* at psi_D with s_a
+  double alpha_lhs = 0;  ///< alpha* of the solve that gives the gradients (= alpha unless kRightHandSide and s_a > 1)
   double dhdt = 0;                                   ///< partial dh/dt
   Vector6d grad_robot = Vector6d::Zero();            ///< dh/d pose of the robot primitive
   Vector6d grad_obstacle = Vector6d::Zero();         ///< dh/d pose of the obstacle (at psi_D)
@@ -87,7 +100,9 @@ struct PairBarrier {
   Eigen::Vector3d p_D = Eigen::Vector3d::Zero();     ///< obstacle position used (= mean if k = 0)
 };
 
-/// Evaluates the barrier of one pair. Allocation-free. On a scaling failure the
+/// Evaluates the barrier of one pair. Allocation-free. One alpha* solve without
+/// inflation or noise handling, one more at psi_D when k > 0, one more with
+/// the inflation when s_a > 1 under kRightHandSide. On a scaling failure the
 /// status says so and h is a conservative -beta (alpha = 0: treated as collision).
 PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& robot_state, const Shape& obstacle,
                          const ObstacleState& obstacle_state, const PairOptions& options);

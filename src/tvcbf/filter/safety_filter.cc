@@ -8,7 +8,6 @@
 namespace tvcbf {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 [[noreturn]] void Fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument("safety_filter." + field + " " + what);
@@ -24,14 +23,14 @@ bool Finite(const Pose& X) { return X.p_WB.allFinite() && X.R_WB.allFinite(); }
 
 }  // namespace
 
-std::string_view FilterStatusName(FilterStatus s) {
-  switch (s) {
-    case FilterStatus::kOk: return "ok";
-    case FilterStatus::kRelaxed: return "relaxed";
-    case FilterStatus::kFallback: return "fallback";
-    case FilterStatus::kInvalidInput: return "invalid_input";
-  }
-  return "unknown";
+CbfQpSettings SafetyFilter::QpConfig(const SafetyFilterConfig& c) {
+  CbfQpSettings q;
+  q.u_min = c.u_min;
+  q.u_max = c.u_max;
+  q.weights = c.weights;
+  q.relaxation_weight = c.relaxation_weight;
+  q.qp = c.qp;
+  return q;
 }
 
 SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> robot_shapes,
@@ -40,34 +39,9 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
       robot_(std::move(robot_shapes)),
       obstacles_(std::move(obstacles)),
       num_pairs_(CountPairs(robot_, obstacles_)),
-      qp_(std::max(config.num_inputs, 1), num_pairs_, config.qp),
-      relaxed_(std::max(config.num_inputs, 1) + num_pairs_, num_pairs_, config.qp) {
+      qp_(config.num_inputs, num_pairs_, QpConfig(config), "safety_filter") {
   const int n = config_.num_inputs;
-  if (n < 1) Fail("num_inputs", "must be >= 1, got " + std::to_string(n));
-  if (config_.u_min.size() != n) Fail("u_min", "must have num_inputs = " + std::to_string(n) + " entries");
-  if (config_.u_max.size() != n) Fail("u_max", "must have num_inputs = " + std::to_string(n) + " entries");
-  if (config_.weights.size() == 0) config_.weights = Eigen::VectorXd::Ones(n);
-  if (config_.weights.size() != n) Fail("weights", "must have num_inputs = " + std::to_string(n) + " entries");
-  for (int i = 0; i < n; ++i) {
-    std::ostringstream v;
-    v.precision(17);
-    v << "[" << i << "]";
-    if (std::isnan(config_.u_min[i]) || std::isnan(config_.u_max[i]) || config_.u_min[i] > config_.u_max[i]) {
-      std::ostringstream os;
-      os.precision(17);
-      os << "must satisfy u_min <= u_max, got u_min = " << config_.u_min[i] << ", u_max = " << config_.u_max[i];
-      Fail("u_min" + v.str(), os.str());
-    }
-    if (!std::isfinite(config_.weights[i]) || !(config_.weights[i] > 0)) {
-      std::ostringstream os;
-      os.precision(17);
-      os << "must be finite and > 0, got " << config_.weights[i];
-      Fail("weights" + v.str(), os.str());
-    }
-  }
-  if (!std::isfinite(config_.relaxation_weight) || !(config_.relaxation_weight > 0)) {
-    Fail("relaxation_weight", "must be finite and > 0, got " + std::to_string(config_.relaxation_weight));
-  }
+  config_.weights = qp_.settings().weights;
   Validate(config_.params, "safety_filter.params");
   for (size_t j = 0; j < obstacles_.size(); ++j) {
     const std::string where = "obstacles[" + std::to_string(j) + "]";
@@ -79,35 +53,18 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     obstacles_[j].X_OP.resize(obstacles_[j].shapes.size());  // empty -> identity poses
   }
   const int P = num_pairs_;
-  out_.u = Eigen::VectorXd::Zero(n);
+  out_.u = qp_.fallback_command();
   out_.pairs.resize(P);
   out_.active.assign(P, 0);
   out_.num_pairs = P;
-  H_ = config_.weights.asDiagonal();
-  g_.resize(n);
   C_.resize(P, n);
   l_.resize(P);
-  u_ = Eigen::VectorXd::Constant(P, kInf);
-  Hr_ = Eigen::MatrixXd::Zero(n + P, n + P);
-  Hr_.topLeftCorner(n, n) = H_;
-  Hr_.bottomRightCorner(P, P).diagonal().setConstant(config_.relaxation_weight);
-  gr_ = Eigen::VectorXd::Zero(n + P);
-  lbr_.resize(n + P);
-  ubr_.resize(n + P);
-  lbr_.head(n) = config_.u_min;
-  ubr_.head(n) = config_.u_max;
-  lbr_.tail(P).setZero();
-  ubr_.tail(P).setConstant(kInf);
-  Cr_ = Eigen::MatrixXd::Zero(P, n + P);
-  Cr_.rightCols(P).setIdentity();
-  lr_.resize(P);
-  ur_ = Eigen::VectorXd::Constant(P, kInf);
-  fallback_ = Eigen::VectorXd::Zero(n).cwiseMax(config_.u_min).cwiseMin(config_.u_max);
 }
 
 void SafetyFilter::Fallback(FilterStatus status) {
+  qp_.SetFallback(status);
   out_.status = status;
-  out_.u = fallback_;
+  out_.u = qp_.fallback_command();
   std::fill(out_.active.begin(), out_.active.end(), 0);
 }
 
@@ -136,6 +93,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   PairOptions opt;
   opt.dhdt = config_.dhdt;
   opt.danger = config_.danger;
+  opt.inflation = config_.inflation;
   opt.scaling = config_.scaling;
   int k = 0;
   for (size_t i = 0; i < robot_.size(); ++i) {
@@ -161,34 +119,12 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
     }
   }
 
-  g_.noalias() = -(config_.weights.cwiseProduct(u_ref));
-  const QpStatus st = qp_.Solve(H_, g_, config_.u_min, config_.u_max, C_, l_, u_);
-  out_.qp_status = st;
-  if (st == QpStatus::kSolved) {
-    out_.status = FilterStatus::kOk;
-    out_.u = qp_.result().x;
-    const Eigen::VectorXd& z = qp_.result().z_constraints;
-    for (int p = 0; p < num_pairs_; ++p) out_.active[p] = z[p] != 0;
-  } else if (st == QpStatus::kPrimalInfeasible) {
-    gr_.head(n) = g_;
-    Cr_.leftCols(n) = C_;
-    lr_ = l_;
-    const QpStatus sr = relaxed_.Solve(Hr_, gr_, lbr_, ubr_, Cr_, lr_, ur_);
-    out_.qp_status = sr;
-    if (sr != QpStatus::kSolved) {
-      Fallback(FilterStatus::kFallback);
-      return out_;
-    }
-    out_.status = FilterStatus::kRelaxed;
-    out_.u = relaxed_.result().x.head(n);
-    out_.max_slack = relaxed_.result().x.tail(num_pairs_).maxCoeff();
-    const Eigen::VectorXd& z = relaxed_.result().z_constraints;
-    for (int p = 0; p < num_pairs_; ++p) out_.active[p] = z[p] != 0;
-  } else {
-    Fallback(FilterStatus::kFallback);
-    return out_;
-  }
-  if (!out_.u.allFinite()) Fallback(FilterStatus::kFallback);
+  const FilterStatus st = qp_.Solve(u_ref, C_, l_);
+  out_.status = st;
+  out_.qp_status = qp_.qp_status();
+  out_.u = qp_.u();
+  out_.max_slack = qp_.max_slack();
+  out_.active = qp_.active();
   return out_;
 }
 

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "tvcbf/barrier/barrier.h"
+#include "tvcbf/filter/cbf_qp.h"
 #include "tvcbf/qp/dense_qp.h"
 
 namespace tvcbf {
@@ -43,6 +44,7 @@ struct SafetyFilterConfig {
   Eigen::VectorXd weights;       ///< diagonal of W (> 0); empty: all ones
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
+  InflationMode inflation = InflationMode::kRightHandSide;
   ScalingSettings scaling;
   double relaxation_weight = 1e6;  ///< rho
   QpSettings qp;
@@ -55,13 +57,7 @@ struct RobotPrimitiveState {
   Eigen::Matrix<double, 6, Eigen::Dynamic> J;
 };
 
-enum class FilterStatus : std::uint8_t {
-  kOk,            ///< the TVCBF-QP was solved
-  kRelaxed,       ///< infeasible; the slack relaxation was solved (see max_slack)
-  kFallback,      ///< the QPs failed numerically; u is the fallback command
-  kInvalidInput,  ///< non-finite or mis-sized input; u is the fallback command
-};
-std::string_view FilterStatusName(FilterStatus status);
+// FilterStatus (ok, relaxed, fallback, invalid_input): tvcbf/filter/cbf_qp.h.
 
 struct FilterOutput {
   FilterStatus status = FilterStatus::kFallback;
@@ -87,19 +83,20 @@ class SafetyFilter {
   int num_pairs() const { return num_pairs_; }
   const SafetyFilterConfig& config() const { return config_; }
   /// The fallback command: the point of U nearest to zero.
-  const Eigen::VectorXd& fallback_command() const { return fallback_; }
+  const Eigen::VectorXd& fallback_command() const { return qp_.fallback_command(); }
 
  private:
   void Fallback(FilterStatus status);
+  static CbfQpSettings QpConfig(const SafetyFilterConfig& config);
 
   SafetyFilterConfig config_;
   std::vector<Shape> robot_;
   std::vector<ObstacleModel> obstacles_;
   int num_pairs_ = 0;
   FilterOutput out_;
-  DenseQp qp_, relaxed_;
-  Eigen::MatrixXd H_, C_, Hr_, Cr_;
-  Eigen::VectorXd g_, l_, u_, gr_, lbr_, ubr_, lr_, ur_, fallback_, inf_;
+  CbfQp qp_;
+  Eigen::MatrixXd C_;
+  Eigen::VectorXd l_;
 };
 
 }  // namespace tvcbf

@@ -35,6 +35,19 @@ TEST(Barrier, ApproachSpeedAndInflation) {
   // Sphere-sphere with the obstacle inflated by s_a about its centre.
   EXPECT_NEAR(pb.alpha, (pr - po).norm() / (0.5 + 1.5 * av), 1e-9);
   EXPECT_NEAR(pb.h, pb.alpha - 1.03, 1e-15);
+  // kRightHandSide (default): gradients and dh/dt from the uninflated pair.
+  const double d = (pr - po).norm();
+  EXPECT_NEAR(pb.alpha_lhs, d / 2.0, 1e-9);
+  const Eigen::Vector3d n = (po - pr) / d;  // sphere-sphere: dalpha/dp_o = n / (R_A + R_B)
+  EXPECT_LT((pb.grad_obstacle.head<3>() - n / 2.0).norm(), 1e-8);
+  EXPECT_NEAR(pb.dhdt, n.dot(vo) / 2.0, 1e-8);
+  // kWholeConstraint: every term from the inflated pair.
+  PairOptions whole = opt;
+  whole.inflation = InflationMode::kWholeConstraint;
+  const PairBarrier pw = EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.5), os, whole);
+  EXPECT_NEAR(pw.alpha, pb.alpha, 1e-9);
+  EXPECT_NEAR(pw.alpha_lhs, pw.alpha, 1e-15);
+  EXPECT_LT((pw.grad_obstacle.head<3>() - n / (0.5 + 1.5 * av)).norm(), 1e-8);
   // Receding: no inflation.
   os.v_WO = -vo;
   EXPECT_EQ(EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.5), os, opt).s_a, 1.0);

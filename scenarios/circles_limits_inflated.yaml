@@ -1,0 +1,32 @@
+# Moving circles with U = [-1, 1]^2: actuation-aware inflation s_a = max(1, b a_v), b = 1
+name: circles_limits_inflated
+description: "Moving circles with U = [-1, 1]^2: actuation-aware inflation s_a = max(1, b a_v), b = 1"
+dt: 0.01            # control period (docs/scenarios.md: why 10 ms)
+plant_substeps: 10  # the plant and the collision check at 1 ms
+duration: 5.0
+seed: 1
+robot:
+  start: [-5.0, -0.5, 0.0]
+  u_min: [-1.0, -1.0]
+  u_max: [1.0, 1.0]
+  primitives:
+    - {type: sphere, radius: 0.5}
+reference:
+  type: constant
+  u: [2.0, 0.0]
+obstacles:
+  - name: circle
+    primitives:
+      - {type: sphere, radius: 1.5}
+    motion:
+      type: constant_velocity
+      position: [5.0, 0.0, 0.0]
+      velocity: [-4.0, 0.0, 0.0]
+estimator:
+  type: truth
+controller:
+  type: tvcbf
+  gamma: 1.0
+  beta: 1.03
+  k: 0.0
+  b: 1.0

@@ -1,0 +1,134 @@
+#include "tvcbf/filter/cbf_qp.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace tvcbf {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+[[noreturn]] void Fail(const char* where, const std::string& field, const std::string& what) {
+  std::ostringstream os;
+  os << where << "." << field << " " << what;
+  throw std::invalid_argument(os.str());
+}
+
+std::string Str(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::string_view FilterStatusName(FilterStatus s) {
+  switch (s) {
+    case FilterStatus::kOk: return "ok";
+    case FilterStatus::kRelaxed: return "relaxed";
+    case FilterStatus::kFallback: return "fallback";
+    case FilterStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+CbfQp::CbfQp(int n, int m, const CbfQpSettings& settings, const char* where)
+    : n_(n),
+      m_(m),
+      settings_(settings),
+      qp_(std::max(n, 1), std::max(m, 0), settings.qp),
+      relaxed_(std::max(n, 1) + std::max(m, 0), std::max(m, 0), settings.qp) {
+  if (n < 1) Fail(where, "num_inputs", "must be >= 1, got " + std::to_string(n));
+  if (m < 0) Fail(where, "num_rows", "must be >= 0, got " + std::to_string(m));
+  if (settings_.u_min.size() != n) Fail(where, "u_min", "must have num_inputs = " + std::to_string(n) + " entries");
+  if (settings_.u_max.size() != n) Fail(where, "u_max", "must have num_inputs = " + std::to_string(n) + " entries");
+  if (settings_.weights.size() == 0) settings_.weights = Eigen::VectorXd::Ones(n);
+  if (settings_.weights.size() != n) Fail(where, "weights", "must have num_inputs = " + std::to_string(n) + " entries");
+  for (int i = 0; i < n; ++i) {
+    std::ostringstream idx_os;
+    idx_os << "[" << i << "]";
+    const std::string idx = idx_os.str();
+    if (std::isnan(settings_.u_min[i]) || std::isnan(settings_.u_max[i]) || settings_.u_min[i] > settings_.u_max[i]) {
+      Fail(where, "u_min" + idx,
+           "must satisfy u_min <= u_max, got u_min = " + Str(settings_.u_min[i]) + ", u_max = " + Str(settings_.u_max[i]));
+    }
+    if (!std::isfinite(settings_.weights[i]) || !(settings_.weights[i] > 0)) {
+      Fail(where, "weights" + idx, "must be finite and > 0, got " + Str(settings_.weights[i]));
+    }
+  }
+  if (!std::isfinite(settings_.relaxation_weight) || !(settings_.relaxation_weight > 0)) {
+    Fail(where, "relaxation_weight", "must be finite and > 0, got " + Str(settings_.relaxation_weight));
+  }
+  H_ = settings_.weights.asDiagonal();
+  g_.resize(n);
+  ub_rows_ = Eigen::VectorXd::Constant(m, kInf);
+  Hr_ = Eigen::MatrixXd::Zero(n + m, n + m);
+  Hr_.topLeftCorner(n, n) = H_;
+  Hr_.bottomRightCorner(m, m).diagonal().setConstant(settings_.relaxation_weight);
+  gr_ = Eigen::VectorXd::Zero(n + m);
+  lbr_.resize(n + m);
+  ubr_.resize(n + m);
+  lbr_.head(n) = settings_.u_min;
+  ubr_.head(n) = settings_.u_max;
+  lbr_.tail(m).setZero();
+  ubr_.tail(m).setConstant(kInf);
+  Cr_ = Eigen::MatrixXd::Zero(m, n + m);
+  Cr_.rightCols(m).setIdentity();
+  lr_.resize(m);
+  ur_ = Eigen::VectorXd::Constant(m, kInf);
+  fallback_ = Eigen::VectorXd::Zero(n).cwiseMax(settings_.u_min).cwiseMin(settings_.u_max);
+  u_out_ = fallback_;
+  active_.assign(m, 0);
+}
+
+void CbfQp::SetFallback(FilterStatus status) {
+  status_ = status;
+  u_out_ = fallback_;
+  max_slack_ = 0;
+  std::fill(active_.begin(), active_.end(), 0);
+}
+
+FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l) {
+  max_slack_ = 0;
+  qp_status_ = QpStatus::kInvalidInput;
+  if (u_ref.size() != n_ || C.rows() != m_ || C.cols() != n_ || l.size() != m_ || !u_ref.allFinite() ||
+      !C.allFinite() || l.hasNaN()) {
+    SetFallback(FilterStatus::kInvalidInput);
+    return status_;
+  }
+  g_.noalias() = -(settings_.weights.cwiseProduct(u_ref));
+  const QpStatus st = qp_.Solve(H_, g_, settings_.u_min, settings_.u_max, C, l, ub_rows_);
+  qp_status_ = st;
+  if (st == QpStatus::kSolved) {
+    status_ = FilterStatus::kOk;
+    u_out_ = qp_.result().x;
+    const Eigen::VectorXd& z = qp_.result().z_constraints;
+    for (int p = 0; p < m_; ++p) active_[p] = z[p] != 0;
+  } else if (st == QpStatus::kPrimalInfeasible) {
+    gr_.head(n_) = g_;
+    Cr_.leftCols(n_) = C;
+    lr_ = l;
+    const QpStatus sr = relaxed_.Solve(Hr_, gr_, lbr_, ubr_, Cr_, lr_, ur_);
+    qp_status_ = sr;
+    if (sr != QpStatus::kSolved) {
+      SetFallback(FilterStatus::kFallback);
+      return status_;
+    }
+    status_ = FilterStatus::kRelaxed;
+    u_out_ = relaxed_.result().x.head(n_);
+    max_slack_ = m_ > 0 ? relaxed_.result().x.tail(m_).maxCoeff() : 0.0;
+    const Eigen::VectorXd& z = relaxed_.result().z_constraints;
+    for (int p = 0; p < m_; ++p) active_[p] = z[p] != 0;
+  } else {
+    SetFallback(FilterStatus::kFallback);
+    return status_;
+  }
+  if (!u_out_.allFinite()) SetFallback(FilterStatus::kFallback);
+  return status_;
+}
+
+}  // namespace tvcbf

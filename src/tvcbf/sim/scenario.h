@@ -1,0 +1,121 @@
+#pragma once
+// A planar experiment, as data: the robot, the obstacles and their motion,
+// the sensor, the estimator, the controller, the clock. Scenario files
+// (YAML, docs/scenarios.md) are parsed into this struct by the tool layer;
+// the library itself reads no files.
+//
+// The robot is the paper's planar single integrator (eq:circle_robot_dyn):
+// p_dot = [u_x, u_y, 0], u in U = [u_min, u_max] (components may be
+// infinite). Its primitives sit at fixed offsets from its origin and do not
+// rotate.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tvcbf/baselines/mpc.h"
+#include "tvcbf/barrier/barrier.h"
+#include "tvcbf/geometry/shape.h"
+#include "tvcbf/sim/motion.h"
+
+namespace tvcbf::sim {
+
+struct RobotSpec {
+  std::vector<Shape> shapes;            ///< primitives (>= 1)
+  std::vector<Eigen::Vector3d> offsets;  ///< per primitive, in the robot frame; empty: all at the origin
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  Eigen::Vector2d u_min = Eigen::Vector2d::Constant(-1), u_max = Eigen::Vector2d::Constant(1);
+};
+
+enum class ReferenceType {
+  kConstant,  ///< u_ref = u (the moving-circles runs)
+  kGoal,      ///< u_ref = kp (goal - p) (the rectangle runs' P controller)
+};
+
+struct ReferenceSpec {
+  ReferenceType type = ReferenceType::kConstant;
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  double kp = 2.0;
+  double goal_tolerance = 0.1;  ///< m: the goal counts as reached within this distance
+};
+
+struct ObstacleSpec {
+  std::string name;
+  std::vector<Shape> shapes;  ///< primitives (>= 1)
+  std::vector<Pose> X_OP;     ///< per primitive, in the obstacle frame; empty: all at the origin
+  Motion motion;
+};
+
+enum class SensorFrame {
+  kWorld,  ///< z = p_o + n
+  kRobot,  ///< egocentric: z = R_WR^T (p_o - p_r) + n (R_WR = I for the planar robot)
+};
+
+struct SensorSpec {
+  double noise_std = 0;  ///< m, standard deviation of the noise on x and y (z is exact)
+  SensorFrame frame = SensorFrame::kWorld;
+};
+
+enum class EstimatorType {
+  kKalman,  ///< CvKalmanFilter (constant velocity) on the measured position
+  kTruth,   ///< the true pose and twist (no sensor, no estimator)
+};
+
+struct EstimatorSpec {
+  EstimatorType type = EstimatorType::kKalman;
+  double process_noise = 0.1;           ///< q, m^2/s^3, per axis (x, y; z gets 1e-6 of it)
+  double initial_velocity_std = 5.0;    ///< m/s
+  double gate_chi2 = 0;                 ///< 0: no gating
+  /// The estimate handed to the controller is predicted this many control
+  /// periods ahead (the paper's FR3 loop predicts one step).
+  int predict_steps = 1;
+};
+
+enum class ControllerType {
+  kTvcbf,        ///< our diffOpt TVCBF-QP (static CBF: dhdt = kStatic)
+  kCircularCbf,  ///< the circles baseline (docs/baselines.md)
+  kMpc,          ///< the MPC baseline (docs/baselines.md)
+  kNone,         ///< u = u_ref clipped to U (no safety filter)
+};
+
+struct CircleCover {
+  double radius = 0.5;
+  std::vector<Eigen::Vector3d> centres;  ///< in the obstacle frame
+};
+
+struct ControllerSpec {
+  ControllerType type = ControllerType::kTvcbf;
+  BarrierParams params;  ///< gamma, beta, k, b
+  DhDtMode dhdt = DhDtMode::kAnalytic;
+  DangerMode danger = DangerMode::kPaper;
+  InflationMode inflation = InflationMode::kRightHandSide;
+  double relaxation_weight = 1e6;
+  std::vector<CircleCover> circles;  ///< kCircularCbf: one per obstacle
+  baselines::MpcSettings mpc;        ///< kMpc
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  double dt = 0.01;          ///< control period (s)
+  int plant_substeps = 10;   ///< plant integration steps per control period
+  double duration = 5.0;     ///< s
+  std::uint64_t seed = 1;
+  RobotSpec robot;
+  ReferenceSpec reference;
+  std::vector<ObstacleSpec> obstacles;
+  SensorSpec sensor;
+  EstimatorSpec estimator;
+  ControllerSpec controller;
+};
+
+/// Throws std::invalid_argument naming the field and value.
+void Validate(const Scenario& scenario);
+
+std::string ControllerName(const ControllerSpec& controller);  ///< "tvcbf", "static_cbf", "circular_cbf", "mpc", "none"
+
+}  // namespace tvcbf::sim

@@ -1,0 +1,190 @@
+#include "tvcbf/run_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+
+#include <CLI/CLI.hpp>
+
+#include "tvcbf/scenario_file.h"
+#include "tvcbf/shape_json.h"
+
+namespace tvcbf::tool {
+namespace {
+
+using nlohmann::ordered_json;
+
+// A number for JSON: nlohmann writes non-finite values as null.
+ordered_json Num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+
+ordered_json Vec(const Eigen::Vector3d& v) { return ordered_json::array({Num(v.x()), Num(v.y()), Num(v.z())}); }
+
+// The xy silhouette of a primitive placed at (p, R) in its parent frame.
+ordered_json Outline(const Shape& shape, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
+  ordered_json pts = ordered_json::array();
+  constexpr int kN = 96;
+  for (int i = 0; i < kN; ++i) {
+    const double a = 2 * std::numbers::pi * i / kN;
+    const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
+    const Eigen::Vector3d x = p + R * shape.Support(R.transpose() * n);
+    pts.push_back(ordered_json::array({Num(x.x()), Num(x.y())}));
+  }
+  return pts;
+}
+
+void WriteJson(const ordered_json& j, const std::filesystem::path& file) {
+  std::ofstream out(file);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+}
+
+}  // namespace
+
+ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& description) {
+  ordered_json j;
+  j["scenario"] = s.scenario;
+  j["description"] = description;
+  j["controller"] = s.controller;
+  j["seed"] = s.seed;
+  j["collided"] = s.collided;
+  j["first_collision_time"] = s.first_collision_time >= 0 ? Num(s.first_collision_time) : ordered_json(nullptr);
+  j["min_distance"] = Num(s.min_distance);
+  j["min_h_true"] = Num(s.min_h_true);
+  j["min_h_true_time"] = Num(s.min_h_true_time);
+  j["goal_reached"] = s.goal_reached;
+  j["time_to_goal"] = s.time_to_goal >= 0 ? Num(s.time_to_goal) : ordered_json(nullptr);
+  j["max_abs_y"] = Num(s.max_abs_y);
+  j["final_position"] = Vec(s.final_position);
+  j["step_time_us"] = {{"median", Num(s.step_time_us.median)}, {"p99", Num(s.step_time_us.p99)},
+                       {"max", Num(s.step_time_us.max)}};
+  j["qp_status_counts"] = ordered_json::object();
+  for (const auto& [k, v] : s.qp_status_counts) j["qp_status_counts"][k] = v;
+  j["status_counts"] = ordered_json::object();
+  for (const auto& [k, v] : s.status_counts) j["status_counts"][k] = v;
+  j["max_slack"] = Num(s.max_slack);
+  j["ticks"] = s.ticks;
+  return j;
+}
+
+ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
+  ordered_json g;
+  g["scenario"] = s.name;
+  g["controller"] = sim::ControllerName(s.controller);
+  g["dt"] = s.dt;
+  g["goal"] = s.reference.type == sim::ReferenceType::kGoal ? Vec(s.reference.goal) : ordered_json(nullptr);
+  ordered_json robot;
+  robot["start"] = Vec(s.robot.start);
+  robot["primitives"] = ordered_json::array();
+  for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
+    const Eigen::Vector3d off = s.robot.offsets.empty() ? Eigen::Vector3d::Zero() : s.robot.offsets[i];
+    robot["primitives"].push_back({{"type", std::string(s.robot.shapes[i].type_name())},
+                                   {"outline_xy", Outline(s.robot.shapes[i], off, Eigen::Matrix3d::Identity())}});
+  }
+  g["robot"] = robot;
+  g["obstacles"] = ordered_json::array();
+  for (const sim::ObstacleSpec& o : s.obstacles) {
+    ordered_json prims = ordered_json::array();
+    for (size_t l = 0; l < o.shapes.size(); ++l) {
+      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
+      prims.push_back({{"type", std::string(o.shapes[l].type_name())}, {"outline_xy", Outline(o.shapes[l], X.p_WB, X.R_WB)}});
+    }
+    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
+  }
+  g["pairs"] = sim::PairNames(s);
+  ordered_json hc = ordered_json::array();
+  for (const auto& c : log.columns) {
+    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
+  }
+  g["h_ctrl"] = hc;
+  return g;
+}
+
+void WriteLogCsv(const sim::RunLog& log, const std::string& file) {
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + file);
+  for (const auto& c : log.columns) std::fprintf(f, "%s,", c.c_str());
+  std::fprintf(f, "qp_status,status\n");
+  const size_t nc = log.columns.size();
+  for (int r = 0; r < log.rows(); ++r) {
+    for (size_t c = 0; c < nc; ++c) {
+      const double v = log.data[r * nc + c];
+      if (std::isnan(v)) {
+        std::fputs("nan,", f);
+      } else {
+        std::fprintf(f, "%.9g,", v);
+      }
+    }
+    std::fprintf(f, "%s,%s\n", log.qp_status[r].c_str(), log.status[r].c_str());
+  }
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + file);
+}
+
+int RunRunCommand(const RunOptions& o) {
+  sim::Scenario scenario;
+  nlohmann::json resolved;
+  try {
+    std::vector<std::string> overrides = o.overrides;
+    if (o.seed) overrides.push_back("seed=" + std::to_string(*o.seed));
+    scenario = LoadScenario(o.file, overrides, &resolved);
+  } catch (const ScenarioError& e) {
+    std::cerr << "tvcbf run: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec || !fs::is_directory(o.out_dir)) {
+    std::cerr << "tvcbf run: --out " << o.out_dir << ": cannot create the directory" << (ec ? ": " + ec.message() : "")
+              << "\n";
+    return kExitUsage;
+  }
+  sim::RunResult result;
+  try {
+    result = sim::RunScenario(scenario);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "tvcbf run: " << o.file << ": " << e.what() << "\n";
+    return kExitUsage;
+  }
+  const fs::path dir(o.out_dir);
+  try {
+    WriteLogCsv(result.log, (dir / "log.csv").string());
+    WriteJson(SummaryToJson(result.summary, scenario.description), dir / "summary.json");
+    WriteJson(GeometryToJson(scenario, result.log), dir / "geometry.json");
+    std::ofstream sj(dir / "scenario.json");
+    sj << resolved.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    if (!sj) throw std::runtime_error("cannot write " + (dir / "scenario.json").string());
+  } catch (const std::exception& e) {
+    std::cerr << "tvcbf run: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  if (!o.quiet) {
+    const sim::RunSummary& s = result.summary;
+    std::printf("%s (%s, seed %llu): %s, min distance %.3f m, min h_true %.3f, goal %s, max |dy| %.3f m, step %.1f us median\n",
+                s.scenario.c_str(), s.controller.c_str(), static_cast<unsigned long long>(s.seed),
+                s.collided ? "COLLIDED" : "safe", s.min_distance, s.min_h_true, s.goal_reached ? "reached" : "not reached",
+                s.max_abs_y, s.step_time_us.median);
+  }
+  return kExitOk;
+}
+
+Command AddRunCommand(CLI::App& app) {
+  auto opts = std::make_shared<RunOptions>();
+  auto* sub = app.add_subcommand("run", "Run a scenario file; write log.csv, summary.json, geometry.json to --out");
+  sub->add_option("file", opts->file, "Scenario file (YAML, docs/scenarios.md)")->required();
+  sub->add_option("--out", opts->out_dir, "Output directory (created if missing)")->required();
+  auto seed = std::make_shared<std::uint64_t>(0);
+  CLI::Option* seed_opt = sub->add_option("--seed", *seed, "Seed (overrides the file's seed)");
+  sub->add_option("--set", opts->overrides, "Override a field: path=value (YAML value), e.g. controller.k=2")
+      ->allow_extra_args(false);
+  sub->add_flag("--quiet", opts->quiet, "Do not print the one-line summary");
+  return Command{sub, [opts, seed, seed_opt] {
+                   if (seed_opt->count() > 0) opts->seed = *seed;
+                   return RunRunCommand(*opts);
+                 }};
+}
+
+}  // namespace tvcbf::tool

@@ -1,0 +1,39 @@
+#pragma once
+// `tvcbf run FILE --out DIR [--seed N] [--set path=value ...]`: runs one
+// scenario and writes DIR/log.csv, DIR/summary.json, DIR/geometry.json and
+// DIR/scenario.json (the scenario as run, overrides applied). Formats:
+// docs/scenarios.md ("Outputs").
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tvcbf/command.h"
+#include "tvcbf/sim/planar_sim.h"
+
+namespace tvcbf::tool {
+
+struct RunOptions {
+  std::string file;
+  std::string out_dir;
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+};
+
+Command AddRunCommand(CLI::App& app);
+
+/// Runs the command; returns the exit code (kExitUsage for a bad scenario).
+int RunRunCommand(const RunOptions& options);
+
+/// summary.json of a run.
+nlohmann::ordered_json SummaryToJson(const sim::RunSummary& summary, const std::string& description);
+/// geometry.json: the primitives' outlines for plotting.
+nlohmann::ordered_json GeometryToJson(const sim::Scenario& scenario, const sim::RunLog& log);
+/// Writes log.csv.
+void WriteLogCsv(const sim::RunLog& log, const std::string& file);
+
+}  // namespace tvcbf::tool

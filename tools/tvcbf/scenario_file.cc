@@ -1,0 +1,421 @@
+#include "tvcbf/scenario_file.h"
+
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "tvcbf/shape_json.h"
+
+namespace tvcbf::tool {
+namespace {
+
+using nlohmann::json;
+
+std::string Join(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+std::string At(const std::string& path, size_t i) { return path + "." + std::to_string(i); }
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw JsonInputError(path + " " + what); }
+
+// ------------------------------------------------------------------ YAML -> JSON
+
+json ScalarToJson(const YAML::Node& n) {
+  const std::string& s = n.Scalar();
+  if (n.Tag() == "!") return s;  // quoted: a string
+  if (s.empty() || s == "~" || s == "null" || s == "Null" || s == "NULL") return nullptr;
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
+  if (s == ".inf" || s == ".Inf" || s == ".INF" || s == "+.inf") return std::numeric_limits<double>::infinity();
+  if (s == "-.inf" || s == "-.Inf" || s == "-.INF") return -std::numeric_limits<double>::infinity();
+  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+  // Integers first (seeds need all 64 bits), then floating point.
+  {
+    std::istringstream is(s);
+    long long v = 0;
+    if ((is >> v) && is.eof()) return v;
+  }
+  {
+    std::istringstream is(s);
+    unsigned long long v = 0;
+    if (s[0] != '-' && (is >> v) && is.eof()) return v;
+  }
+  {
+    std::istringstream is(s);
+    double v = 0;
+    if ((is >> v) && is.eof()) return v;
+  }
+  return s;
+}
+
+json ToJson(const YAML::Node& n, int depth) {
+  if (depth > 64) throw ScenarioError("nesting deeper than 64 levels");
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined: return nullptr;
+    case YAML::NodeType::Scalar: return ScalarToJson(n);
+    case YAML::NodeType::Sequence: {
+      json a = json::array();
+      for (const auto& e : n) a.push_back(ToJson(e, depth + 1));
+      return a;
+    }
+    case YAML::NodeType::Map: {
+      json o = json::object();
+      for (const auto& kv : n) {
+        if (!kv.first.IsScalar()) throw ScenarioError("a mapping key is not a scalar (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+        const std::string key = kv.first.Scalar();
+        if (o.contains(key)) {
+          throw ScenarioError("duplicate key \"" + key + "\" (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+        }
+        o[key] = ToJson(kv.second, depth + 1);
+      }
+      return o;
+    }
+  }
+  return nullptr;
+}
+
+// ------------------------------------------------------------------ field readers
+
+double Number(const json& obj, const std::string& path, std::string_view key, double fallback) {
+  const auto it = obj.find(key);
+  return it == obj.end() ? fallback : ParseNumber(*it, Join(path, key));
+}
+
+int Integer(const json& obj, const std::string& path, std::string_view key, int fallback, int lo, int hi) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  if (!it->is_number_integer() && !it->is_number_unsigned()) {
+    Fail(Join(path, key), "must be an integer, got " + DescribeJson(*it));
+  }
+  const long long v = it->get<long long>();
+  if (v < lo || v > hi) Fail(Join(path, key), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
+Eigen::Vector3d Vec3(const json& obj, const std::string& path, std::string_view key, const Eigen::Vector3d& fallback) {
+  const auto it = obj.find(key);
+  return it == obj.end() ? fallback : ParseVector3(*it, Join(path, key));
+}
+
+Eigen::Vector2d Vec2(const json& obj, const std::string& path, std::string_view key, const Eigen::Vector2d& fallback) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  const Eigen::VectorXd v = ParseVectorX(*it, Join(path, key));
+  if (v.size() != 2) Fail(Join(path, key), "must have 2 entries, got " + std::to_string(v.size()));
+  return v;
+}
+
+std::string String(const json& obj, const std::string& path, std::string_view key, const std::string& fallback) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  if (!it->is_string()) Fail(Join(path, key), "must be a string, got " + DescribeJson(*it));
+  return it->get<std::string>();
+}
+
+template <typename E, size_t N>
+E Enum(const json& obj, const std::string& path, std::string_view key, E fallback,
+       const std::array<std::pair<std::string_view, E>, N>& names) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  std::string allowed;
+  for (const auto& [name, value] : names) {
+    if (it->is_string() && it->get<std::string>() == name) return value;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  }
+  Fail(Join(path, key), "must be one of " + allowed + "; got " + DescribeJson(*it));
+}
+
+const json& Object(const json& obj, const std::string& path, std::string_view key) {
+  static const json kEmpty = json::object();
+  const auto it = obj.find(key);
+  if (it == obj.end()) return kEmpty;
+  RequireObject(*it, Join(path, key));
+  return *it;
+}
+
+const json& Array(const json& obj, const std::string& path, std::string_view key, bool required) {
+  static const json kEmpty = json::array();
+  const auto it = obj.find(key);
+  if (it == obj.end()) {
+    if (required) Fail(Join(path, key), "is required");
+    return kEmpty;
+  }
+  if (!it->is_array()) Fail(Join(path, key), "must be a list, got " + DescribeJson(*it));
+  return *it;
+}
+
+void Keys(const json& obj, const std::string& path, std::initializer_list<std::string_view> keys) {
+  RequireKnownKeys(obj, path.empty() ? std::string("scenario") : path, std::span<const std::string_view>(keys.begin(), keys.size()));
+}
+
+// ------------------------------------------------------------------ sections
+
+void ParseRobot(const json& r, sim::RobotSpec* robot) {
+  const std::string p = "robot";
+  Keys(r, p, {"start", "u_min", "u_max", "primitives"});
+  robot->start = Vec3(r, p, "start", robot->start);
+  robot->u_min = Vec2(r, p, "u_min", robot->u_min);
+  robot->u_max = Vec2(r, p, "u_max", robot->u_max);
+  const json& prims = Array(r, p, "primitives", true);
+  bool any_offset = false;
+  for (size_t i = 0; i < prims.size(); ++i) {
+    static constexpr std::array<std::string_view, 1> kOffset = {"offset"};
+    const std::string pp = At(Join(p, "primitives"), i);
+    robot->shapes.push_back(ParseShape(prims[i], pp, kOffset));
+    robot->offsets.push_back(Vec3(prims[i], pp, "offset", Eigen::Vector3d::Zero()));
+    any_offset = any_offset || prims[i].contains("offset");
+  }
+  if (!any_offset) robot->offsets.clear();
+}
+
+void ParseReference(const json& r, sim::ReferenceSpec* ref) {
+  const std::string p = "reference";
+  Keys(r, p, {"type", "u", "goal", "kp", "goal_tolerance"});
+  ref->type = Enum(r, p, "type", ref->type,
+                   std::array<std::pair<std::string_view, sim::ReferenceType>, 2>{
+                       {{"constant", sim::ReferenceType::kConstant}, {"goal", sim::ReferenceType::kGoal}}});
+  ref->u = Vec2(r, p, "u", ref->u);
+  ref->goal = Vec3(r, p, "goal", ref->goal);
+  ref->kp = Number(r, p, "kp", ref->kp);
+  ref->goal_tolerance = Number(r, p, "goal_tolerance", ref->goal_tolerance);
+  if (ref->type == sim::ReferenceType::kGoal && !r.contains("goal")) Fail(Join(p, "goal"), "is required for type goal");
+}
+
+sim::Motion ParseMotion(const json& m, const std::string& p) {
+  sim::Motion motion;
+  RequireObject(m, p);
+  Keys(m, p, {"type", "position", "quaternion", "velocity", "angular_velocity", "times", "points", "amplitude",
+              "frequency", "phase"});
+  motion.type = Enum(m, p, "type", motion.type,
+                     std::array<std::pair<std::string_view, sim::MotionType>, 3>{
+                         {{"constant_velocity", sim::MotionType::kConstantVelocity},
+                          {"waypoints", sim::MotionType::kWaypoints},
+                          {"sinusoid", sim::MotionType::kSinusoid}}});
+  motion.p0 = Vec3(m, p, "position", motion.p0);
+  if (const auto it = m.find("quaternion"); it != m.end()) motion.q0 = ParseVector4(*it, Join(p, "quaternion"));
+  motion.velocity = Vec3(m, p, "velocity", motion.velocity);
+  motion.angular_velocity = Vec3(m, p, "angular_velocity", motion.angular_velocity);
+  motion.amplitude = Vec3(m, p, "amplitude", motion.amplitude);
+  motion.frequency = Number(m, p, "frequency", motion.frequency);
+  motion.phase = Number(m, p, "phase", motion.phase);
+  const json& times = Array(m, p, "times", motion.type == sim::MotionType::kWaypoints);
+  for (size_t i = 0; i < times.size(); ++i) motion.times.push_back(ParseNumber(times[i], At(Join(p, "times"), i)));
+  const json& points = Array(m, p, "points", motion.type == sim::MotionType::kWaypoints);
+  for (size_t i = 0; i < points.size(); ++i) motion.points.push_back(ParseVector3(points[i], At(Join(p, "points"), i)));
+  if (motion.type == sim::MotionType::kWaypoints && !m.contains("position") && !motion.points.empty()) {
+    motion.p0 = motion.points[0];
+  }
+  return motion;
+}
+
+sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p) {
+  RequireObject(o, p);
+  Keys(o, p, {"name", "primitives", "motion"});
+  sim::ObstacleSpec spec;
+  spec.name = String(o, p, "name", p);
+  const json& prims = Array(o, p, "primitives", true);
+  for (size_t i = 0; i < prims.size(); ++i) {
+    const std::string pp = At(Join(p, "primitives"), i);
+    static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
+    spec.shapes.push_back(ParseShape(prims[i], pp, kPose));
+    json placed = prims[i];
+    if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
+    spec.X_OP.push_back(ParsePose(placed, pp));
+  }
+  const auto it = o.find("motion");
+  if (it == o.end()) Fail(Join(p, "motion"), "is required");
+  spec.motion = ParseMotion(*it, Join(p, "motion"));
+  return spec;
+}
+
+void ParseController(const json& c, sim::ControllerSpec* ctl) {
+  const std::string p = "controller";
+  Keys(c, p, {"type", "gamma", "beta", "k", "b", "dhdt", "danger", "inflation", "relaxation_weight", "circles", "mpc"});
+  ctl->type = Enum(c, p, "type", ctl->type,
+                   std::array<std::pair<std::string_view, sim::ControllerType>, 4>{
+                       {{"tvcbf", sim::ControllerType::kTvcbf},
+                        {"circular_cbf", sim::ControllerType::kCircularCbf},
+                        {"mpc", sim::ControllerType::kMpc},
+                        {"none", sim::ControllerType::kNone}}});
+  ctl->params.gamma = Number(c, p, "gamma", ctl->params.gamma);
+  ctl->params.beta = Number(c, p, "beta", ctl->params.beta);
+  ctl->params.k = Number(c, p, "k", ctl->params.k);
+  ctl->params.b = Number(c, p, "b", ctl->params.b);
+  ctl->dhdt = Enum(c, p, "dhdt", ctl->dhdt,
+                   std::array<std::pair<std::string_view, DhDtMode>, 3>{{{"analytic", DhDtMode::kAnalytic},
+                                                                         {"finite_difference", DhDtMode::kFiniteDifference},
+                                                                         {"static", DhDtMode::kStatic}}});
+  ctl->danger = Enum(c, p, "danger", ctl->danger,
+                     std::array<std::pair<std::string_view, DangerMode>, 2>{
+                         {{"paper", DangerMode::kPaper}, {"exact", DangerMode::kExact}}});
+  ctl->inflation = Enum(c, p, "inflation", ctl->inflation,
+                        std::array<std::pair<std::string_view, InflationMode>, 2>{
+                            {{"right_hand_side", InflationMode::kRightHandSide},
+                             {"whole_constraint", InflationMode::kWholeConstraint}}});
+  ctl->relaxation_weight = Number(c, p, "relaxation_weight", ctl->relaxation_weight);
+  const json& circles = Array(c, p, "circles", false);
+  for (size_t j = 0; j < circles.size(); ++j) {
+    const std::string cp = At(Join(p, "circles"), j);
+    RequireObject(circles[j], cp);
+    Keys(circles[j], cp, {"radius", "centres"});
+    sim::CircleCover cover;
+    cover.radius = Number(circles[j], cp, "radius", cover.radius);
+    const json& centres = Array(circles[j], cp, "centres", true);
+    for (size_t i = 0; i < centres.size(); ++i) cover.centres.push_back(ParseVector3(centres[i], At(Join(cp, "centres"), i)));
+    ctl->circles.push_back(cover);
+  }
+  const json& m = Object(c, p, "mpc");
+  const std::string mp = Join(p, "mpc");
+  Keys(m, mp, {"horizon", "step", "d_risk", "d_obs", "w_target", "w_effort", "w_avoid"});
+  ctl->mpc.horizon = Number(m, mp, "horizon", ctl->mpc.horizon);
+  ctl->mpc.step = Number(m, mp, "step", ctl->mpc.step);
+  ctl->mpc.d_risk = Number(m, mp, "d_risk", ctl->mpc.d_risk);
+  ctl->mpc.d_obs = Number(m, mp, "d_obs", ctl->mpc.d_obs);
+  ctl->mpc.w_target = Number(m, mp, "w_target", ctl->mpc.w_target);
+  ctl->mpc.w_effort = Number(m, mp, "w_effort", ctl->mpc.w_effort);
+  ctl->mpc.w_avoid = Number(m, mp, "w_avoid", ctl->mpc.w_avoid);
+}
+
+}  // namespace
+
+json ParseYamlText(const std::string& text, const std::string& what) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(what + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+                        std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  try {
+    return ToJson(root, 0);
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(what + ": " + e.what());
+  }
+}
+
+json LoadYamlFile(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ScenarioError(file + ": cannot open the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ScenarioError(file + ": cannot read the file");
+  return ParseYamlText(ss.str(), file);
+}
+
+void ApplyOverride(json& doc, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ScenarioError("--set " + assignment + ": expected path=value, e.g. controller.k=2");
+  }
+  const std::string path = assignment.substr(0, eq);
+  const json value = ParseYamlText(assignment.substr(eq + 1), "--set " + path);
+  std::vector<std::string> segs;
+  std::stringstream ss(path);
+  for (std::string seg; std::getline(ss, seg, '.');) {
+    if (seg.empty()) throw ScenarioError("--set " + path + ": empty path segment");
+    segs.push_back(seg);
+  }
+  json* node = &doc;
+  std::string walked;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    const std::string& seg = segs[i];
+    const bool last = i + 1 == segs.size();
+    walked = walked.empty() ? seg : walked + "." + seg;
+    if (node->is_object()) {
+      // A missing key is created (a section left to its defaults, or a new
+      // field); the strict parser then rejects anything it does not know.
+      if (!last && !node->contains(seg)) (*node)[seg] = nlohmann::json::object();
+      node = &(*node)[seg];
+    } else if (node->is_array()) {
+      size_t idx = 0;
+      try {
+        size_t used = 0;
+        idx = std::stoul(seg, &used);
+        if (used != seg.size()) throw std::invalid_argument(seg);
+      } catch (const std::exception&) {
+        throw ScenarioError("--set " + path + ": " + walked + " must be an array index (0.." +
+                            std::to_string(node->size()) + "), got \"" + seg + "\"");
+      }
+      if (idx > node->size() || (!last && idx == node->size())) {
+        throw ScenarioError("--set " + path + ": index " + seg + " is out of range (the list has " +
+                            std::to_string(node->size()) + " entries)");
+      }
+      if (idx == node->size()) node->push_back(nullptr);
+      node = &(*node)[idx];
+    } else {
+      throw ScenarioError("--set " + path + ": " + walked.substr(0, walked.rfind('.')) + " is not a mapping or a list");
+    }
+  }
+  *node = value;
+}
+
+sim::Scenario ParseScenario(const json& doc) {
+  RequireObject(doc, "scenario");
+  Keys(doc, "", {"name", "description", "dt", "plant_substeps", "duration", "seed", "robot", "reference", "obstacles",
+                 "sensor", "estimator", "controller"});
+  sim::Scenario s;
+  s.name = String(doc, "", "name", "");
+  if (s.name.empty()) Fail("name", "is required (a non-empty string)");
+  s.description = String(doc, "", "description", "");
+  s.dt = Number(doc, "", "dt", s.dt);
+  s.plant_substeps = Integer(doc, "", "plant_substeps", s.plant_substeps, 1, 10000);
+  s.duration = Number(doc, "", "duration", s.duration);
+  if (const auto it = doc.find("seed"); it != doc.end()) {
+    if (!it->is_number_unsigned() && !(it->is_number_integer() && it->get<long long>() >= 0)) {
+      Fail("seed", "must be a non-negative integer, got " + DescribeJson(*it));
+    }
+    s.seed = it->get<std::uint64_t>();
+  }
+  const auto robot = doc.find("robot");
+  if (robot == doc.end()) Fail("robot", "is required");
+  RequireObject(*robot, "robot");
+  ParseRobot(*robot, &s.robot);
+  ParseReference(Object(doc, "", "reference"), &s.reference);
+  const json& obstacles = Array(doc, "", "obstacles", false);
+  for (size_t j = 0; j < obstacles.size(); ++j) s.obstacles.push_back(ParseObstacle(obstacles[j], At("obstacles", j)));
+  const json& sensor = Object(doc, "", "sensor");
+  Keys(sensor, "sensor", {"noise_std", "frame"});
+  s.sensor.noise_std = Number(sensor, "sensor", "noise_std", s.sensor.noise_std);
+  s.sensor.frame = Enum(sensor, "sensor", "frame", s.sensor.frame,
+                        std::array<std::pair<std::string_view, sim::SensorFrame>, 2>{
+                            {{"world", sim::SensorFrame::kWorld}, {"robot", sim::SensorFrame::kRobot}}});
+  const json& est = Object(doc, "", "estimator");
+  Keys(est, "estimator", {"type", "process_noise", "initial_velocity_std", "gate_chi2", "predict_steps"});
+  s.estimator.type = Enum(est, "estimator", "type", s.estimator.type,
+                          std::array<std::pair<std::string_view, sim::EstimatorType>, 2>{
+                              {{"kalman", sim::EstimatorType::kKalman}, {"truth", sim::EstimatorType::kTruth}}});
+  s.estimator.process_noise = Number(est, "estimator", "process_noise", s.estimator.process_noise);
+  s.estimator.initial_velocity_std = Number(est, "estimator", "initial_velocity_std", s.estimator.initial_velocity_std);
+  s.estimator.gate_chi2 = Number(est, "estimator", "gate_chi2", s.estimator.gate_chi2);
+  s.estimator.predict_steps = Integer(est, "estimator", "predict_steps", s.estimator.predict_steps, 0, 100);
+  ParseController(Object(doc, "", "controller"), &s.controller);
+  return s;
+}
+
+sim::Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides, json* resolved) {
+  json doc = LoadYamlFile(file);
+  for (const std::string& o : overrides) {
+    try {
+      ApplyOverride(doc, o);
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(file + ": " + e.what());
+    }
+  }
+  try {
+    sim::Scenario s = ParseScenario(doc);
+    sim::Validate(s);
+    if (resolved) *resolved = doc;
+    return s;
+  } catch (const JsonInputError& e) {
+    throw ScenarioError(file + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(file + ": " + e.what());
+  }
+}
+
+}  // namespace tvcbf::tool

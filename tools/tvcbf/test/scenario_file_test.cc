@@ -1,0 +1,167 @@
+// Scenario files: YAML typing, --set overrides, strict parsing with errors
+// that name the file, the field and the value; every shipped scenario loads.
+#include "tvcbf/scenario_file.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "tvcbf/shape_json.h"
+
+namespace tvcbf::tool {
+namespace {
+
+constexpr const char* kMinimal = R"(
+name: t
+duration: 1.0
+robot:
+  start: [0, 0, 0]
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: box
+    primitives:
+      - {type: box, size: [3, 0.4, 2]}
+    motion: {type: constant_velocity, position: [5, 0, 0], velocity: [-4, 0, 0]}
+controller: {type: tvcbf, k: 1, b: 1}
+)";
+
+sim::Scenario Parse(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  nlohmann::json doc = ParseYamlText(yaml, "test.yaml");
+  for (const auto& s : sets) ApplyOverride(doc, s);
+  return ParseScenario(doc);
+}
+
+std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  try {
+    const sim::Scenario s = Parse(yaml, sets);
+    sim::Validate(s);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioFile, ParsesTheMinimalFile) {
+  const sim::Scenario s = Parse(kMinimal);
+  EXPECT_EQ(s.name, "t");
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  EXPECT_EQ(s.obstacles[0].motion.velocity, Eigen::Vector3d(-4, 0, 0));
+  EXPECT_EQ(s.controller.params.k, 1.0);
+  EXPECT_EQ(s.controller.params.beta, 1.03);  // default
+  EXPECT_EQ(s.robot.shapes[0].type(), ShapeType::kSphere);
+}
+
+TEST(ScenarioFile, OverridesByPath) {
+  const sim::Scenario s = Parse(kMinimal, {"obstacles.0.motion.velocity=[-6,0,0]", "controller.k=2",
+                                           "controller.dhdt=static", "robot.u_min=[-.inf, -1]", "seed=42",
+                                           "robot.primitives.0.radius=0.25"});
+  EXPECT_EQ(s.obstacles[0].motion.velocity, Eigen::Vector3d(-6, 0, 0));
+  EXPECT_EQ(s.controller.params.k, 2.0);
+  EXPECT_EQ(s.controller.dhdt, DhDtMode::kStatic);
+  EXPECT_TRUE(std::isinf(s.robot.u_min[0]) && s.robot.u_min[0] < 0);
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.robot.shapes[0].radius(), 0.25);
+  // A new key in an existing mapping, and appending to a list.
+  const sim::Scenario t = Parse(kMinimal, {"controller.gamma=0.5", "obstacles.1={name: b, primitives: [{type: sphere, radius: 1}], motion: {position: [0, 5, 0]}}"});
+  EXPECT_EQ(t.controller.params.gamma, 0.5);
+  ASSERT_EQ(t.obstacles.size(), 2u);
+  EXPECT_EQ(t.obstacles[1].motion.p0, Eigen::Vector3d(0, 5, 0));
+  // Quoted values stay strings (and are then rejected where a number is expected).
+  EXPECT_NE(ErrorOf(kMinimal, {"controller.k='2'"}).find("controller.k must be a number, got \"2\""), std::string::npos)
+      << ErrorOf(kMinimal, {"controller.k='2'"});
+}
+
+TEST(ScenarioFile, BadOverridesAreNamed) {
+  EXPECT_NE(ErrorOf(kMinimal, {"controller"}).find("expected path=value"), std::string::npos);
+  EXPECT_NE(ErrorOf(kMinimal, {"nope.k=1"}).find("scenario has unknown key \"nope\""), std::string::npos)
+      << ErrorOf(kMinimal, {"nope.k=1"});
+  EXPECT_NE(ErrorOf(kMinimal, {"name.x=1"}).find("name is not a mapping or a list"), std::string::npos)
+      << ErrorOf(kMinimal, {"name.x=1"});
+  EXPECT_NE(ErrorOf(kMinimal, {"obstacles.5.name=x"}).find("index 5 is out of range (the list has 1 entries)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(kMinimal, {"obstacles.x.name=y"}).find("must be an array index"), std::string::npos);
+  EXPECT_NE(ErrorOf(kMinimal, {"controller.k=[1"}).find("YAML syntax error"), std::string::npos);
+}
+
+// Each malformed document and the field its error must name (with the value).
+TEST(ScenarioFile, MalformedFilesNameTheFieldAndValue) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"dt=-0.01"}, "dt must be finite and > 0, got -0.01"},
+      {{"duration=abc"}, "duration must be a number, got \"abc\""},
+      {{"robot.primitives.0.radius=-1"}, "robot.primitives.0.radius must be finite and > 0, got -1"},
+      {{"robot.primitives.0.type=blob"}, "robot.primitives.0.type"},
+      {{"robot.start=[0, 0]"}, "robot.start must have 3 entries, got 2"},
+      {{"robot.u_min=[2, 2]"}, "robot.u_min[0] must satisfy u_min <= u_max"},
+      {{"obstacles.0.motion.velocity=[1, 2]"}, "obstacles.0.motion.velocity must have 3 entries, got 2"},
+      {{"obstacles.0.motion.type=teleport"}, "obstacles.0.motion.type must be one of constant_velocity, waypoints, sinusoid; got \"teleport\""},
+      {{"obstacles.0.motion.quaternion=[0, 0, 0, 0]"}, "obstacles.0.motion.quaternion must be finite and non-zero"},
+      {{"obstacles.0.primitives.0.size=[3, -0.4, 2]"}, "obstacles.0.primitives.0.size"},
+      {{"obstacles.0.colour=red"}, "obstacles.0 has unknown key \"colour\""},
+      {{"controller.k=-1"}, "controller.k must be finite and >= 0, got -1"},
+      {{"controller.beta=0"}, "controller.beta must be finite and > 0, got 0"},
+      {{"controller.type=pid"}, "controller.type must be one of tvcbf, circular_cbf, mpc, none; got \"pid\""},
+      {{"controller.type=mpc"}, "controller.type mpc needs a reference with a goal"},
+      {{"controller.mpc={d_obs: -1}", "controller.type=mpc", "reference={type: goal, goal: [1, 0, 0]}"},
+       "controller.mpc.d_obs must be finite and > 0, got -1"},
+      {{"sensor.noise_std=-0.5"}, "sensor.noise_std must be finite and >= 0, got -0.5"},
+      {{"sensor.frame=body"}, "sensor.frame must be one of world, robot; got \"body\""},
+      {{"estimator.predict_steps=1.5"}, "estimator.predict_steps must be an integer, got 1.5"},
+      {{"plant_substeps=0"}, "plant_substeps must be in [1, 10000], got 0"},
+      {{"seed=-3"}, "seed must be a non-negative integer, got -3"},
+      {{"reference.type=goal"}, "reference.goal is required for type goal"},
+      {{"name=''"}, "name is required"},
+      {{"speed=3"}, "has unknown key \"speed\""},
+  };
+  for (const auto& [sets, expected] : cases) {
+    const std::string err = ErrorOf(kMinimal, sets);
+    EXPECT_NE(err.find(expected), std::string::npos) << "--set " << sets[0] << "\n  got:      " << err
+                                                     << "\n  expected: " << expected;
+  }
+}
+
+TEST(ScenarioFile, FileErrorsStartWithTheFileName) {
+  const auto dir = std::filesystem::temp_directory_path() / "tvcbf_scenario_file_test";
+  std::filesystem::create_directories(dir);
+  const std::string bad = (dir / "bad.yaml").string();
+  std::ofstream(bad) << "name: x\nrobot: [1, 2\n";
+  try {
+    LoadScenario(bad, {});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(bad + ": YAML syntax error at line", 0), 0u) << e.what();
+  }
+  const std::string dup = (dir / "dup.yaml").string();
+  std::ofstream(dup) << "name: x\nname: y\n";
+  EXPECT_THROW(LoadScenario(dup, {}), ScenarioError);
+  try {
+    LoadScenario((dir / "missing.yaml").string(), {});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open the file"), std::string::npos);
+  }
+  const std::string field = (dir / "field.yaml").string();
+  std::ofstream(field) << kMinimal << "dt: 0\n";
+  try {
+    LoadScenario(field, {});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), field + ": dt must be finite and > 0, got 0");
+  }
+}
+
+TEST(ScenarioFile, EveryShippedScenarioLoads) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(TVCBF_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const sim::Scenario s = LoadScenario(entry.path().string(), {});
+    EXPECT_EQ(s.name, entry.path().stem().string());  // the name matches the file
+    ++n;
+  }
+  EXPECT_GE(n, 12);
+}
+
+}  // namespace
+}  // namespace tvcbf::tool
