@@ -139,6 +139,11 @@ if(TVCBF_BUILD_TESTS)
   find_program(TVCBF_PYTHON /usr/bin/python3 python3)
   add_test(NAME cli_scaling_contract
     COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/scaling_cli_test.py $<TARGET_FILE:tvcbf_cli>)
+  add_test(NAME cli_run_contract
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/run_cli_test.py $<TARGET_FILE:tvcbf_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME plot_scripts
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test/plot_scripts_test.py)
 endif()
 
 # ---------------------------------------------------------------- benchmarks

@@ -1,14 +1,26 @@
 #!/usr/bin/env bash
-# The main job: set up, build, and run what tvcbf reproduces so far, writing
-# the summary table and figures under out/ (and docs/benchmarks.md).
+# The main job: set up, build, run every scenario in scenarios/ (the paper's
+# experiments) and write out/summary.md, out/<scenario>/ (log, summary,
+# figures), and the benchmarks (docs/benchmarks.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh release
 mkdir -p out
-echo "== benchmarks (scaling engine, safety-filter tick, QP) -> docs/benchmarks.md"
+echo "== scenarios -> out/<scenario>/"
+dirs=()
+for f in scenarios/*.yaml; do
+  name="$(basename "$f" .yaml)"
+  build/tvcbf run "$f" --out "out/$name"
+  dirs+=("out/$name")
+done
+echo "== figures"
+/usr/bin/python3 scripts/plot_run.py "${dirs[@]}"
+echo "== summary -> out/summary.md"
+/usr/bin/python3 scripts/summary_table.py --out out/summary.md "${dirs[@]}"
+echo "== benchmarks (scaling engine, safety-filter tick, QP, planar control steps) -> docs/benchmarks.md"
 /usr/bin/python3 scripts/benchmark_table.py --binary build/scaling_bench --output docs/benchmarks.md --save-json out/scaling_bench.json \
-  --extra build/filter_bench --extra build/qp_bench
+  --extra build/filter_bench --extra build/qp_bench --extra build/planar_bench
 echo "== example query"
-build/tvcbf scaling --input examples/scaling_query.json | tee out/scaling_query_result.json
-echo "main job done: docs/benchmarks.md, out/"
+build/tvcbf scaling --input examples/scaling_query.json > out/scaling_query_result.json
+echo "main job done: out/summary.md, out/<scenario>/{log.csv,summary.json,snapshots.png,h.png,distance.png}, docs/benchmarks.md"

@@ -353,10 +353,25 @@ def distance_panel(ax, run, mask):
     shade(ax, t, mask)
     if cols:
         mark_min(ax, t, cols, vals, "distance")
+        zoom_near_zero(ax, vals, 5.0, " m")
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("distance [m]")
     ax.grid(True, color="0.9")
+
+
+def zoom_near_zero(ax, values, cap, unit):
+    """Shows the interesting band near zero: large far-away values are clipped at `cap`."""
+    vals = [v[np.isfinite(v)] for v in values]
+    vals = [v for v in vals if v.size]
+    if not vals:
+        return
+    lo, hi = min(v.min() for v in vals), max(v.max() for v in vals)
+    if hi > cap:
+        bottom = min(lo, 0.0)
+        ax.set_ylim(bottom - 0.05 * (cap - bottom), cap)
+        ax.text(0.99, 0.97, "clipped at %g%s (max %.3g)" % (cap, unit, hi), transform=ax.transAxes, ha="right",
+                va="top", fontsize=7, color="0.4")
 
 
 def shade(ax, t, mask, label=None):
@@ -379,6 +394,7 @@ def plot_h(run, path):
     shade(top, t, mask, "any h_true < 0")
     if true:
         mark_min(top, t, true, [finite(run["num"][c]) for c in true], "h_true")
+    zoom_near_zero(top, [finite(run["num"][c]) for c in ctrl + true], 5.0, "")
     if ctrl or true:
         top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     top.set_ylabel("h")

@@ -22,8 +22,9 @@ REQUIRED = ("scenario", "controller", "seed", "collided", "min_distance", "min_h
             "max_abs_y", "step_time_us", "qp_status_counts")
 
 HEADER = ("scenario", "controller", "seed", "collided", "min_distance [m]", "min_h_true", "goal_reached",
-          "max_abs_y [m]", "step median [us]", "step p99 [us]", "step max [us]", "QP status counts")
-ALIGN = ("---", "---", "--:", ":-:", "--:", "--:", ":-:", "--:", "--:", "--:", "--:", "---")
+          "max_abs_y [m]", "step median [us]", "step p99 [us]", "step max [us]", "QP status counts",
+          "filter status counts")
+ALIGN = ("---", "---", "--:", ":-:", "--:", "--:", ":-:", "--:", "--:", "--:", "--:", "---", "---")
 
 
 class InputError(Exception):
@@ -76,7 +77,8 @@ def row(s):
     st = s["step_time_us"]
     return [s["scenario"], s["controller"], s["seed"], yes_no(s["collided"]), num(s["min_distance"], 3),
             num(s["min_h_true"], 3), yes_no(s["goal_reached"]), num(s["max_abs_y"], 3),
-            num(st.get("median"), 1), num(st.get("p99"), 1), num(st.get("max"), 1), counts(s["qp_status_counts"])]
+            num(st.get("median"), 1), num(st.get("p99"), 1), num(st.get("max"), 1), counts(s["qp_status_counts"]),
+            counts(s["status_counts"]) if isinstance(s.get("status_counts"), dict) else "-"]
 
 
 def table(summaries):
