@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <yaml-cpp/yaml.h>
+
 #include "tvcbf/scenario_file.h"
 #include "tvcbf/shape_json.h"
 
@@ -35,6 +37,45 @@ ordered_json Outline(const Shape& shape, const Eigen::Vector3d& p, const Eigen::
   return pts;
 }
 
+// A JSON tree as YAML that LoadScenario reads back to the same tree:
+// strings double-quoted (so "2" stays a string), +-inf as .inf / -.inf,
+// numbers with 17 significant digits.
+void EmitYaml(YAML::Emitter& e, const nlohmann::json& j) {
+  if (j.is_object()) {
+    e << YAML::BeginMap;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      e << YAML::Key << it.key() << YAML::Value;
+      EmitYaml(e, it.value());
+    }
+    e << YAML::EndMap;
+  } else if (j.is_array()) {
+    bool flat = true;
+    for (const auto& x : j) flat = flat && !x.is_structured();
+    e << (flat ? YAML::Flow : YAML::Block) << YAML::BeginSeq;
+    for (const auto& x : j) EmitYaml(e, x);
+    e << YAML::EndSeq;
+  } else if (j.is_string()) {
+    e << YAML::DoubleQuoted << j.get<std::string>();
+  } else if (j.is_boolean()) {
+    e << (j.get<bool>() ? "true" : "false");
+  } else if (j.is_number_unsigned()) {
+    e << j.get<std::uint64_t>();
+  } else if (j.is_number_integer()) {
+    e << j.get<std::int64_t>();
+  } else if (j.is_number()) {
+    const double v = j.get<double>();
+    if (std::isnan(v)) {
+      e << ".nan";
+    } else if (std::isinf(v)) {
+      e << (v > 0 ? ".inf" : "-.inf");
+    } else {
+      e << v;
+    }
+  } else {
+    e << YAML::Null;
+  }
+}
+
 void WriteJson(const ordered_json& j, const std::filesystem::path& file) {
   std::ofstream out(file);
   out << j.dump(2) << "\n";
@@ -42,6 +83,13 @@ void WriteJson(const ordered_json& j, const std::filesystem::path& file) {
 }
 
 }  // namespace
+
+std::string ToYaml(const nlohmann::json& doc) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  EmitYaml(e, doc);
+  return e.c_str();
+}
 
 ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& description) {
   ordered_json j;
@@ -154,9 +202,9 @@ int RunRunCommand(const RunOptions& o) {
     WriteLogCsv(result.log, (dir / "log.csv").string());
     WriteJson(SummaryToJson(result.summary, scenario.description), dir / "summary.json");
     WriteJson(GeometryToJson(scenario, result.log), dir / "geometry.json");
-    std::ofstream sj(dir / "scenario.json");
-    sj << resolved.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
-    if (!sj) throw std::runtime_error("cannot write " + (dir / "scenario.json").string());
+    std::ofstream sy(dir / "scenario.yaml");
+    sy << ToYaml(resolved) << "\n";
+    if (!sy) throw std::runtime_error("cannot write " + (dir / "scenario.yaml").string());
   } catch (const std::exception& e) {
     std::cerr << "tvcbf run: " << e.what() << "\n";
     return kExitFailure;

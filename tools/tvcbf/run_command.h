@@ -1,7 +1,8 @@
 #pragma once
 // `tvcbf run FILE --out DIR [--seed N] [--set path=value ...]`: runs one
 // scenario and writes DIR/log.csv, DIR/summary.json, DIR/geometry.json and
-// DIR/scenario.json (the scenario as run, overrides applied). Formats:
+// DIR/scenario.yaml (the scenario as run, overrides applied; `tvcbf run
+// DIR/scenario.yaml` repeats the run). Formats:
 // docs/scenarios.md ("Outputs").
 
 #include <cstdint>
@@ -33,6 +34,8 @@ int RunRunCommand(const RunOptions& options);
 nlohmann::ordered_json SummaryToJson(const sim::RunSummary& summary, const std::string& description);
 /// geometry.json: the primitives' outlines for plotting.
 nlohmann::ordered_json GeometryToJson(const sim::Scenario& scenario, const sim::RunLog& log);
+/// A scenario tree as YAML that LoadScenario reads back to the same tree.
+std::string ToYaml(const nlohmann::json& doc);
 /// Writes log.csv.
 void WriteLogCsv(const sim::RunLog& log, const std::string& file);
 

@@ -59,7 +59,7 @@ MotionState Evaluate(const Motion& m, double t) {
       break;
     case MotionType::kWaypoints: {
       const size_t n = m.times.size();
-      if (t <= m.times[0]) {
+      if (t < m.times[0]) {
         p = m.points[0];
       } else if (t >= m.times[n - 1]) {
         p = m.points[n - 1];

@@ -51,7 +51,7 @@ class RunCommand(unittest.TestCase):
         r = run(scenario("circles_tvcbf"), "--out", d)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("circles_tvcbf (tvcbf, seed 1): safe", r.stdout)
-        for f in ("log.csv", "summary.json", "geometry.json", "scenario.json"):
+        for f in ("log.csv", "summary.json", "geometry.json", "scenario.yaml"):
             self.assertTrue(os.path.isfile(os.path.join(d, f)), f)
         s = load_json(os.path.join(d, "summary.json"))
         for k in SUMMARY_KEYS:
@@ -93,9 +93,19 @@ class RunCommand(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         sa = load_json(os.path.join(a, "summary.json"))
         self.assertEqual(sa["seed"], 7)
-        sb = load_json(os.path.join(b, "scenario.json"))
-        self.assertEqual(sb["controller"]["k"], 0)
-        self.assertEqual(sb["obstacles"][0]["motion"]["velocity"], [-6, 0, 0])
+        with open(os.path.join(b, "scenario.yaml")) as f:
+            resolved = f.read()
+        self.assertIn("k: 0", resolved)
+        self.assertIn("velocity: [-6, 0, 0]", resolved)
+        # The resolved file repeats the run exactly (infinite input bounds included).
+        c = self.out("c")
+        r = run(os.path.join(b, "scenario.yaml"), "--out", c, "--quiet")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        rb, rc = load_csv(os.path.join(b, "log.csv")), load_csv(os.path.join(c, "log.csv"))
+        self.assertEqual(len(rb), len(rc))
+        for x, y in zip(rb, rc):
+            x.pop("step_us"), y.pop("step_us")
+            self.assertEqual(x, y)
         rows = load_csv(os.path.join(b, "log.csv"))
         self.assertEqual(len(rows), 101)  # 1 s at 10 ms, both ends
         # The obstacle moves at the overridden speed.

@@ -1,0 +1,105 @@
+#include "tvcbf/robot_file.h"
+
+#include <array>
+#include <filesystem>
+#include <string_view>
+
+#include "tvcbf/kinematics/urdf_loader.h"
+#include "tvcbf/scenario_file.h"
+#include "tvcbf/shape_json.h"
+
+namespace tvcbf::tool {
+namespace {
+
+using nlohmann::json;
+
+std::string Join(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw JsonInputError(path + " " + what); }
+
+std::string RequireString(const json& obj, const std::string& path, std::string_view key) {
+  const json& v = RequireMember(obj, path, key);
+  if (!v.is_string() || v.get_ref<const std::string&>().empty()) {
+    Fail(Join(path, key), "must be a non-empty string, got " + DescribeJson(v));
+  }
+  return v.get<std::string>();
+}
+
+std::string OptionalString(const json& obj, const std::string& path, std::string_view key) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return {};
+  if (!it->is_string()) Fail(Join(path, key), "must be a string, got " + DescribeJson(*it));
+  return it->get<std::string>();
+}
+
+std::string FrameList(const ChainModel& chain) {
+  std::string list;
+  for (const ChainFrame& f : chain.frames()) list += (list.empty() ? "" : ", ") + f.name;
+  return list;
+}
+
+}  // namespace
+
+RobotModel ParseRobotFile(const json& doc, const std::string& file) {
+  try {
+    static constexpr std::array<std::string_view, 5> kTop = {"urdf", "base_link", "tip_link", "base_pose", "primitives"};
+    RequireObject(doc, "robot file");
+    RequireKnownKeys(doc, "robot file", kTop);
+    const std::string urdf = RequireString(doc, "", "urdf");
+    const std::string base_link = RequireString(doc, "", "base_link");
+    const std::string tip_link = RequireString(doc, "", "tip_link");
+
+    std::filesystem::path urdf_path(urdf);
+    if (urdf_path.is_relative()) urdf_path = std::filesystem::path(file).parent_path() / urdf_path;
+    RobotModel robot;
+    try {
+      robot.chain = ChainFromUrdfFile(urdf_path.lexically_normal().string(), base_link, tip_link);
+    } catch (const UrdfError& e) {
+      throw RobotFileError(file + ": " + e.what());
+    }
+
+    if (const auto it = doc.find("base_pose"); it != doc.end()) {
+      static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
+      RequireObject(*it, "base_pose");
+      RequireKnownKeys(*it, "base_pose", kPose);
+      robot.chain.set_base_pose(ParsePose(*it, "base_pose"));
+    }
+
+    const json& prims = RequireMember(doc, "", "primitives");
+    if (!prims.is_array()) Fail("primitives", "must be a list, got " + DescribeJson(prims));
+    for (size_t i = 0; i < prims.size(); ++i) {
+      static constexpr std::array<std::string_view, 4> kOther = {"name", "link", "position", "quaternion"};
+      const std::string p = "primitives." + std::to_string(i);
+      const json& e = prims[i];
+      const Shape shape = ParseShape(e, p, kOther);
+      const std::string link = RequireString(e, p, "link");
+      if (!robot.chain.HasFrame(link)) {
+        Fail(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain " + base_link + " -> " + tip_link +
+                                  " (links: " + FrameList(robot.chain) + ")");
+      }
+      json placed = e;
+      if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
+      const Pose X_LP = ParsePose(placed, p);
+      robot.AddPrimitive(shape, robot.chain.FrameIndex(link), X_LP, OptionalString(e, p, "name"));
+    }
+    return robot;
+  } catch (const JsonInputError& e) {
+    throw RobotFileError(file + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw RobotFileError(file + ": " + e.what());
+  }
+}
+
+RobotModel LoadRobotFile(const std::string& file) {
+  json doc;
+  try {
+    doc = LoadYamlFile(file);  // messages start with the file
+  } catch (const ScenarioError& e) {
+    throw RobotFileError(e.what());
+  }
+  return ParseRobotFile(doc, file);
+}
+
+}  // namespace tvcbf::tool
