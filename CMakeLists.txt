@@ -43,6 +43,8 @@ add_library(tvcbf
   src/tvcbf/filter/safety_filter.cc
   src/tvcbf/qp/dense_qp.cc
   src/tvcbf/estimation/cv_kalman.cc
+  src/tvcbf/estimation/pose_ekf.cc
+  src/tvcbf/kinematics/serial_chain.cc
 )
 add_library(tvcbf::tvcbf ALIAS tvcbf)
 target_include_directories(tvcbf PUBLIC
@@ -51,6 +53,14 @@ target_include_directories(tvcbf PUBLIC
 target_link_libraries(tvcbf PUBLIC Eigen3::Eigen)
 target_compile_options(tvcbf PRIVATE ${TVCBF_WARNINGS})
 set_target_properties(tvcbf PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---------------------------------------------------------------- robot descriptions (URDF)
+find_package(urdfdom REQUIRED)
+add_library(tvcbf_robot src/tvcbf/kinematics/urdf_loader.cc)
+add_library(tvcbf::robot ALIAS tvcbf_robot)
+target_link_libraries(tvcbf_robot PUBLIC tvcbf::tvcbf PRIVATE urdfdom::urdfdom_model)
+target_compile_options(tvcbf_robot PRIVATE ${TVCBF_WARNINGS})
+set_target_properties(tvcbf_robot PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---------------------------------------------------------------- simulation harness and baselines
 # The experiments' harness (obstacle motion, sensors, estimators, controllers,
@@ -62,11 +72,14 @@ add_library(tvcbf_sim
   src/tvcbf/sim/motion.cc
   src/tvcbf/sim/scenario.cc
   src/tvcbf/sim/planar_sim.cc
+  src/tvcbf/sim/arm_sim.cc
+  src/tvcbf/sim/mujoco_plant.cc
   src/tvcbf/baselines/circular_cbf.cc
   src/tvcbf/baselines/mpc.cc
 )
 add_library(tvcbf::sim ALIAS tvcbf_sim)
-target_link_libraries(tvcbf_sim PUBLIC tvcbf::tvcbf fcl)
+find_package(mujoco REQUIRED)
+target_link_libraries(tvcbf_sim PUBLIC tvcbf::tvcbf fcl PRIVATE mujoco::mujoco)
 target_compile_options(tvcbf_sim PRIVATE ${TVCBF_WARNINGS})
 set_target_properties(tvcbf_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -80,9 +93,10 @@ add_library(tvcbf_tool STATIC
   tools/tvcbf/scaling_command.cc
   tools/tvcbf/scenario_file.cc
   tools/tvcbf/run_command.cc
+  tools/tvcbf/robot_file.cc
 )
 target_include_directories(tvcbf_tool PUBLIC tools)
-target_link_libraries(tvcbf_tool PUBLIC tvcbf::tvcbf tvcbf::sim nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
+target_link_libraries(tvcbf_tool PUBLIC tvcbf::tvcbf tvcbf::sim tvcbf::robot nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
 target_compile_options(tvcbf_tool PRIVATE ${TVCBF_WARNINGS})
 add_executable(tvcbf_cli tools/tvcbf/main.cc)
 set_target_properties(tvcbf_cli PROPERTIES OUTPUT_NAME tvcbf)

@@ -2,12 +2,14 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
+#include "tvcbf/robot_file.h"
 #include "tvcbf/shape_json.h"
 
 namespace tvcbf::tool {
@@ -171,6 +173,46 @@ void ParseRobot(const json& r, sim::RobotSpec* robot) {
     any_offset = any_offset || prims[i].contains("offset");
   }
   if (!any_offset) robot->offsets.clear();
+}
+
+// A per-joint vector: a list of n numbers or one number for every joint.
+Eigen::VectorXd JointVector(const json& obj, const std::string& path, std::string_view key, int n,
+                            const Eigen::VectorXd& fallback) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  if (it->is_number()) return Eigen::VectorXd::Constant(n, ParseNumber(*it, Join(path, key)));
+  const Eigen::VectorXd v = ParseVectorX(*it, Join(path, key));
+  if (v.size() != n) {
+    Fail(Join(path, key), "must have " + std::to_string(n) + " entries (one per joint) or be one number, got " +
+                              std::to_string(v.size()));
+  }
+  return v;
+}
+
+void ParseArm(const json& r, const std::string& base_dir, sim::ArmSpec* arm) {
+  const std::string p = "robot";
+  Keys(r, p, {"type", "model", "q0", "qbar", "kp", "kd", "qdot_max", "qddot_max", "lag", "joint_limit_gain", "servo_kp", "servo_kd"});
+  const std::string model = String(r, p, "model", "");
+  if (model.empty()) Fail(Join(p, "model"), "is required for an arm (a robot file, e.g. ../models/fr3/collision.yaml)");
+  const std::string file = model.front() == '/' || base_dir.empty() ? model : base_dir + "/" + model;
+  try {
+    arm->model = std::make_shared<const RobotModel>(LoadRobotFile(file));
+  } catch (const std::exception& e) {
+    Fail(Join(p, "model"), std::string("could not be loaded: ") + e.what());
+  }
+  arm->model_file = file;
+  const int n = arm->model->chain.nq();
+  if (!r.contains("qbar")) Fail(Join(p, "qbar"), "is required for an arm");
+  arm->qbar = JointVector(r, p, "qbar", n, Eigen::VectorXd());
+  arm->q0 = JointVector(r, p, "q0", n, arm->qbar);
+  arm->kp = JointVector(r, p, "kp", n, Eigen::VectorXd::Constant(n, 1.0));
+  arm->kd = JointVector(r, p, "kd", n, Eigen::VectorXd::Zero(n));
+  arm->qdot_max = JointVector(r, p, "qdot_max", n, arm->model->chain.VelocityLimits());
+  arm->qddot_max = JointVector(r, p, "qddot_max", n, Eigen::VectorXd::Constant(n, 10.0));
+  arm->lag = Number(r, p, "lag", arm->lag);
+  arm->joint_limit_gain = Number(r, p, "joint_limit_gain", arm->joint_limit_gain);
+  arm->servo_kp = JointVector(r, p, "servo_kp", n, Eigen::VectorXd::Constant(n, 400.0));
+  arm->servo_kd = JointVector(r, p, "servo_kd", n, Eigen::VectorXd::Constant(n, 40.0));
 }
 
 void ParseReference(const json& r, sim::ReferenceSpec* ref) {
@@ -354,10 +396,10 @@ void ApplyOverride(json& doc, const std::string& assignment) {
   *node = value;
 }
 
-sim::Scenario ParseScenario(const json& doc) {
+sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   RequireObject(doc, "scenario");
-  Keys(doc, "", {"name", "description", "dt", "plant_substeps", "duration", "seed", "robot", "reference", "obstacles",
-                 "sensor", "estimator", "controller"});
+  Keys(doc, "", {"name", "description", "dt", "plant_substeps", "duration", "seed", "plant", "robot", "reference",
+                 "obstacles", "sensor", "estimator", "controller"});
   sim::Scenario s;
   s.name = String(doc, "", "name", "");
   if (s.name.empty()) Fail("name", "is required (a non-empty string)");
@@ -374,21 +416,41 @@ sim::Scenario ParseScenario(const json& doc) {
   const auto robot = doc.find("robot");
   if (robot == doc.end()) Fail("robot", "is required");
   RequireObject(*robot, "robot");
-  ParseRobot(*robot, &s.robot);
+  s.robot_type = Enum(*robot, "robot", "type", s.robot_type,
+                      std::array<std::pair<std::string_view, sim::RobotType>, 2>{
+                          {{"planar", sim::RobotType::kPlanar}, {"arm", sim::RobotType::kArm}}});
+  if (s.robot_type == sim::RobotType::kArm) {
+    ParseArm(*robot, base_dir, &s.arm);
+  } else {
+    json planar = *robot;
+    planar.erase("type");
+    ParseRobot(planar, &s.robot);
+  }
+  s.plant = Enum(doc, "", "plant", s.plant,
+                 std::array<std::pair<std::string_view, sim::PlantType>, 2>{
+                     {{"kinematic", sim::PlantType::kKinematic}, {"mujoco", sim::PlantType::kMujoco}}});
   ParseReference(Object(doc, "", "reference"), &s.reference);
   const json& obstacles = Array(doc, "", "obstacles", false);
   for (size_t j = 0; j < obstacles.size(); ++j) s.obstacles.push_back(ParseObstacle(obstacles[j], At("obstacles", j)));
   const json& sensor = Object(doc, "", "sensor");
-  Keys(sensor, "sensor", {"noise_std", "frame"});
+  Keys(sensor, "sensor", {"noise_std", "frame", "rotation_noise_std", "rate"});
   s.sensor.noise_std = Number(sensor, "sensor", "noise_std", s.sensor.noise_std);
+  s.sensor.rotation_noise_std = Number(sensor, "sensor", "rotation_noise_std", s.sensor.rotation_noise_std);
+  s.sensor.rate = Number(sensor, "sensor", "rate", s.sensor.rate);
   s.sensor.frame = Enum(sensor, "sensor", "frame", s.sensor.frame,
                         std::array<std::pair<std::string_view, sim::SensorFrame>, 2>{
                             {{"world", sim::SensorFrame::kWorld}, {"robot", sim::SensorFrame::kRobot}}});
   const json& est = Object(doc, "", "estimator");
-  Keys(est, "estimator", {"type", "process_noise", "initial_velocity_std", "gate_chi2", "predict_steps"});
+  Keys(est, "estimator", {"type", "process_noise", "angular_process_noise", "initial_velocity_std",
+                          "initial_angular_velocity_std", "gate_chi2", "predict_steps"});
   s.estimator.type = Enum(est, "estimator", "type", s.estimator.type,
-                          std::array<std::pair<std::string_view, sim::EstimatorType>, 2>{
-                              {{"kalman", sim::EstimatorType::kKalman}, {"truth", sim::EstimatorType::kTruth}}});
+                          std::array<std::pair<std::string_view, sim::EstimatorType>, 3>{
+                              {{"kalman", sim::EstimatorType::kKalman},
+                               {"pose_ekf", sim::EstimatorType::kPoseEkf},
+                               {"truth", sim::EstimatorType::kTruth}}});
+  s.estimator.angular_process_noise = Number(est, "estimator", "angular_process_noise", s.estimator.angular_process_noise);
+  s.estimator.initial_angular_velocity_std =
+      Number(est, "estimator", "initial_angular_velocity_std", s.estimator.initial_angular_velocity_std);
   s.estimator.process_noise = Number(est, "estimator", "process_noise", s.estimator.process_noise);
   s.estimator.initial_velocity_std = Number(est, "estimator", "initial_velocity_std", s.estimator.initial_velocity_std);
   s.estimator.gate_chi2 = Number(est, "estimator", "gate_chi2", s.estimator.gate_chi2);
@@ -407,7 +469,8 @@ sim::Scenario LoadScenario(const std::string& file, const std::vector<std::strin
     }
   }
   try {
-    sim::Scenario s = ParseScenario(doc);
+    const std::string dir = std::filesystem::path(file).parent_path().string();
+    sim::Scenario s = ParseScenario(doc, dir);
     sim::Validate(s);
     if (resolved) *resolved = doc;
     return s;

@@ -36,8 +36,9 @@ nlohmann::json ParseYamlText(const std::string& text, const std::string& what);
 /// ScenarioError naming the override.
 void ApplyOverride(nlohmann::json& doc, const std::string& assignment);
 
-/// Parses a scenario tree (throws JsonInputError naming the field).
-sim::Scenario ParseScenario(const nlohmann::json& doc);
+/// Parses a scenario tree (throws JsonInputError naming the field). An arm's
+/// robot file (`robot.model`) is resolved relative to base_dir.
+sim::Scenario ParseScenario(const nlohmann::json& doc, const std::string& base_dir = "");
 
 /// File + overrides -> validated scenario. Throws ScenarioError whose message
 /// starts with the file name.

@@ -93,15 +93,27 @@ void CbfQp::SetFallback(FilterStatus status) {
 }
 
 FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l) {
+  return Solve(u_ref, C, l, settings_.u_min, settings_.u_max);
+}
+
+FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
+                          const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
   max_slack_ = 0;
   qp_status_ = QpStatus::kInvalidInput;
-  if (u_ref.size() != n_ || C.rows() != m_ || C.cols() != n_ || l.size() != m_ || !u_ref.allFinite() ||
+  const bool bounds_ok = u_min.size() == n_ && u_max.size() == n_ && !u_min.hasNaN() && !u_max.hasNaN() &&
+                         (u_min.array() <= u_max.array()).all();
+  if (bounds_ok) {
+    fallback_ = Eigen::VectorXd::Zero(n_).cwiseMax(u_min).cwiseMin(u_max);
+  }
+  if (!bounds_ok || u_ref.size() != n_ || C.rows() != m_ || C.cols() != n_ || l.size() != m_ || !u_ref.allFinite() ||
       !C.allFinite() || l.hasNaN()) {
     SetFallback(FilterStatus::kInvalidInput);
     return status_;
   }
+  lbr_.head(n_) = u_min;
+  ubr_.head(n_) = u_max;
   g_.noalias() = -(settings_.weights.cwiseProduct(u_ref));
-  const QpStatus st = qp_.Solve(H_, g_, settings_.u_min, settings_.u_max, C, l, ub_rows_);
+  const QpStatus st = qp_.Solve(H_, g_, u_min, u_max, C, l, ub_rows_);
   qp_status_ = st;
   if (st == QpStatus::kSolved) {
     status_ = FilterStatus::kOk;

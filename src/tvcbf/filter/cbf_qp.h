@@ -47,6 +47,12 @@ class CbfQp {
   /// Solves for the rows C (m x n) and bounds l. Returns the status; the
   /// command and diagnostics are in the accessors.
   FilterStatus Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l);
+  /// The same with this tick's input bounds in place of the settings' (for
+  /// state-dependent limits such as joint-position limits turned into
+  /// velocity bounds); needs u_min <= u_max. The fallback is the point of
+  /// these bounds nearest to zero.
+  FilterStatus Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
+                     const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
 
   int num_inputs() const { return n_; }
   int num_rows() const { return m_; }

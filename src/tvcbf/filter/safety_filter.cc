@@ -70,6 +70,12 @@ void SafetyFilter::Fallback(FilterStatus status) {
 
 const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& robot,
                                        const std::vector<ObstacleState>& obstacles, const Eigen::VectorXd& u_ref) {
+  return Step(robot, obstacles, u_ref, config_.u_min, config_.u_max);
+}
+
+const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& robot,
+                                       const std::vector<ObstacleState>& obstacles, const Eigen::VectorXd& u_ref,
+                                       const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
   const int n = config_.num_inputs;
   out_.max_slack = 0;
   out_.qp_status = QpStatus::kInvalidInput;
@@ -119,7 +125,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
     }
   }
 
-  const FilterStatus st = qp_.Solve(u_ref, C_, l_);
+  const FilterStatus st = qp_.Solve(u_ref, C_, l_, u_min, u_max);
   out_.status = st;
   out_.qp_status = qp_.qp_status();
   out_.u = qp_.u();

@@ -78,6 +78,11 @@ class SafetyFilter {
   /// num_inputs); obstacles: one estimate per obstacle (pose of O).
   const FilterOutput& Step(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
                            const Eigen::VectorXd& u_ref);
+  /// The same with this tick's input bounds in place of config.u_min / u_max
+  /// (e.g. joint-position limits as velocity bounds); needs u_min <= u_max,
+  /// otherwise kInvalidInput.
+  const FilterOutput& Step(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
+                           const Eigen::VectorXd& u_ref, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
 
   const FilterOutput& output() const { return out_; }
   int num_pairs() const { return num_pairs_; }

@@ -13,6 +13,7 @@
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/estimation/cv_kalman.h"
 #include "tvcbf/filter/safety_filter.h"
+#include "tvcbf/sim/arm_sim.h"
 #include "tvcbf/sim/fcl_geometry.h"
 
 namespace tvcbf::sim {
@@ -258,7 +259,7 @@ int RunLog::column(const std::string& name) const {
 
 std::vector<std::string> PairNames(const Scenario& s) {
   std::vector<std::string> names;
-  for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
+  for (size_t i = 0; i < RobotShapes(s).size(); ++i) {
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       for (size_t l = 0; l < s.obstacles[j].shapes.size(); ++l) {
         names.push_back("r" + std::to_string(i) + "_o" + std::to_string(j) + "_p" + std::to_string(l));
@@ -270,6 +271,7 @@ std::vector<std::string> PairNames(const Scenario& s) {
 
 RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   Validate(s);
+  if (s.robot_type == RobotType::kArm) return RunArmScenario(s, options);
   RunResult result;
   RunLog& log = result.log;
   RunSummary& sum = result.summary;

@@ -43,7 +43,13 @@ struct ControllerOutput {
   std::string_view status, qp_status;
   Eigen::VectorXd values;  ///< the barrier values the controller used (log columns h_ctrl_<value_names()>)
   double max_slack = 0;
+  // Arms only:
+  double max_joint_deviation = 0;  ///< largest |q_i - qbar_i| (rad)
+  std::vector<std::pair<std::string, double>> min_h_true_per_primitive;  ///< per robot primitive (name, min over obstacles and time)
+  std::vector<std::pair<std::string, double>> min_distance_per_obstacle;  ///< per obstacle (name, min over primitives and time)
 };
+
+struct ArmTickInput;
 
 /// A planar controller built from a scenario's `controller` section: our
 /// TVCBF-QP (or the static CBF), the circular CBF, the MPC, or none.
@@ -92,12 +98,19 @@ struct RunSummary {
   std::map<std::string, int> qp_status_counts;  ///< per tick: the controller's QP status
   std::map<std::string, int> status_counts;     ///< per tick: ok / relaxed / fallback / invalid_input
   double max_slack = 0;
+  // Arms only:
+  double max_joint_deviation = 0;  ///< largest |q_i - qbar_i| (rad)
+  std::vector<std::pair<std::string, double>> min_h_true_per_primitive;  ///< per robot primitive (name, min over obstacles and time)
+  std::vector<std::pair<std::string, double>> min_distance_per_obstacle;  ///< per obstacle (name, min over primitives and time)
 };
+
+struct ArmTickInput;
 
 struct RunResult {
   RunLog log;
   RunSummary summary;
-  std::vector<ControllerInput> inputs;  ///< per tick, if RunOptions::record_inputs
+  std::vector<ControllerInput> inputs;  ///< per tick, if RunOptions::record_inputs (planar)
+  std::vector<std::shared_ptr<ArmTickInput>> arm_inputs;  ///< per tick, if RunOptions::record_inputs (arm)
 };
 
 struct RunOptions {

@@ -27,6 +27,56 @@ void NonNegative(double v, const std::string& field) {
   if (!std::isfinite(v) || v < 0) Fail(field, "must be finite and >= 0, got " + Str(v));
 }
 
+
+void ValidateArm(const Scenario& s);
+
+void Sized(const Eigen::VectorXd& v, int n, const std::string& field) {
+  if (v.size() != n) Fail(field, "must have " + std::to_string(n) + " entries (one per joint), got " + std::to_string(v.size()));
+  if (!v.allFinite()) Fail(field, "must be finite");
+}
+
+void ValidateArm(const Scenario& s) {
+  const ArmSpec& a = s.arm;
+  if (!a.model) Fail("robot.model", "is required for an arm (a robot file, e.g. models/fr3/collision.yaml)");
+  const int n = a.model->chain.nq();
+  if (a.model->num_primitives() < 1) Fail("robot.model", "has no collision primitives");
+  Sized(a.qbar, n, "robot.qbar");
+  Sized(a.q0, n, "robot.q0");
+  Sized(a.kp, n, "robot.kp");
+  Sized(a.kd, n, "robot.kd");
+  Sized(a.qdot_max, n, "robot.qdot_max");
+  Sized(a.qddot_max, n, "robot.qddot_max");
+  const Eigen::VectorXd lo = a.model->chain.PositionLowerLimits(), hi = a.model->chain.PositionUpperLimits();
+  for (int i = 0; i < n; ++i) {
+    const std::string idx = "[" + std::to_string(i) + "]";
+    if (a.kp[i] < 0) Fail("robot.kp" + idx, "must be >= 0, got " + Str(a.kp[i]));
+    if (a.kd[i] < 0) Fail("robot.kd" + idx, "must be >= 0, got " + Str(a.kd[i]));
+    if (!(a.qdot_max[i] > 0)) Fail("robot.qdot_max" + idx, "must be > 0, got " + Str(a.qdot_max[i]));
+    if (!(a.qddot_max[i] > 0)) Fail("robot.qddot_max" + idx, "must be > 0, got " + Str(a.qddot_max[i]));
+    if (a.q0[i] < lo[i] || a.q0[i] > hi[i]) {
+      Fail("robot.q0" + idx, "must be within the joint limits [" + Str(lo[i]) + ", " + Str(hi[i]) + "], got " + Str(a.q0[i]));
+    }
+    if (a.qbar[i] < lo[i] || a.qbar[i] > hi[i]) {
+      Fail("robot.qbar" + idx, "must be within the joint limits [" + Str(lo[i]) + ", " + Str(hi[i]) + "], got " + Str(a.qbar[i]));
+    }
+  }
+  Positive(a.lag, "robot.lag");
+  Positive(a.joint_limit_gain, "robot.joint_limit_gain");
+  if (s.plant == PlantType::kMujoco) {
+    Sized(a.servo_kp, n, "robot.servo_kp");
+    Sized(a.servo_kd, n, "robot.servo_kd");
+  }
+  if (s.estimator.type == EstimatorType::kKalman) {
+    Fail("estimator.type", "must be pose_ekf or truth for an arm (kalman estimates positions only), got kalman");
+  }
+  if (s.controller.type != ControllerType::kTvcbf && s.controller.type != ControllerType::kNone) {
+    Fail("controller.type", "must be tvcbf or none for an arm, got " + ControllerName(s.controller));
+  }
+  for (const Shape& sh : a.model->shapes) {
+    if (sh.type() == ShapeType::kPaddedPolygon) Fail("robot.model", "padded polygons have no FCL form for the ground truth");
+  }
+}
+
 }  // namespace
 
 std::string ControllerName(const ControllerSpec& c) {
@@ -39,6 +89,14 @@ std::string ControllerName(const ControllerSpec& c) {
   return "unknown";
 }
 
+void ValidatePlanar(const Scenario& s);
+
+const std::vector<Shape>& RobotShapes(const Scenario& s) {
+  static const std::vector<Shape> kNone;
+  if (s.robot_type == RobotType::kArm) return s.arm.model ? s.arm.model->shapes : kNone;
+  return s.robot.shapes;
+}
+
 void Validate(const Scenario& s) {
   Positive(s.dt, "dt");
   Positive(s.duration, "duration");
@@ -46,6 +104,45 @@ void Validate(const Scenario& s) {
     Fail("plant_substeps", "must be in [1, 10000], got " + std::to_string(s.plant_substeps));
   }
   if (s.duration / s.dt > 1e7) Fail("duration", "gives more than 1e7 ticks (duration / dt = " + Str(s.duration / s.dt) + ")");
+  if (s.robot_type == RobotType::kArm) {
+    ValidateArm(s);
+  } else {
+    ValidatePlanar(s);
+  }
+  // Obstacles.
+  for (size_t j = 0; j < s.obstacles.size(); ++j) {
+    const std::string w = "obstacles." + std::to_string(j);
+    const ObstacleSpec& o = s.obstacles[j];
+    if (o.shapes.empty()) Fail(w + ".primitives", "must list at least one primitive");
+    if (!o.X_OP.empty() && o.X_OP.size() != o.shapes.size()) Fail(w + ".primitives", "poses must be given for every primitive or none");
+    for (const Shape& sh : o.shapes) {
+      if (sh.type() == ShapeType::kPaddedPolygon) {
+        Fail(w + ".primitives", "padded polygons have no FCL form for the ground truth; use a polytope");
+      }
+    }
+    Validate(o.motion, w + ".motion");
+  }
+  // Sensor and estimator.
+  NonNegative(s.sensor.noise_std, "sensor.noise_std");
+  NonNegative(s.sensor.rotation_noise_std, "sensor.rotation_noise_std");
+  NonNegative(s.sensor.rate, "sensor.rate");
+  Positive(s.estimator.process_noise, "estimator.process_noise");
+  Positive(s.estimator.angular_process_noise, "estimator.angular_process_noise");
+  Positive(s.estimator.initial_velocity_std, "estimator.initial_velocity_std");
+  Positive(s.estimator.initial_angular_velocity_std, "estimator.initial_angular_velocity_std");
+  NonNegative(s.estimator.gate_chi2, "estimator.gate_chi2");
+  if (s.estimator.predict_steps < 0 || s.estimator.predict_steps > 100) {
+    Fail("estimator.predict_steps", "must be in [0, 100], got " + std::to_string(s.estimator.predict_steps));
+  }
+  Validate(s.controller.params, "controller");
+  Positive(s.controller.relaxation_weight, "controller.relaxation_weight");
+}
+
+void ValidatePlanar(const Scenario& s) {
+  if (s.plant != PlantType::kKinematic) Fail("plant", "must be kinematic for a planar robot (mujoco needs an arm)");
+  if (s.estimator.type == EstimatorType::kPoseEkf) {
+    Fail("estimator.type", "pose_ekf is for arms; a planar robot uses kalman or truth");
+  }
   // Robot.
   if (s.robot.shapes.empty()) Fail("robot.primitives", "must list at least one primitive");
   if (!s.robot.offsets.empty() && s.robot.offsets.size() != s.robot.shapes.size()) {
@@ -72,35 +169,11 @@ void Validate(const Scenario& s) {
     Positive(s.reference.kp, "reference.kp");
     Positive(s.reference.goal_tolerance, "reference.goal_tolerance");
   }
-  // Obstacles.
-  for (size_t j = 0; j < s.obstacles.size(); ++j) {
-    const std::string w = "obstacles." + std::to_string(j);
-    const ObstacleSpec& o = s.obstacles[j];
-    if (o.shapes.empty()) Fail(w + ".primitives", "must list at least one primitive");
-    if (!o.X_OP.empty() && o.X_OP.size() != o.shapes.size()) Fail(w + ".primitives", "poses must be given for every primitive or none");
-    for (const Shape& sh : o.shapes) {
-      if (sh.type() == ShapeType::kPaddedPolygon) {
-        Fail(w + ".primitives", "padded polygons have no FCL form for the ground truth; use a polytope");
-      }
-    }
-    Validate(o.motion, w + ".motion");
-  }
   for (const Shape& sh : s.robot.shapes) {
     if (sh.type() == ShapeType::kPaddedPolygon) {
       Fail("robot.primitives", "padded polygons have no FCL form for the ground truth; use a polytope");
     }
   }
-  // Sensor and estimator.
-  NonNegative(s.sensor.noise_std, "sensor.noise_std");
-  Positive(s.estimator.process_noise, "estimator.process_noise");
-  Positive(s.estimator.initial_velocity_std, "estimator.initial_velocity_std");
-  NonNegative(s.estimator.gate_chi2, "estimator.gate_chi2");
-  if (s.estimator.predict_steps < 0 || s.estimator.predict_steps > 100) {
-    Fail("estimator.predict_steps", "must be in [0, 100], got " + std::to_string(s.estimator.predict_steps));
-  }
-  // Controller.
-  Validate(s.controller.params, "controller");
-  Positive(s.controller.relaxation_weight, "controller.relaxation_weight");
   if (s.controller.type == ControllerType::kCircularCbf) {
     if (s.controller.circles.size() != s.obstacles.size()) {
       Fail("controller.circles", "must give one circle cover per obstacle (" + std::to_string(s.obstacles.size()) +

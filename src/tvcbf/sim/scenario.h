@@ -4,12 +4,15 @@
 // (YAML, docs/scenarios.md) are parsed into this struct by the tool layer;
 // the library itself reads no files.
 //
-// The robot is the paper's planar single integrator (eq:circle_robot_dyn):
-// p_dot = [u_x, u_y, 0], u in U = [u_min, u_max] (components may be
-// infinite). Its primitives sit at fixed offsets from its origin and do not
-// rotate.
+// The robot is either the paper's planar single integrator
+// (eq:circle_robot_dyn): p_dot = [u_x, u_y, 0], u in U = [u_min, u_max]
+// (components may be infinite), primitives at fixed offsets that do not
+// rotate; or a serial arm (a RobotModel: URDF chain + collision primitives)
+// under joint-velocity control qdot_cmd = u, |u| <= qdot_max, on a
+// kinematic or a MuJoCo plant (docs/arm.md).
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +22,7 @@
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/kinematics/serial_chain.h"
 #include "tvcbf/sim/motion.h"
 
 namespace tvcbf::sim {
@@ -28,6 +32,32 @@ struct RobotSpec {
   std::vector<Eigen::Vector3d> offsets;  ///< per primitive, in the robot frame; empty: all at the origin
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector2d u_min = Eigen::Vector2d::Constant(-1), u_max = Eigen::Vector2d::Constant(1);
+};
+
+enum class RobotType { kPlanar, kArm };
+
+/// A serial arm under joint-velocity control (the paper's FR3 loop).
+struct ArmSpec {
+  std::string model_file;                    ///< the robot file it was loaded from (for the record)
+  std::shared_ptr<const RobotModel> model;   ///< loaded by the tool layer
+  Eigen::VectorXd q0;                        ///< initial configuration (default: qbar)
+  Eigen::VectorXd qbar;                      ///< nominal configuration of the PD reference
+  Eigen::VectorXd kp, kd;                    ///< u_ref = kp (qbar - q) - kd qdot (diagonal gains)
+  Eigen::VectorXd qdot_max;                  ///< U = [-qdot_max, qdot_max] (default: the model's velocity limits)
+  Eigen::VectorXd qddot_max;                 ///< plant acceleration limit (default 10 rad/s^2)
+  double lag = 0.03;                         ///< kinematic plant: first-order lag time constant (s)
+  /// Joint-position limits enter U as velocity bounds
+  /// g (q_min - q) <= u <= g (q_max - q) (a CBF on each limit), g in 1/s.
+  double joint_limit_gain = 5.0;
+  /// MuJoCo plant: the joint-velocity servo tau = servo_kp (q_target - q) +
+  /// servo_kd (qdot_cmd - qdot) + gravity/Coriolis compensation, clamped to
+  /// the effort limits; q_target integrates qdot_cmd.
+  Eigen::VectorXd servo_kp, servo_kd;
+};
+
+enum class PlantType {
+  kKinematic,  ///< planar: exact integrator; arm: first-order lag + acceleration limit
+  kMujoco,     ///< arm only: MuJoCo rigid-body dynamics with the joint-velocity servo
 };
 
 enum class ReferenceType {
@@ -56,18 +86,23 @@ enum class SensorFrame {
 };
 
 struct SensorSpec {
-  double noise_std = 0;  ///< m, standard deviation of the noise on x and y (z is exact)
+  double noise_std = 0;  ///< m, standard deviation of the position noise (planar: x and y, z exact; arm: x, y, z)
   SensorFrame frame = SensorFrame::kWorld;
+  double rotation_noise_std = 0;  ///< rad, world-frame small-rotation noise on the orientation (pose_ekf)
+  double rate = 0;                ///< Hz; 0: one measurement per control tick
 };
 
 enum class EstimatorType {
-  kKalman,  ///< CvKalmanFilter (constant velocity) on the measured position
-  kTruth,   ///< the true pose and twist (no sensor, no estimator)
+  kKalman,   ///< CvKalmanFilter (constant velocity) on the measured position; orientation from the truth
+  kPoseEkf,  ///< PoseEkf (quaternion EKF, constant velocity and angular velocity) on the measured pose
+  kTruth,    ///< the true pose and twist (no sensor, no estimator)
 };
 
 struct EstimatorSpec {
   EstimatorType type = EstimatorType::kKalman;
-  double process_noise = 0.1;           ///< q, m^2/s^3, per axis (x, y; z gets 1e-6 of it)
+  double process_noise = 0.1;           ///< q, m^2/s^3, per axis (planar kalman: x, y; z gets 1e-6 of it)
+  double angular_process_noise = 0.1;   ///< pose_ekf: rad^2/s^3 per axis
+  double initial_angular_velocity_std = 2.0;  ///< pose_ekf: rad/s
   double initial_velocity_std = 5.0;    ///< m/s
   double gate_chi2 = 0;                 ///< 0: no gating
   /// The estimate handed to the controller is predicted this many control
@@ -105,7 +140,10 @@ struct Scenario {
   int plant_substeps = 10;   ///< plant integration steps per control period
   double duration = 5.0;     ///< s
   std::uint64_t seed = 1;
-  RobotSpec robot;
+  RobotType robot_type = RobotType::kPlanar;
+  PlantType plant = PlantType::kKinematic;
+  RobotSpec robot;  ///< planar robot
+  ArmSpec arm;      ///< arm (robot_type kArm)
   ReferenceSpec reference;
   std::vector<ObstacleSpec> obstacles;
   SensorSpec sensor;
@@ -116,6 +154,9 @@ struct Scenario {
 /// Throws std::invalid_argument naming the field and value.
 void Validate(const Scenario& scenario);
 
-std::string ControllerName(const ControllerSpec& controller);  ///< "tvcbf", "static_cbf", "circular_cbf", "mpc", "none"
+std::string ControllerName(const ControllerSpec& controller);
+
+/// The robot's collision primitives (planar robot or arm model).
+const std::vector<Shape>& RobotShapes(const Scenario& scenario);  ///< "tvcbf", "static_cbf", "circular_cbf", "mpc", "none"
 
 }  // namespace tvcbf::sim

@@ -49,7 +49,9 @@ TEST(RobotFile, LoadsTheFr3CollisionModel) {
     EXPECT_EQ(s.length(), length[i]) << i;
     EXPECT_EQ(a.X_LP.p_WB, offset[i]) << i;
     // A capsule's body x (its segment) is the link's z axis.
-    if (i < 6) EXPECT_LT((a.X_LP.R_WB.col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-15) << i;
+    if (i < 6) {
+      EXPECT_LT((a.X_LP.R_WB.col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-15) << i;
+    }
   }
   EXPECT_EQ(robot.attachments[6].name, "hand");
   EXPECT_EQ(robot.chain.base_pose().p_WB, Eigen::Vector3d::Zero());

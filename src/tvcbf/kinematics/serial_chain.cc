@@ -1,0 +1,336 @@
+#include "tvcbf/kinematics/serial_chain.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace tvcbf {
+namespace {
+
+[[noreturn]] void Fail(const std::string& what) { throw std::invalid_argument(what); }
+
+std::string Quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+// R is a rotation (orthonormal, det +1) and p finite, to within rounding.
+void RequireRigid(const Pose& X, const std::string& what) {
+  if (!X.p_WB.allFinite() || !X.R_WB.allFinite()) Fail(what + " must be finite");
+  const double err = (X.R_WB.transpose() * X.R_WB - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(err < 1e-9) || !(X.R_WB.determinant() > 0)) {
+    Fail(what + " must be a rotation (orthonormal, determinant +1), got an error of " + Num(err));
+  }
+}
+
+void RequireInertial(const LinkInertial& I, const std::string& what) {
+  if (!std::isfinite(I.mass) || I.mass < 0) Fail(what + ".mass must be finite and >= 0, got " + Num(I.mass));
+  if (!I.com.allFinite()) Fail(what + ".com must be finite");
+  if (!I.inertia.allFinite()) Fail(what + ".inertia must be finite");
+}
+
+// exp([a]x t) for a unit axis a: c I + s [a]x + (1 - c) a a^T.
+Eigen::Matrix3d AxisRotation(const Eigen::Vector3d& a, double t) {
+  const double c = std::cos(t), s = std::sin(t), v = 1 - c;
+  Eigen::Matrix3d R;
+  R << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),  //
+      v * a.y() * a.x() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),    //
+      v * a.z() * a.x() - s * a.y(), v * a.z() * a.y() + s * a.x(), c + v * a.z() * a.z();
+  return R;
+}
+
+void RequireData(const ChainModel& model, const ChainData& data) {
+  if (data.X_WF.size() != static_cast<size_t>(model.num_frames()) ||
+      data.axis_W.size() != static_cast<size_t>(model.nq()) || data.q.size() != model.nq()) {
+    Fail("data was made for a different model (" + std::to_string(data.X_WF.size()) + " frames, " +
+         std::to_string(data.axis_W.size()) + " joints; the model has " + std::to_string(model.num_frames()) +
+         " frames, " + std::to_string(model.nq()) + " joints)");
+  }
+}
+
+void RequireFrame(const ChainModel& model, int frame) {
+  if (frame < 0 || frame >= model.num_frames()) {
+    Fail("frame must be in [0, " + std::to_string(model.num_frames()) + "), got " + std::to_string(frame));
+  }
+}
+
+void RequireJacobian(const ChainModel& model, const Eigen::Ref<Matrix6Xd>& J) {
+  if (J.cols() != model.nq()) {
+    Fail("J must have " + std::to_string(model.nq()) + " columns (one per joint), got " + std::to_string(J.cols()));
+  }
+}
+
+}  // namespace
+
+std::string_view JointTypeName(JointType type) {
+  switch (type) {
+    case JointType::kRevolute: return "revolute";
+    case JointType::kPrismatic: return "prismatic";
+  }
+  return "unknown";
+}
+
+// ------------------------------------------------------------------ ChainModel
+
+ChainModel::ChainModel(std::string base_frame, const LinkInertial& base_inertial) {
+  ChainFrame base;
+  base.name = std::move(base_frame);
+  base.inertial = base_inertial;
+  AddFrame(std::move(base));
+}
+
+int ChainModel::AddFrame(ChainFrame frame) {
+  const std::string what = "frame " + Quoted(frame.name);
+  if (frame.name.empty()) Fail("frame name must not be empty (frame " + std::to_string(frames_.size()) + ")");
+  if (HasFrame(frame.name)) Fail(what + " already exists");
+  RequireInertial(frame.inertial, what + ".inertial");
+  const int index = num_frames();
+  index_.emplace(frame.name, index);
+  frames_.push_back(std::move(frame));
+  return index;
+}
+
+int ChainModel::AddJointFrame(std::string name, int parent, const Pose& X_PJ, ChainJoint joint,
+                              const LinkInertial& inertial) {
+  const std::string what = "joint " + Quoted(joint.name) + " (frame " + Quoted(name) + ")";
+  if (joint.name.empty()) Fail("joint name must not be empty (frame " + Quoted(name) + ")");
+  for (const ChainJoint& j : joints_) {
+    if (j.name == joint.name) Fail("joint " + Quoted(joint.name) + " already exists");
+  }
+  if (parent < 0 || parent >= num_frames()) {
+    Fail(what + ": parent must be in [0, " + std::to_string(num_frames()) + "), got " + std::to_string(parent));
+  }
+  if (frames_[static_cast<size_t>(parent)].num_supporting != nq()) {
+    Fail(what + ": the parent frame " + Quoted(frames_[static_cast<size_t>(parent)].name) + " is moved by " +
+         std::to_string(frames_[static_cast<size_t>(parent)].num_supporting) + " of the " + std::to_string(nq()) +
+         " earlier joints; the joints must form a single chain");
+  }
+  RequireRigid(X_PJ, what + ": X_PJ");
+  const double norm = joint.axis.norm();
+  if (!joint.axis.allFinite() || !(norm > 1e-9)) {
+    Fail(what + ": axis must be finite and non-zero, got [" + Num(joint.axis.x()) + ", " + Num(joint.axis.y()) + ", " +
+         Num(joint.axis.z()) + "]");
+  }
+  joint.axis /= norm;
+  const JointLimits& L = joint.limits;
+  if (std::isnan(L.q_min) || std::isnan(L.q_max) || !(L.q_min <= L.q_max) || L.q_min == INFINITY ||
+      L.q_max == -INFINITY) {
+    Fail(what + ": limits must satisfy q_min <= q_max, got q_min = " + Num(L.q_min) + ", q_max = " + Num(L.q_max));
+  }
+  if (!(L.v_max > 0)) Fail(what + ": limits.v_max must be > 0, got " + Num(L.v_max));
+  if (!(L.effort > 0)) Fail(what + ": limits.effort must be > 0, got " + Num(L.effort));
+
+  ChainFrame f;
+  f.name = std::move(name);
+  f.parent = parent;
+  f.X_PJ = X_PJ;
+  f.joint = nq();
+  f.num_supporting = nq() + 1;
+  f.inertial = inertial;
+  joint.frame = num_frames();
+  const int index = AddFrame(std::move(f));
+  joints_.push_back(std::move(joint));
+  return index;
+}
+
+int ChainModel::AddFixedFrame(std::string name, int parent, const Pose& X_PF, const LinkInertial& inertial) {
+  const std::string what = "frame " + Quoted(name);
+  if (parent < 0 || parent >= num_frames()) {
+    Fail(what + ": parent must be in [0, " + std::to_string(num_frames()) + "), got " + std::to_string(parent));
+  }
+  RequireRigid(X_PF, what + ": X_PF");
+  ChainFrame f;
+  f.name = std::move(name);
+  f.parent = parent;
+  f.X_PJ = X_PF;
+  f.num_supporting = frames_[static_cast<size_t>(parent)].num_supporting;
+  f.inertial = inertial;
+  return AddFrame(std::move(f));
+}
+
+void ChainModel::set_base_pose(const Pose& X_WBase) {
+  RequireRigid(X_WBase, "base_pose");
+  base_pose_ = X_WBase;
+}
+
+int ChainModel::FrameIndex(std::string_view name) const {
+  const auto it = index_.find(name);
+  if (it != index_.end()) return it->second;
+  std::string list;
+  for (const ChainFrame& f : frames_) list += (list.empty() ? "" : ", ") + f.name;
+  Fail("frame " + Quoted(name) + " is not in the chain (frames: " + list + ")");
+}
+
+Eigen::VectorXd ChainModel::PositionLowerLimits() const {
+  Eigen::VectorXd v(nq());
+  for (int i = 0; i < nq(); ++i) v[i] = joints_[static_cast<size_t>(i)].limits.q_min;
+  return v;
+}
+Eigen::VectorXd ChainModel::PositionUpperLimits() const {
+  Eigen::VectorXd v(nq());
+  for (int i = 0; i < nq(); ++i) v[i] = joints_[static_cast<size_t>(i)].limits.q_max;
+  return v;
+}
+Eigen::VectorXd ChainModel::VelocityLimits() const {
+  Eigen::VectorXd v(nq());
+  for (int i = 0; i < nq(); ++i) v[i] = joints_[static_cast<size_t>(i)].limits.v_max;
+  return v;
+}
+Eigen::VectorXd ChainModel::EffortLimits() const {
+  Eigen::VectorXd v(nq());
+  for (int i = 0; i < nq(); ++i) v[i] = joints_[static_cast<size_t>(i)].limits.effort;
+  return v;
+}
+
+// ------------------------------------------------------------------ kinematics
+
+ChainData::ChainData(const ChainModel& model)
+    : X_WF(static_cast<size_t>(model.num_frames())),
+      axis_W(static_cast<size_t>(model.nq()), Eigen::Vector3d::Zero()),
+      q(Eigen::VectorXd::Zero(model.nq())) {}
+
+void ForwardKinematics(const ChainModel& model, ChainData& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  RequireData(model, data);
+  if (q.size() != model.nq()) {
+    Fail("q must have " + std::to_string(model.nq()) + " entries (one per joint), got " + std::to_string(q.size()));
+  }
+  for (int i = 0; i < model.nq(); ++i) {
+    if (!std::isfinite(q[i])) {
+      Fail("q[" + std::to_string(i) + "] (joint " + Quoted(model.joints()[static_cast<size_t>(i)].name) +
+           ") must be finite, got " + Num(q[i]));
+    }
+  }
+  data.q = q;
+  const std::vector<ChainFrame>& frames = model.frames();
+  const std::vector<ChainJoint>& joints = model.joints();
+  data.X_WF[0] = model.base_pose();
+  for (size_t k = 1; k < frames.size(); ++k) {
+    const ChainFrame& f = frames[k];
+    const Pose& P = data.X_WF[static_cast<size_t>(f.parent)];
+    Pose& X = data.X_WF[k];
+    X.p_WB.noalias() = P.R_WB * f.X_PJ.p_WB;
+    X.p_WB += P.p_WB;
+    X.R_WB.noalias() = P.R_WB * f.X_PJ.R_WB;
+    if (f.joint >= 0) {
+      const ChainJoint& j = joints[static_cast<size_t>(f.joint)];
+      const double qj = q[f.joint];
+      Eigen::Vector3d& a_W = data.axis_W[static_cast<size_t>(f.joint)];
+      a_W.noalias() = X.R_WB * j.axis;  // the axis is fixed by its own rotation
+      if (j.type == JointType::kRevolute) {
+        if (j.axis.x() == 0 && j.axis.y() == 0) {
+          // About +-z (every DH-derived joint): rotate the first two columns.
+          const double c = std::cos(qj), s = j.axis.z() > 0 ? std::sin(qj) : -std::sin(qj);
+          const Eigen::Vector3d x = X.R_WB.col(0), y = X.R_WB.col(1);
+          X.R_WB.col(0) = c * x + s * y;
+          X.R_WB.col(1) = c * y - s * x;
+        } else {
+          const Eigen::Matrix3d R_JF = AxisRotation(j.axis, qj);
+          const Eigen::Matrix3d R_WJ = X.R_WB;
+          X.R_WB.noalias() = R_WJ * R_JF;
+        }
+      } else {
+        X.p_WB += a_W * qj;
+      }
+    }
+  }
+}
+
+void PointJacobian(const ChainModel& model, const ChainData& data, int frame, const Eigen::Vector3d& p_W,
+                   Eigen::Ref<Matrix6Xd> J) {
+  RequireData(model, data);
+  RequireFrame(model, frame);
+  RequireJacobian(model, J);
+  const std::vector<ChainJoint>& joints = model.joints();
+  const int n = model.frames()[static_cast<size_t>(frame)].num_supporting;
+  for (int i = 0; i < n; ++i) {
+    const ChainJoint& j = joints[static_cast<size_t>(i)];
+    const Eigen::Vector3d& a = data.axis_W[static_cast<size_t>(i)];
+    if (j.type == JointType::kRevolute) {
+      const Eigen::Vector3d r = p_W - data.X_WF[static_cast<size_t>(j.frame)].p_WB;
+      J.col(i).head<3>() = a.cross(r);
+      J.col(i).tail<3>() = a;
+    } else {
+      J.col(i).head<3>() = a;
+      J.col(i).tail<3>().setZero();
+    }
+  }
+  J.rightCols(model.nq() - n).setZero();
+}
+
+void FrameJacobian(const ChainModel& model, const ChainData& data, int frame, Eigen::Ref<Matrix6Xd> J) {
+  RequireData(model, data);
+  RequireFrame(model, frame);
+  PointJacobian(model, data, frame, data.X_WF[static_cast<size_t>(frame)].p_WB, J);
+}
+
+// ------------------------------------------------------------------ robot
+
+int RobotModel::AddPrimitive(const Shape& shape, int frame, const Pose& X_LP, std::string name) {
+  const std::string what = "primitive " + std::to_string(shapes.size()) + (name.empty() ? "" : " (" + Quoted(name) + ")");
+  if (frame < 0 || frame >= chain.num_frames()) {
+    Fail(what + ": frame must be in [0, " + std::to_string(chain.num_frames()) + "), got " + std::to_string(frame));
+  }
+  RequireRigid(X_LP, what + ": X_LP");
+  shapes.push_back(shape);
+  attachments.push_back(PrimitiveAttachment{std::move(name), frame, X_LP});
+  return num_primitives() - 1;
+}
+
+namespace {
+
+void RequireRobot(const RobotModel& model, const RobotData& data) {
+  if (model.attachments.size() != model.shapes.size()) {
+    Fail("model has " + std::to_string(model.shapes.size()) + " shapes but " +
+         std::to_string(model.attachments.size()) + " attachments");
+  }
+  if (data.X_WP.size() != model.shapes.size()) {
+    Fail("data was made for a different model (" + std::to_string(data.X_WP.size()) + " primitives; the model has " +
+         std::to_string(model.shapes.size()) + ")");
+  }
+}
+
+}  // namespace
+
+RobotData::RobotData(const RobotModel& model) : chain(model.chain), X_WP(model.shapes.size()) {
+  RequireRobot(model, *this);
+  for (const PrimitiveAttachment& a : model.attachments) RequireFrame(model.chain, a.frame);
+}
+
+void PrimitivePoses(const RobotModel& model, RobotData& data) {
+  RequireRobot(model, data);
+  RequireData(model.chain, data.chain);
+  for (size_t i = 0; i < model.attachments.size(); ++i) {
+    const PrimitiveAttachment& a = model.attachments[i];
+    RequireFrame(model.chain, a.frame);
+    const Pose& L = data.chain.X_WF[static_cast<size_t>(a.frame)];
+    Pose& P = data.X_WP[i];
+    P.p_WB.noalias() = L.R_WB * a.X_LP.p_WB;
+    P.p_WB += L.p_WB;
+    P.R_WB.noalias() = L.R_WB * a.X_LP.R_WB;
+  }
+}
+
+void ForwardKinematics(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  RequireRobot(model, data);
+  ForwardKinematics(model.chain, data.chain, q);
+  PrimitivePoses(model, data);
+}
+
+void PrimitiveJacobian(const RobotModel& model, const RobotData& data, int i, Eigen::Ref<Matrix6Xd> J) {
+  RequireRobot(model, data);
+  if (i < 0 || i >= model.num_primitives()) {
+    Fail("primitive must be in [0, " + std::to_string(model.num_primitives()) + "), got " + std::to_string(i));
+  }
+  const PrimitiveAttachment& a = model.attachments[static_cast<size_t>(i)];
+  RequireData(model.chain, data.chain);
+  RequireFrame(model.chain, a.frame);
+  const Eigen::Vector3d p_W = data.chain.X_WF[static_cast<size_t>(a.frame)].ToWorld(a.X_LP.p_WB);
+  PointJacobian(model.chain, data.chain, a.frame, p_W, J);
+}
+
+}  // namespace tvcbf

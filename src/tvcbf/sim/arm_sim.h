@@ -1,0 +1,90 @@
+#pragma once
+// The arm harness (the paper's FR3 loop, docs/arm.md): obstacles on prescribed
+// motions, a motion-capture sensor (noisy poses at its own rate), one pose
+// EKF per obstacle predicting one control period ahead, the kinematics of
+// every collision primitive, and the TVCBF-QP over every primitive x obstacle
+// primitive with the joint-velocity limits as U, at the control period dt;
+// the plant (kinematic: first-order lag + acceleration limit; or MuJoCo) at
+// dt / plant_substeps.
+
+#include <memory>
+#include <vector>
+
+#include "tvcbf/estimation/pose_ekf.h"
+#include "tvcbf/filter/safety_filter.h"
+#include "tvcbf/sim/planar_sim.h"
+
+namespace tvcbf::sim {
+
+/// One motion-capture measurement of an obstacle's pose.
+struct PoseMeasurement {
+  int obstacle = 0;
+  double t = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector4d q = Eigen::Vector4d(1, 0, 0, 0);  ///< [w, x, y, z]
+};
+
+/// What the arm's controller receives at one tick.
+struct ArmTickInput {
+  double t = 0;
+  Eigen::VectorXd q, qdot;
+  std::vector<PoseMeasurement> measurements;  ///< taken since the previous tick, in time order
+  std::vector<MotionState> truth;             ///< the true obstacle states (used by the `truth` estimator only)
+};
+
+/// The controller side of the arm loop: estimators, kinematics, safety filter.
+/// Allocation-free per tick after construction (with at most
+/// kMaxMeasurementsPerTick measurements per tick).
+class ArmController {
+ public:
+  explicit ArmController(const Scenario& scenario);
+
+  /// One control tick: feeds the measurements to the estimators, predicts
+  /// them to t + predict_steps dt, computes every primitive's pose and
+  /// Jacobian at q, u_ref = kp (qbar - q) - kd qdot, the input bounds
+  /// max(-qdot_max, g (q_min - q)) <= u <= min(qdot_max, g (q_max - q)), and
+  /// the filter command.
+  const FilterOutput& Step(const ArmTickInput& in);
+
+  const std::vector<ObstacleState>& estimates() const { return obstacles_; }
+  const RobotData& robot_data() const { return data_; }
+  const Eigen::VectorXd& u_ref() const { return u_ref_; }
+  int num_pairs() const { return filter_.num_pairs(); }
+
+ private:
+  const Scenario* s_;
+  std::shared_ptr<const RobotModel> model_;
+  RobotData data_;
+  SafetyFilter filter_;
+  std::vector<PoseEkf> ekf_;
+  std::vector<ObstacleState> obstacles_;
+  std::vector<RobotPrimitiveState> robot_;
+  Eigen::VectorXd u_ref_, lb_, ub_, q_min_, q_max_;
+  FilterOutput none_;  ///< controller type none: u = u_ref clipped to the bounds
+};
+
+/// Runs an arm scenario (RunScenario dispatches here for robot type arm).
+RunResult RunArmScenario(const Scenario& scenario, const RunOptions& options);
+
+/// The arm's plant: integrates the commanded joint velocity.
+class ArmPlant {
+ public:
+  virtual ~ArmPlant() = default;
+  /// Advances by h seconds with the command u (joint velocities).
+  virtual void Step(double h, const Eigen::VectorXd& u) = 0;
+  /// Places the obstacles (a dynamic plant shows them as mocap bodies).
+  virtual void SetObstacles(const std::vector<MotionState>& /*truth*/) {}
+  virtual const Eigen::VectorXd& q() const = 0;
+  virtual const Eigen::VectorXd& qdot() const = 0;
+};
+
+/// qddot = clamp((u - qdot) / lag, +-qddot_max), semi-implicit Euler, joint
+/// positions clamped to their limits (the velocity into a limit is zeroed).
+std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& scenario);
+/// MuJoCo 2.2 plant (mujoco_plant.cc); throws std::runtime_error when tvcbf
+/// was built without MuJoCo.
+std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& scenario);
+/// The MJCF the MuJoCo plant builds for a scenario (for inspection).
+std::string MujocoModelXml(const Scenario& scenario);
+
+}  // namespace tvcbf::sim
