@@ -5,6 +5,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
+  liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev libmujoco-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib
 )

@@ -114,16 +114,94 @@ ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& descript
   for (const auto& [k, v] : s.status_counts) j["status_counts"][k] = v;
   j["max_slack"] = Num(s.max_slack);
   j["ticks"] = s.ticks;
+  if (!s.min_h_true_per_primitive.empty()) {
+    j["max_joint_deviation"] = Num(s.max_joint_deviation);
+    j["min_h_true_per_primitive"] = ordered_json::object();
+    for (const auto& [k, v] : s.min_h_true_per_primitive) j["min_h_true_per_primitive"][k] = Num(v);
+    j["min_distance_per_obstacle"] = ordered_json::object();
+    for (const auto& [k, v] : s.min_distance_per_obstacle) j["min_distance_per_obstacle"][k] = Num(v);
+  }
   return j;
 }
 
+// A primitive's parameters for 3D drawing (shape_json keys).
+ordered_json ShapeParams(const Shape& sh) {
+  ordered_json p;
+  p["type"] = std::string(sh.type_name());
+  switch (sh.type()) {
+    case ShapeType::kSphere: p["radius"] = sh.radius(); break;
+    case ShapeType::kCapsule:
+    case ShapeType::kCylinder:
+      p["radius"] = sh.radius();
+      p["length"] = sh.length();
+      break;
+    case ShapeType::kBox: p["size"] = Vec(2.0 * sh.half_size()); break;
+    default: break;
+  }
+  // Every shape: its vertices-free description by the support function in
+  // 26 directions (for a rough hull of any primitive).
+  ordered_json hull = ordered_json::array();
+  for (int a = -1; a <= 1; ++a) {
+    for (int b = -1; b <= 1; ++b) {
+      for (int c = -1; c <= 1; ++c) {
+        if (a == 0 && b == 0 && c == 0) continue;
+        hull.push_back(Vec(sh.Support(Eigen::Vector3d(a, b, c).normalized())));
+      }
+    }
+  }
+  p["support_points"] = hull;
+  return p;
+}
+
+ordered_json ArmGeometry(const sim::Scenario& s, const sim::RunLog& log) {
+  ordered_json g;
+  g["scenario"] = s.name;
+  g["controller"] = sim::ControllerName(s.controller);
+  g["dt"] = s.dt;
+  g["goal"] = nullptr;
+  ordered_json robot;
+  robot["type"] = "arm";
+  robot["model"] = s.arm.model_file;
+  robot["primitives"] = ordered_json::array();
+  const RobotModel& m = *s.arm.model;
+  for (int i = 0; i < m.num_primitives(); ++i) {
+    ordered_json p = ShapeParams(m.shapes[i]);
+    p["name"] = m.attachments[i].name.empty() ? "r" + std::to_string(i) : m.attachments[i].name;
+    p["link"] = m.chain.frame(m.attachments[i].frame).name;
+    robot["primitives"].push_back(p);
+  }
+  g["robot"] = robot;
+  g["obstacles"] = ordered_json::array();
+  for (const sim::ObstacleSpec& o : s.obstacles) {
+    ordered_json prims = ordered_json::array();
+    for (size_t l = 0; l < o.shapes.size(); ++l) {
+      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
+      ordered_json p = ShapeParams(o.shapes[l]);
+      const Eigen::Quaterniond q(X.R_WB);
+      p["position"] = Vec(X.p_WB);
+      p["quaternion"] = ordered_json::array({q.w(), q.x(), q.y(), q.z()});
+      prims.push_back(p);
+    }
+    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
+  }
+  g["pairs"] = sim::PairNames(s);
+  ordered_json hc = ordered_json::array();
+  for (const auto& c : log.columns) {
+    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
+  }
+  g["h_ctrl"] = hc;
+  return g;
+}
+
 ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
+  if (s.robot_type == sim::RobotType::kArm) return ArmGeometry(s, log);
   ordered_json g;
   g["scenario"] = s.name;
   g["controller"] = sim::ControllerName(s.controller);
   g["dt"] = s.dt;
   g["goal"] = s.reference.type == sim::ReferenceType::kGoal ? Vec(s.reference.goal) : ordered_json(nullptr);
   ordered_json robot;
+  robot["type"] = "planar";
   robot["start"] = Vec(s.robot.start);
   robot["primitives"] = ordered_json::array();
   for (size_t i = 0; i < s.robot.shapes.size(); ++i) {

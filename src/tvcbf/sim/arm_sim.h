@@ -86,5 +86,8 @@ std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& scenario);
 std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& scenario);
 /// The MJCF the MuJoCo plant builds for a scenario (for inspection).
 std::string MujocoModelXml(const Scenario& scenario);
+/// World pose of every chain frame in the generated MuJoCo model at q (a
+/// cross-check of the MJCF against ForwardKinematics).
+std::vector<Pose> MujocoFramePoses(const Scenario& scenario, const Eigen::VectorXd& q);
 
 }  // namespace tvcbf::sim

@@ -188,3 +188,33 @@ std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& s) { return std::ma
 std::string MujocoModelXml(const Scenario& s) { return Mjcf(s); }
 
 }  // namespace tvcbf::sim
+
+namespace tvcbf::sim {
+
+std::vector<Pose> MujocoFramePoses(const Scenario& s, const Eigen::VectorXd& q) {
+  const std::string xml = Mjcf(s);
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  mj_makeEmptyFileVFS(&vfs, "tvcbf_arm.xml", static_cast<int>(xml.size()));
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "tvcbf_arm.xml")], xml.data(), xml.size());
+  char err[1000] = "";
+  mjModel* m = mj_loadXML("tvcbf_arm.xml", &vfs, err, sizeof(err));
+  mj_deleteVFS(&vfs);
+  if (!m) throw std::runtime_error(std::string("mujoco: ") + err);
+  mjData* d = mj_makeData(m);
+  for (int i = 0; i < m->nq && i < q.size(); ++i) d->qpos[i] = q[i];
+  mj_forward(m, d);
+  const ChainModel& c = s.arm.model->chain;
+  std::vector<Pose> out;
+  for (int f = 0; f < c.num_frames(); ++f) {
+    const int b = mj_name2id(m, mjOBJ_BODY, c.frame(f).name.c_str());
+    if (b < 0) throw std::runtime_error("mujoco: no body " + c.frame(f).name);
+    const Eigen::Quaterniond qb(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2], d->xquat[4 * b + 3]);
+    out.emplace_back(Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]), qb.toRotationMatrix());
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  return out;
+}
+
+}  // namespace tvcbf::sim

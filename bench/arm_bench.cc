@@ -1,0 +1,53 @@
+// The FR3 experiments' whole control tick (docs/benchmarks.md): the pose-EKF
+// updates with the motion-capture measurements of the period, the one-step
+// prediction, forward kinematics and the Jacobian of every primitive, psi_D,
+// s_a, alpha* and gradients for every primitive x obstacle pair, and the QP.
+// Each benchmark replays the tick inputs of one closed-loop run of the
+// scenario file (kinematic plant) through a fresh ArmController.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "tvcbf/scenario_file.h"
+#include "tvcbf/sim/arm_sim.h"
+
+#ifndef TVCBF_SOURCE_DIR
+#define TVCBF_SOURCE_DIR "."
+#endif
+
+namespace {
+
+void BM_ArmTick(benchmark::State& state, const char* scenario_name) {
+  const std::string file = std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + scenario_name + ".yaml";
+  const tvcbf::sim::Scenario scenario = tvcbf::tool::LoadScenario(file, {});
+  tvcbf::sim::RunOptions options;
+  options.record_inputs = true;
+  const tvcbf::sim::RunResult run = tvcbf::sim::RunScenario(scenario, options);
+  auto controller = std::make_unique<tvcbf::sim::ArmController>(scenario);
+  size_t i = 0;
+  long relaxed = 0;
+  for (auto _ : state) {
+    const tvcbf::FilterOutput& out = controller->Step(*run.arm_inputs[i]);
+    relaxed += out.status == tvcbf::FilterStatus::kRelaxed;
+    benchmark::DoNotOptimize(out.u.data());
+    if (++i == run.arm_inputs.size()) {
+      // The estimators only move forward in time: restart the run.
+      state.PauseTiming();
+      i = 0;
+      controller = std::make_unique<tvcbf::sim::ArmController>(scenario);
+      state.ResumeTiming();
+    }
+  }
+  state.counters["pairs"] = controller->num_pairs();
+  state.counters["ticks_per_run"] = static_cast<double>(run.arm_inputs.size());
+  state.counters["relaxed_fraction"] = benchmark::Counter(static_cast<double>(relaxed), benchmark::Counter::kAvgIterations);
+}
+
+BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_top, "fr3_board_top");
+BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_behind, "fr3_board_behind");
+BENCHMARK_CAPTURE(BM_ArmTick, fr3_two_boxes, "fr3_two_boxes");
+BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_top_plain, "fr3_board_top_plain");
+
+}  // namespace
+
+BENCHMARK_MAIN();
