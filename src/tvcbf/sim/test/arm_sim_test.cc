@@ -4,10 +4,13 @@
 #include "tvcbf/sim/arm_sim.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "tvcbf/collision/scaling.h"
 #include "tvcbf/scenario_file.h"
 
 namespace tvcbf::sim {
@@ -113,6 +116,54 @@ TEST_P(ArmScenarioMujoco, FilteredArmIsNotStruck) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fr3, ArmScenarioMujoco, ::testing::Values("fr3_board_top", "fr3_board_behind", "fr3_two_boxes"));
+
+}  // namespace
+}  // namespace tvcbf::sim
+
+namespace tvcbf::sim {
+namespace {
+
+// The scenario design rule (docs/arm.md, "Obstacle paths"): where each board
+// stops, some configuration within 0.5 rad of qbar per joint, on the arm's
+// side of the board (below the top board, in front of the rear one), clears
+// it with alpha* > 1.1 -- an escape exists.
+TEST(ArmScenarioDesign, BoardsLeaveAnEscapeNearQbar) {
+  struct Case {
+    const char* name;
+    double t_stop;
+    int axis;     // the coordinate that must stay on the arm's side
+    int side;     // -1: every primitive centre below the board (coordinate less); +1: in front (greater)
+  };
+  for (const Case& c : {Case{"fr3_board_top", 2.0, 2, -1}, Case{"fr3_board_behind", 2.0, 0, +1}}) {
+    const Scenario s = tool::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + c.name + ".yaml", {});
+    const MotionState board = Evaluate(s.obstacles[0].motion, c.t_stop);
+    RobotData d(*s.arm.model);
+    const Eigen::VectorXd lo = s.arm.model->chain.PositionLowerLimits(), hi = s.arm.model->chain.PositionUpperLimits();
+    // At qbar the stopped board strikes the arm...
+    ForwardKinematics(*s.arm.model, d, s.arm.qbar);
+    double alpha_qbar = 1e9;
+    for (int i = 0; i < s.arm.model->num_primitives(); ++i) {
+      alpha_qbar = std::min(alpha_qbar, ComputeScaling(s.arm.model->shapes[i], d.X_WP[i], s.obstacles[0].shapes[0], board.X_WO).alpha);
+    }
+    EXPECT_LT(alpha_qbar, 1.0) << c.name;
+    // ... and an escape exists nearby.
+    std::srand(1);
+    int clear = 0;
+    for (int it = 0; it < 20000; ++it) {
+      const Eigen::VectorXd q = (s.arm.qbar + 0.5 * Eigen::VectorXd::Random(7)).cwiseMax(lo).cwiseMin(hi);
+      ForwardKinematics(*s.arm.model, d, q);
+      bool ok = true;
+      for (int i = 0; ok && i < s.arm.model->num_primitives(); ++i) {
+        const double rel = d.X_WP[i].p_WB[c.axis] - board.X_WO.p_WB[c.axis];
+        ok = c.side * rel > 0 &&
+             ComputeScaling(s.arm.model->shapes[i], d.X_WP[i], s.obstacles[0].shapes[0], board.X_WO).alpha > 1.1;
+      }
+      clear += ok;
+    }
+    EXPECT_GT(clear, 100) << c.name;
+    std::printf("%s: %d of 20000 configurations within 0.5 rad of qbar clear the stopped board\n", c.name, clear);
+  }
+}
 
 }  // namespace
 }  // namespace tvcbf::sim
