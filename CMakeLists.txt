@@ -141,6 +141,9 @@ if(TVCBF_BUILD_TESTS)
   tvcbf_add_test(cv_kalman_test src/tvcbf/estimation/test/cv_kalman_test.cc)
   tvcbf_add_test(cv_kalman_alloc_test src/tvcbf/estimation/test/cv_kalman_alloc_test.cc)
   target_compile_options(cv_kalman_alloc_test PRIVATE -Wno-mismatched-new-delete)  # as scaling_alloc_test
+  tvcbf_add_test(pose_ekf_test src/tvcbf/estimation/test/pose_ekf_test.cc)
+  tvcbf_add_test(pose_ekf_alloc_test src/tvcbf/estimation/test/pose_ekf_alloc_test.cc)
+  target_compile_options(pose_ekf_alloc_test PRIVATE -Wno-mismatched-new-delete)  # as scaling_alloc_test
 
   tvcbf_add_test(planar_sim_test src/tvcbf/sim/test/planar_sim_test.cc)
   target_link_libraries(planar_sim_test PRIVATE tvcbf_sim)
@@ -183,6 +186,8 @@ if(TVCBF_BUILD_TESTS)
             ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME plot_scripts
     COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test/plot_scripts_test.py)
+  add_test(NAME plot_arm_scripts
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test/plot_arm_test.py)
 endif()
 
 # ---------------------------------------------------------------- benchmarks

@@ -32,6 +32,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import MultipleLocator  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_arm  # noqa: E402  (arm runs: robot.type "arm" in geometry.json)
+
 STRING_COLUMNS = ("qp_status", "status")
 BASE_COLUMNS = ("t", "robot_x", "robot_y", "robot_z", "uref_x", "uref_y", "u_x", "u_y")
 OBS_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz",
@@ -424,13 +427,17 @@ def main(argv):
         try:
             if not os.path.isdir(d):
                 raise InputError("%s: not a directory" % d)
+            if plot_arm.is_arm_run(d):
+                plot_arm.plot_dir(d)
+                print("wrote %s/{snapshots,h,distance}.png" % d)
+                continue
             run = load_run(d)
             with np.errstate(all="ignore"):
                 plot_snapshots(run, os.path.join(d, "snapshots.png"))
                 plot_h(run, os.path.join(d, "h.png"))
                 plot_distance(run, os.path.join(d, "distance.png"))
             print("wrote %s/{snapshots,h,distance}.png" % d)
-        except InputError as e:
+        except (InputError, plot_arm.InputError) as e:
             print("plot_run.py: error: %s" % e, file=sys.stderr)
             failed += 1
     return 1 if failed else 0

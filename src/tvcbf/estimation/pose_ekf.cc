@@ -387,7 +387,12 @@ MeasurementStatus PoseEkf::Update(double t, const Eigen::Vector3d& z_p, const Ei
   Matrix12d A = Matrix12d::Identity();
   A.middleCols<3>(0) -= K.leftCols<3>();
   A.middleCols<3>(6) -= K.rightCols<3>();
-  Matrix12d P_new = A * P * A.transpose() + K * Rm * K.transpose();
+  // Coefficient-based products: at 12 x 12 Eigen's blocked GEMM path costs
+  // more than the arithmetic.
+  const Matrix12d AP = A.lazyProduct(P);
+  const Eigen::Matrix<double, 12, 6> KR = K.lazyProduct(Rm);
+  Matrix12d P_new = AP.lazyProduct(A.transpose());
+  P_new.noalias() += KR.lazyProduct(K.transpose());
   const Eigen::Matrix<double, 12, 1> dx = K * y;
   const Eigen::Vector3d dtheta = dx.segment<3>(6);
   // Reset: the error is re-expressed about the corrected rotation,

@@ -1,0 +1,739 @@
+#!/usr/bin/python3
+"""Plots an arm run of `tvcbf run` (robot.type "arm" in geometry.json): h.png, distance.png, snapshots.png.
+
+Usage:
+
+  scripts/plot_arm.py DIR [DIR ...]
+
+scripts/plot_run.py calls this for every DIR whose geometry.json has robot.type == "arm".
+Each DIR must hold log.csv, geometry.json and summary.json as written by
+`tvcbf run FILE --out DIR`. The figures (the paper's FR3 figures) are written into DIR:
+
+  h.png          per robot primitive: the minimum over the obstacles of h_true_r{i}_* (solid)
+                 and of h_ctrl_r{i}_* (dashed, same colour); shaded where any h_true < 0
+                 (fig:cbf_real_robot)
+  distance.png   per obstacle: the minimum FCL distance dist_*_o{j}_* over the robot's and the
+                 obstacle's primitives (fig:exp_minimum_distance)
+  snapshots.png  six 3D snapshots at evenly spaced times, one of them at the closest approach:
+                 robot primitives blue, obstacles orange at their true pose, their estimated
+                 pose as an orange wireframe, the chain of primitive centres as a thin line,
+                 the paths of the last robot primitive and of the obstacle centres up to the
+                 snapshot (fig:snapshots)
+
+Exits non-zero (after trying every DIR) if an input file is missing or malformed,
+naming the file. Needs numpy and matplotlib only.
+"""
+
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+import numpy as np
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
+from matplotlib.colors import to_rgb  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
+
+STRING_COLUMNS = ("qp_status", "status")
+TAIL_COLUMNS = ("step_us", "max_slack", "qp_status", "status")
+POSE_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz")
+OBS_FIELDS = POSE_FIELDS + tuple("est_" + f for f in POSE_FIELDS) + (
+    "est_vx", "est_vy", "est_vz", "meas_x", "meas_y", "meas_z")
+PAIR_RE = re.compile(r"^(h_ctrl|h_true|dist)_r(\d+)_o(\d+)_p(\d+)$")
+
+N_SNAPSHOTS = 6
+OBSTACLE_REACH = 0.6  # m: obstacle positions are clipped to the robot's bbox grown by this
+VIEW_PAD = 0.05  # m around the view window
+H_CAP = 5.0  # h values above this are clipped in h.png (as in plot_run.py)
+DIST_CAP = 2.0  # m, the same for distance.png
+ELEV, AZIM = 20.0, -60.0
+
+ROBOT_COLOR = "tab:blue"
+CHAIN_COLOR = "#0b2e59"
+ROBOT_PATH_COLOR = "#8ab8e6"
+OBS_COLOR = "tab:orange"
+OBS_EDGE_COLOR = "#b34700"
+OBS_PATH_COLOR = "#ffbf80"
+UNSAFE_COLOR = "#ffcccc"
+ROBOT_ALPHA, OBS_ALPHA = 0.85, 0.4
+
+# Mesh resolution (kept low: six panels of a seven-primitive arm draw in about a second).
+N_AROUND = 12
+N_CAP = 4  # latitude steps per hemisphere
+
+
+class InputError(Exception):
+    pass
+
+
+# ----------------------------------------------------------------------------- loading
+
+def load_json(path, required):
+    if not os.path.isfile(path):
+        raise InputError("%s: file not found" % path)
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        raise InputError("%s: cannot parse JSON: %s" % (path, e))
+    if not isinstance(data, dict):
+        raise InputError("%s: expected a JSON object" % path)
+    missing = [k for k in required if k not in data]
+    if missing:
+        raise InputError("%s: missing key(s) %s" % (path, ", ".join(missing)))
+    return data
+
+
+def is_arm_run(d):
+    """True if DIR/geometry.json parses and has robot.type == "arm" (anything else: not an arm run)."""
+    try:
+        with open(os.path.join(d, "geometry.json")) as f:
+            geo = json.load(f)
+        return isinstance(geo, dict) and isinstance(geo.get("robot"), dict) and geo["robot"].get("type") == "arm"
+    except (OSError, ValueError):
+        return False
+
+
+def load_log(path):
+    """Returns (header, numeric dict name -> float array)."""
+    if not os.path.isfile(path):
+        raise InputError("%s: file not found" % path)
+    try:
+        with open(path, newline="") as f:
+            rows = [r for r in csv.reader(f) if r]
+    except (OSError, csv.Error, UnicodeDecodeError) as e:
+        raise InputError("%s: cannot read CSV: %s" % (path, e))
+    if len(rows) < 2:
+        raise InputError("%s: needs a header row and at least one data row" % path)
+    header, body = [c.strip() for c in rows[0]], rows[1:]
+    if len(set(header)) != len(header):
+        raise InputError("%s: duplicate column names in header" % path)
+    for n, row in enumerate(body, start=2):
+        if len(row) != len(header):
+            raise InputError("%s: line %d has %d fields, header has %d" % (path, n, len(row), len(header)))
+    missing = [c for c in ("t",) + TAIL_COLUMNS if c not in header]
+    if missing:
+        raise InputError("%s: missing column(s) %s" % (path, ", ".join(missing)))
+    num_idx = [i for i, c in enumerate(header) if c not in STRING_COLUMNS]
+    cells = [[row[i] for i in num_idx] for row in body]
+    try:
+        values = np.array(cells, dtype=float)
+    except ValueError:
+        for n, row in enumerate(cells, start=2):
+            for i, cell in zip(num_idx, row):
+                try:
+                    float(cell)
+                except ValueError:
+                    raise InputError("%s: line %d, column %s: not a number: %r" % (path, n, header[i], cell))
+        raise InputError("%s: non-numeric data" % path)
+    values[~np.isfinite(values)] = np.nan
+    return header, {header[i]: values[:, k] for k, i in enumerate(num_idx)}
+
+
+def number(v, path, what, positive=False):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise InputError("%s: %s must be a number" % (path, what))
+    if not math.isfinite(x) or (positive and x <= 0) or x < 0:
+        raise InputError("%s: %s must be %s" % (path, what, "positive" if positive else "a finite number >= 0"))
+    return x
+
+
+def vector(v, n, path, what):
+    try:
+        a = np.array(v, dtype=float)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise InputError("%s: %s must be a list of %d numbers" % (path, what, n))
+    return a
+
+
+def parse_shape(p, path, what):
+    """A primitive of geometry.json -> dict(type, faces (local, F x 4 x 3), edges (local, E x 2 x 3), reach)."""
+    if not isinstance(p, dict) or not isinstance(p.get("type"), str):
+        raise InputError("%s: %s must be an object with a \"type\"" % (path, what))
+    kind = p["type"]
+    if kind == "sphere":
+        faces = sphere_faces(number(p.get("radius"), path, what + " radius", True))
+    elif kind == "capsule":
+        faces = capsule_faces(number(p.get("radius"), path, what + " radius", True),
+                              number(p.get("length"), path, what + " length"))
+    elif kind == "cylinder":
+        faces = cylinder_faces(number(p.get("radius"), path, what + " radius", True),
+                               number(p.get("length"), path, what + " length"))
+    elif kind == "box":
+        size = vector(p.get("size"), 3, path, what + " \"size\"")
+        if np.any(size < 0):
+            raise InputError("%s: %s \"size\" must not be negative" % (path, what))
+        faces = box_faces(size)
+    else:  # any other convex shape: the rough hull through its 26 support points
+        pts = np.array(p.get("support_points", []), dtype=float) if isinstance(p.get("support_points"), list) \
+            else np.zeros(0)
+        if pts.shape != (26, 3) or not np.all(np.isfinite(pts)):
+            raise InputError("%s: %s (type %r) needs \"support_points\": 26 [x, y, z] points" % (path, what, kind))
+        faces = support_hull_faces(pts)
+    edges = box_edges(faces) if kind == "box" else grid_edges(faces)
+    return dict(type=kind, faces=faces, edges=edges, reach=float(np.linalg.norm(faces, axis=2).max()))
+
+
+def load_run(d):
+    log_path = os.path.join(d, "log.csv")
+    geo_path = os.path.join(d, "geometry.json")
+    sum_path = os.path.join(d, "summary.json")
+    header, num = load_log(log_path)
+    geo = load_json(geo_path, ("robot", "obstacles"))
+    summ = load_json(sum_path, ("scenario", "controller", "collided"))
+
+    robot = geo["robot"]
+    if not isinstance(robot, dict) or not isinstance(robot.get("primitives"), list) or not robot["primitives"]:
+        raise InputError("%s: \"robot\" must hold a non-empty \"primitives\" list" % geo_path)
+    prims = []
+    for i, p in enumerate(robot["primitives"]):
+        s = parse_shape(p, geo_path, "robot primitive %d" % i)
+        s["name"] = str(p.get("name") or "r%d" % i)
+        prims.append(s)
+    if not isinstance(geo["obstacles"], list):
+        raise InputError("%s: \"obstacles\" must be a list" % geo_path)
+    obstacles = []
+    for j, o in enumerate(geo["obstacles"]):
+        if not isinstance(o, dict) or not isinstance(o.get("primitives"), list) or not o["primitives"]:
+            raise InputError("%s: obstacle %d must hold a non-empty \"primitives\" list" % (geo_path, j))
+        parts = []
+        for l, p in enumerate(o["primitives"]):
+            what = "obstacle %d primitive %d" % (j, l)
+            s = parse_shape(p, geo_path, what)
+            pos = vector(p.get("position", [0, 0, 0]), 3, geo_path, what + " \"position\"")
+            q = vector(p.get("quaternion", [1, 0, 0, 0]), 4, geo_path, what + " \"quaternion\"")
+            R = rotation(q)
+            if R is None:
+                raise InputError("%s: %s \"quaternion\" must not be zero" % (geo_path, what))
+            # Placement in the obstacle frame folded into the local mesh.
+            s["faces"] = s["faces"] @ R.T + pos
+            s["edges"] = s["edges"] @ R.T + pos
+            s["reach"] = float(np.linalg.norm(s["faces"], axis=2).max())
+            parts.append(s)
+        obstacles.append(dict(name=str(o.get("name") or "obs%d" % j), prims=parts))
+
+    n_prim = 0
+    while "prim%d_x" % n_prim in header:
+        n_prim += 1
+    n_obs = 0
+    while "obs%d_x" % n_obs in header:
+        n_obs += 1
+    if n_prim != len(prims):
+        raise InputError("%s: %d robot primitives, but %s has pose columns for %d" % (geo_path, len(prims), log_path,
+                                                                                   n_prim))
+    if n_obs != len(obstacles):
+        raise InputError("%s: %d obstacles, but %s has columns for %d" % (geo_path, len(obstacles), log_path, n_obs))
+    need = ["prim%d_%s" % (i, f) for i in range(n_prim) for f in POSE_FIELDS]
+    need += ["obs%d_%s" % (j, f) for j in range(n_obs) for f in OBS_FIELDS]
+    for key, prefixes in (("pairs", ("h_true_", "dist_")), ("h_ctrl", ("h_ctrl_",))):
+        names = geo.get(key, [])
+        if not isinstance(names, list):
+            raise InputError("%s: \"%s\" must be a list of pair names" % (geo_path, key))
+        need += [pre + str(n) for n in names for pre in prefixes]
+    missing = [c for c in need if c not in header]
+    if missing:
+        more = " (and %d more)" % (len(missing) - 8) if len(missing) > 8 else ""
+        raise InputError("%s: missing column(s) %s%s" % (log_path, ", ".join(missing[:8]), more))
+    pairs = []  # (column, kind, i, j, l)
+    for c in header:
+        m = PAIR_RE.match(c)
+        if not m:
+            continue
+        i, j, l = int(m.group(2)), int(m.group(3)), int(m.group(4))
+        if i >= len(prims) or j >= n_obs or l >= len(obstacles[j]["prims"]):
+            raise InputError("%s: column %s refers to a primitive not in %s" % (log_path, c, geo_path))
+        pairs.append((c, m.group(1), i, j, l))
+    if not any(k == "dist" for _, k, _, _, _ in pairs) and not any(k == "h_true" for _, k, _, _, _ in pairs):
+        raise InputError("%s: no h_true_r*_o*_p* or dist_r*_o*_p* column" % log_path)
+
+    t = num["t"]
+    if not np.isfinite(t).any():
+        raise InputError("%s: column t has no finite value" % log_path)
+    return dict(dir=d, header=header, num=num, summ=summ, prims=prims, obstacles=obstacles, pairs=pairs, t=t,
+                log_path=log_path)
+
+
+# ----------------------------------------------------------------------------- geometry
+
+def rotation(q):
+    """[w, x, y, z] -> 3x3 rotation matrix, None if not finite or zero."""
+    q = np.asarray(q, dtype=float)
+    n = np.linalg.norm(q)
+    if not np.isfinite(n) or n < 1e-12:
+        return None
+    w, x, y, z = q / n
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def grid_quads(X):
+    """(nv, nu, 3) grid -> ((nv-1)*(nu-1), 4, 3) quads."""
+    return np.stack((X[:-1, :-1], X[:-1, 1:], X[1:, 1:], X[1:, :-1]), axis=2).reshape(-1, 4, 3)
+
+
+def revolve(xs, rhos):
+    """Surface of revolution about the body x axis through the profile (x, rho)."""
+    a = np.linspace(0.0, 2 * math.pi, N_AROUND + 1)
+    xs, rhos = np.asarray(xs, dtype=float)[:, None], np.asarray(rhos, dtype=float)[:, None]
+    X = np.stack((np.broadcast_to(xs, (xs.shape[0], a.size)), rhos * np.cos(a), rhos * np.sin(a)), axis=2)
+    return grid_quads(X)
+
+
+def capsule_faces(r, length):
+    a = np.linspace(-math.pi / 2, 0.0, N_CAP + 1)
+    b = np.linspace(0.0, math.pi / 2, N_CAP + 1)
+    xs = np.concatenate((-length / 2 + r * np.sin(a), length / 2 + r * np.sin(b)))
+    rhos = np.concatenate((r * np.cos(a), r * np.cos(b)))
+    return revolve(xs, rhos)
+
+
+def sphere_faces(r):
+    a = np.linspace(-math.pi / 2, math.pi / 2, 2 * N_CAP + 1)
+    return revolve(r * np.sin(a), r * np.cos(a))
+
+
+def cylinder_faces(r, length):
+    return revolve([-length / 2, -length / 2, length / 2, length / 2], [0.0, r, r, 0.0])
+
+
+def box_faces(size):
+    h = np.asarray(size, dtype=float) / 2
+    c = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float) * h
+    idx = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    return c[np.array(idx)]
+
+
+def box_edges(faces):
+    """The 12 edges of a box given by its 6 faces."""
+    segs = {}
+    for f in faces:
+        for k in range(4):
+            a, b = f[k], f[(k + 1) % 4]
+            key = tuple(sorted((tuple(np.round(a, 9)), tuple(np.round(b, 9)))))
+            segs[key] = (a, b)
+    return np.array(list(segs.values()))
+
+
+def grid_edges(faces):
+    """Two edges of every quad (enough for a wireframe of a grid surface)."""
+    return np.concatenate((faces[:, 0:2], faces[:, 1:3]), axis=0)
+
+
+def support_hull_faces(pts):
+    """Quads of a rough hull through the support points in the 26 directions (a, b, c) in {-1, 0, 1}^3."""
+    dirs = [(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1) if (a, b, c) != (0, 0, 0)]
+    at = dict(zip(dirs, pts))
+    quads = []
+    for axis in range(3):
+        for sign in (-1, 1):
+            u, v = [k for k in range(3) if k != axis]
+            for i0 in (-1, 0):
+                for j0 in (-1, 0):
+                    corners = []
+                    for di, dj in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                        d = [0, 0, 0]
+                        d[axis], d[u], d[v] = sign, i0 + di, j0 + dj
+                        corners.append(at[tuple(d)])
+                    quads.append(corners)
+    return np.array(quads, dtype=float)
+
+
+def pose(num, prefix, k):
+    """(position, rotation) of the pose columns prefix{x..qz} at tick k; None if not finite."""
+    p = np.array([num[prefix + f][k] for f in ("x", "y", "z")])
+    R = rotation([num[prefix + f][k] for f in ("qw", "qx", "qy", "qz")])
+    if R is None or not np.all(np.isfinite(p)):
+        return None
+    return p, R
+
+
+def shaded(faces, centre, rgb, alpha, light):
+    """Per-face RGBA with Lambert shading; normals oriented away from the (convex) shape's centre."""
+    n = np.cross(faces[:, 2] - faces[:, 0], faces[:, 3] - faces[:, 1])
+    norm = np.linalg.norm(n, axis=1)
+    n = n / np.where(norm > 1e-15, norm, 1.0)[:, None]
+    out = np.sign(np.einsum("ij,ij->i", n, faces.mean(axis=1) - centre))
+    n *= np.where(out == 0, 1.0, out)[:, None]
+    inten = 0.45 + 0.55 * np.clip(n @ light, 0.0, 1.0)
+    rgba = np.empty((len(faces), 4))
+    rgba[:, :3] = np.clip(np.asarray(rgb)[None, :] * inten[:, None], 0, 1)
+    rgba[:, 3] = alpha
+    return rgba
+
+
+def clip_polygon(poly, lo, hi):
+    """Sutherland-Hodgman clip of a planar 3D polygon to the box [lo, hi]; None if nothing is left."""
+    if np.all((poly >= lo) & (poly <= hi)):
+        return poly
+    pts = list(poly)
+    for axis in range(3):
+        for bound, keep in ((lo[axis], lambda v, b: v >= b), (hi[axis], lambda v, b: v <= b)):
+            if not pts:
+                return None
+            res = []
+            for k in range(len(pts)):
+                a, b = pts[k - 1], pts[k]
+                ia, ib = keep(a[axis], bound), keep(b[axis], bound)
+                if ib:
+                    if not ia:
+                        res.append(a + (b - a) * (bound - a[axis]) / (b[axis] - a[axis]))
+                    res.append(b)
+                elif ia:
+                    res.append(a + (b - a) * (bound - a[axis]) / (b[axis] - a[axis]))
+            pts = res
+    return np.array(pts) if len(pts) >= 3 else None
+
+
+def clip_segments(segs, lo, hi):
+    """Liang-Barsky clip of (S, 2, 3) segments to the box [lo, hi]."""
+    a, d = segs[:, 0], segs[:, 1] - segs[:, 0]
+    t0, t1 = np.zeros(len(segs)), np.ones(len(segs))
+    ok = np.all(np.isfinite(segs), axis=(1, 2))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for axis in range(3):
+            for p, q in ((-d[:, axis], a[:, axis] - lo[axis]), (d[:, axis], hi[axis] - a[:, axis])):
+                par = p == 0
+                ok &= ~(par & (q < 0))
+                r = q / np.where(par, 1.0, p)
+                t0 = np.where(~par & (p < 0), np.maximum(t0, r), t0)
+                t1 = np.where(~par & (p > 0), np.minimum(t1, r), t1)
+    ok &= t0 <= t1
+    return np.stack((a + t0[:, None] * d, a + t1[:, None] * d), axis=1)[ok]
+
+
+# ----------------------------------------------------------------------------- helpers
+
+def title(run):
+    s = run["summ"]
+    return "%s  |  %s  |  %s" % (s.get("scenario", "?"), s.get("controller", "?"),
+                                 "collided" if s.get("collided") else "safe")
+
+
+def ctrl_is_distance(run, col):
+    """The MPC logs its constraint value (a signed distance, not an h) as an h_ctrl_ column."""
+    return str(run["summ"].get("controller", "")).lower() == "mpc" or "signed_distance" in col
+
+
+def min_over(run, kind, **fixed):
+    """Per-tick minimum (nan where all are nan) over the `kind` pair columns with the given i/j."""
+    cols = [c for c, k, i, j, _ in run["pairs"] if k == kind
+            and fixed.get("i", i) == i and fixed.get("j", j) == j
+            and not (kind == "h_ctrl" and ctrl_is_distance(run, c))]
+    if not cols:
+        return None
+    m = np.column_stack([run["num"][c] for c in cols])
+    out = np.where(np.isnan(m), np.inf, m).min(axis=1)
+    out[np.isinf(out)] = np.nan
+    return out
+
+
+def closest(run):
+    """Per-tick minimum over all dist_ columns (else h_true_ columns) and whether it is a distance."""
+    for kind in ("dist", "h_true"):
+        m = min_over(run, kind)
+        if m is not None and np.isfinite(m).any():
+            return m, kind == "dist"
+    return None, False
+
+
+def unsafe_mask(run):
+    m = min_over(run, "h_true")
+    return None if m is None else np.nan_to_num(m, nan=np.inf) < 0
+
+
+def snapshot_ticks(run, count=N_SNAPSHOTS):
+    """Evenly spaced ticks over the run, the interior one nearest the closest approach moved onto it."""
+    n = len(run["t"])
+    ticks = [int(round(v)) for v in np.linspace(0, n - 1, min(count, n))]
+    d, _ = closest(run)
+    if d is not None and np.isfinite(d).any():
+        k_min = int(np.nanargmin(d))
+        if k_min not in ticks and len(ticks) > 2:
+            i = 1 + int(np.argmin([abs(k - k_min) for k in ticks[1:-1]]))
+            ticks[i] = k_min
+    return sorted(set(ticks))
+
+
+def robot_points(run):
+    """Centres of the robot primitives, (P, T, 3)."""
+    n = run["num"]
+    return np.stack([np.column_stack([n["prim%d_%s" % (i, f)] for f in "xyz"]) for i in range(len(run["prims"]))])
+
+
+def obstacle_world_points(run, j, est=False):
+    """World positions of obstacle j's mesh vertices at every tick, (T*V, 3) (nan rows where the pose is nan)."""
+    n, pre = run["num"], "obs%d_%s" % (j, "est_" if est else "")
+    p = np.column_stack([n[pre + f] for f in "xyz"])
+    q = np.column_stack([n[pre + f] for f in ("qw", "qx", "qy", "qz")])
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    R = np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+                  np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+                  np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], 1)
+    v = np.concatenate([s["faces"].reshape(-1, 3) for s in run["obstacles"][j]["prims"]])
+    v = np.unique(np.round(v, 9), axis=0)
+    return (np.einsum("tab,vb->tva", R, v) + p[:, None, :]).reshape(-1, 3)
+
+
+def view_window(run):
+    """(lo, hi): the robot's bbox over the run, grown to the obstacles' true poses clipped to bbox +- reach."""
+    c = robot_points(run)
+    reach = np.array([s["reach"] for s in run["prims"]])[:, None, None]
+    lo_r, hi_r = np.nanmin((c - reach).reshape(-1, 3), axis=0), np.nanmax((c + reach).reshape(-1, 3), axis=0)
+    if not (np.all(np.isfinite(lo_r)) and np.all(np.isfinite(hi_r))):
+        raise InputError("%s: the robot primitive poses (prim*_x/_y/_z) have no finite value" % run["log_path"])
+    lo, hi = lo_r.copy(), hi_r.copy()
+    for j in range(len(run["obstacles"])):
+        pts = obstacle_world_points(run, j)
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if len(pts):
+            pts = np.clip(pts, lo_r - OBSTACLE_REACH, hi_r + OBSTACLE_REACH)
+            lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+    return lo - VIEW_PAD, hi + VIEW_PAD
+
+
+# ----------------------------------------------------------------------------- figures
+
+def draw_snapshot(ax, run, k, lo, hi, light):
+    n = run["num"]
+    faces, colors, edges = [], [], []
+    robot_rgb, obs_rgb = np.array(to_rgb(ROBOT_COLOR)), np.array(to_rgb(OBS_COLOR))
+    obs_edge = np.array(to_rgb(OBS_EDGE_COLOR) + (0.6,))
+    for j, obs in enumerate(run["obstacles"]):
+        X = pose(n, "obs%d_" % j, k)
+        if X is not None:
+            p, R = X
+            for s in obs["prims"]:
+                f = s["faces"] @ R.T + p
+                rgba = shaded(f, f.reshape(-1, 3).mean(axis=0), obs_rgb, OBS_ALPHA, light)
+                for poly, c in zip(f, rgba):
+                    poly = clip_polygon(poly, lo, hi)
+                    if poly is not None:
+                        faces.append(poly), colors.append(c), edges.append(obs_edge)
+    no_edge = (0, 0, 0, 0)
+    centres = []
+    for i, s in enumerate(run["prims"]):
+        X = pose(n, "prim%d_" % i, k)
+        if X is None:
+            centres.append([np.nan] * 3)
+            continue
+        p, R = X
+        centres.append(p)
+        f = s["faces"] @ R.T + p
+        faces.extend(f), colors.extend(shaded(f, p, robot_rgb, ROBOT_ALPHA, light)), edges.extend([no_edge] * len(f))
+    # Drawn in this order (computed_zorder is off): the shapes sorted among themselves by depth,
+    # then the wireframes, paths and the centre chain on top.
+    if faces:
+        ax.add_collection3d(Poly3DCollection(faces, facecolors=colors, edgecolors=edges, linewidths=0.4, zorder=1))
+    # Estimated pose: wireframe.
+    for j, obs in enumerate(run["obstacles"]):
+        X = pose(n, "obs%d_est_" % j, k)
+        if X is None:
+            continue
+        p, R = X
+        segs = clip_segments(np.concatenate([s["edges"] for s in obs["prims"]]) @ R.T + p, lo, hi)
+        if len(segs):
+            ax.add_collection3d(Line3DCollection(segs, colors=OBS_COLOR, linewidths=0.9, zorder=2))
+    # Paths up to tick k: obstacle centres (true; points outside the window left out) and the last
+    # robot primitive.
+    for j in range(len(run["obstacles"])):
+        path = np.column_stack([n["obs%d_%s" % (j, f)][:k + 1] for f in "xyz"])
+        path[~np.all((path >= lo) & (path <= hi), axis=1)] = np.nan
+        ax.plot(path[:, 0], path[:, 1], path[:, 2], color=OBS_PATH_COLOR, lw=1.2, ls="--", zorder=2)
+    tip = len(run["prims"]) - 1
+    path = np.column_stack([n["prim%d_%s" % (tip, f)][:k + 1] for f in "xyz"])
+    ax.plot(path[:, 0], path[:, 1], path[:, 2], color=ROBOT_PATH_COLOR, lw=1.0, zorder=2)
+    c = np.array(centres, dtype=float)
+    ax.plot(c[:, 0], c[:, 1], c[:, 2], color=CHAIN_COLOR, lw=0.9, marker=".", ms=3, zorder=3)
+
+
+def plot_snapshots(run, path):
+    t = run["t"]
+    ticks = snapshot_ticks(run)
+    lo, hi = view_window(run)
+    d, is_dist = closest(run)
+    k_min = int(np.nanargmin(d)) if d is not None else None
+    el, az = math.radians(ELEV), math.radians(AZIM)
+    view = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    light = view + np.array([0.0, 0.0, 0.8])
+    light /= np.linalg.norm(light)
+    ncols = min(3, len(ticks))
+    nrows = int(math.ceil(len(ticks) / ncols))
+    fig = plt.figure(figsize=(4.4 * ncols, 4.1 * nrows + 0.6))
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=1 - 0.75 / (4.1 * nrows + 0.6), wspace=0.0,
+                        hspace=0.02)
+    for idx, k in enumerate(ticks):
+        ax = fig.add_subplot(nrows, ncols, idx + 1, projection="3d")
+        ax.computed_zorder = False
+        draw_snapshot(ax, run, k, lo, hi, light)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_zlim(lo[2], hi[2])
+        ax.set_box_aspect(hi - lo)
+        ax.view_init(elev=ELEV, azim=AZIM)
+        ax.tick_params(labelsize=6, pad=0)
+        for a in (ax.xaxis, ax.yaxis, ax.zaxis):
+            a.set_major_locator(matplotlib.ticker.MultipleLocator(0.2 if max(hi - lo) < 2.0 else 0.5))
+            a.labelpad = -6
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("y [m]", fontsize=7)
+        ax.set_zlabel("z [m]", fontsize=7)
+        label = "t = %.2f s" % t[k]
+        if k == k_min:
+            label += "\nclosest: %s = %.3f%s" % ("distance" if is_dist else "h_true", d[k], " m" if is_dist else "")
+        ax.text2D(0.03, 0.95, label, transform=ax.transAxes, fontsize=9, va="top",
+                  bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.8))
+    handles = [Patch(fc=ROBOT_COLOR, alpha=ROBOT_ALPHA, label="robot primitives"),
+               Line2D([], [], color=CHAIN_COLOR, lw=0.9, marker=".", ms=3, label="primitive centres"),
+               Line2D([], [], color=ROBOT_PATH_COLOR, lw=1.0, label="%s path" % run["prims"][-1]["name"]),
+               Patch(fc=OBS_COLOR, alpha=OBS_ALPHA, ec=OBS_EDGE_COLOR, label="obstacle (true pose)"),
+               Patch(fc="none", ec=OBS_COLOR, label="obstacle (estimate)"),
+               Line2D([], [], color=OBS_PATH_COLOR, ls="--", lw=1.2, label="obstacle path")]
+    fh = fig.get_figheight()
+    fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 1 - 0.32 / fh))
+    fig.suptitle(title(run), fontsize=11, y=1 - 0.06 / fh, va="top")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def zoom_near_zero(ax, values, cap, unit):
+    """Shows the interesting band near zero: large far-away values are clipped at `cap`."""
+    vals = [v[np.isfinite(v)] for v in values if v is not None]
+    vals = [v for v in vals if v.size]
+    if not vals:
+        return
+    lo, hi = min(v.min() for v in vals), max(v.max() for v in vals)
+    if hi > cap:
+        bottom = min(lo, 0.0)
+        ax.set_ylim(bottom - 0.05 * (cap - bottom), cap)
+        ax.text(0.99, 0.97, "clipped at %g%s (max %.3g)" % (cap, unit, hi), transform=ax.transAxes, ha="right",
+                va="top", fontsize=7, color="0.4")
+
+
+def shade(ax, t, mask, label=None):
+    if mask is not None and mask.any():
+        ax.fill_between(t, 0, 1, where=mask, color=UNSAFE_COLOR, transform=ax.get_xaxis_transform(),
+                        step="mid", lw=0, label=label)
+
+
+def mark_min(ax, t, v, color):
+    if v is not None and np.isfinite(v).any():
+        k = int(np.nanargmin(v))
+        ax.plot(t[k], v[k], "v", color=color, ms=5, mec="k", mew=0.5)
+        return k
+    return None
+
+
+def legend_right(ax):
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+
+
+def plot_h(run, path):
+    t = run["t"]
+    fig, ax = plt.subplots(figsize=(10, 4.2))
+    colors = plt.cm.tab10.colors
+    shown = []
+    for i, s in enumerate(run["prims"]):
+        col = colors[i % len(colors)]
+        true, ctrl = min_over(run, "h_true", i=i), min_over(run, "h_ctrl", i=i)
+        if true is None and ctrl is None:
+            continue
+        label = s["name"]
+        if true is not None and np.isfinite(true).any():
+            k = mark_min(ax, t, true, col)
+            label += "  (min %.3f at %.2f s)" % (true[k], t[k])
+        if true is not None:
+            ax.plot(t, true, color=col, lw=1.3, label=label)
+            label = None
+        if ctrl is not None:
+            ax.plot(t, ctrl, color=col, lw=1.0, ls="--", label=label)
+        shown += [true, ctrl]
+    ax.axhline(0.0, color="k", ls="--", lw=1.0)
+    shade(ax, t, unsafe_mask(run), "any h_true < 0")
+    zoom_near_zero(ax, shown, H_CAP, "")
+    ax.plot([], [], color="0.3", lw=1.3, label="solid: h_true (true pose)")
+    ax.plot([], [], color="0.3", lw=1.0, ls="--", label="dashed: h_ctrl (controller)")
+    legend_right(ax)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("h (min over obstacles)")
+    ax.grid(True, color="0.9")
+    ax.set_title(title(run))
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def plot_distance(run, path):
+    t = run["t"]
+    fig, ax = plt.subplots(figsize=(10, 3.8))
+    colors = plt.cm.Dark2.colors
+    shown = []
+    for j, obs in enumerate(run["obstacles"]):
+        d = min_over(run, "dist", j=j)
+        if d is None:
+            continue
+        col = colors[j % len(colors)]
+        label = obs["name"]
+        k = mark_min(ax, t, d, col)
+        if k is not None:
+            label += "  (min %.3f m at %.2f s)" % (d[k], t[k])
+        ax.plot(t, d, color=col, lw=1.3, label=label)
+        shown.append(d)
+    ax.axhline(0.0, color="k", ls="--", lw=1.0)
+    shade(ax, t, unsafe_mask(run), "any h_true < 0")
+    zoom_near_zero(ax, shown, DIST_CAP, " m")
+    if shown:
+        legend_right(ax)
+    else:
+        ax.text(0.5, 0.5, "no dist_* columns in log.csv", transform=ax.transAxes, ha="center", va="center")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("min distance [m]")
+    ax.grid(True, color="0.9")
+    ax.set_title(title(run))
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def plot_dir(d):
+    """Writes DIR/h.png, DIR/distance.png and DIR/snapshots.png; raises InputError on bad input."""
+    if not os.path.isdir(d):
+        raise InputError("%s: not a directory" % d)
+    run = load_run(d)
+    with np.errstate(all="ignore"):
+        plot_h(run, os.path.join(d, "h.png"))
+        plot_distance(run, os.path.join(d, "distance.png"))
+        plot_snapshots(run, os.path.join(d, "snapshots.png"))
+
+
+def main(argv):
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__.strip(), file=sys.stdout if argv else sys.stderr)
+        return 0 if argv else 2
+    failed = 0
+    for d in argv:
+        try:
+            plot_dir(d)
+            print("wrote %s/{snapshots,h,distance}.png" % d)
+        except InputError as e:
+            print("plot_arm.py: error: %s" % e, file=sys.stderr)
+            failed += 1
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
