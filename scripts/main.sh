@@ -13,6 +13,10 @@ for f in scenarios/*.yaml; do
   name="$(basename "$f" .yaml)"
   build/tvcbf run "$f" --out "out/$name"
   dirs+=("out/$name")
+  if grep -q "^plant:" "$f"; then  # arm scenarios: also on the MuJoCo plant
+    build/tvcbf run "$f" --out "out/${name}_mujoco" --set plant=mujoco
+    dirs+=("out/${name}_mujoco")
+  fi
 done
 echo "== figures"
 /usr/bin/python3 scripts/plot_run.py "${dirs[@]}"
