@@ -42,6 +42,7 @@ add_library(tvcbf
   src/tvcbf/filter/cbf_qp.cc
   src/tvcbf/filter/safety_filter.cc
   src/tvcbf/qp/dense_qp.cc
+  src/tvcbf/estimation/covariance_check.cc
   src/tvcbf/estimation/cv_kalman.cc
   src/tvcbf/estimation/pose_ekf.cc
   src/tvcbf/kinematics/serial_chain.cc

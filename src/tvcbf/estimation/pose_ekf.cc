@@ -9,6 +9,8 @@
 #include <string>
 #include <string_view>
 
+#include "tvcbf/estimation/covariance_check.h"
+
 namespace tvcbf {
 namespace {
 
@@ -29,44 +31,9 @@ std::string Num(double v) {
 
 std::string Got(double v) { return "got " + Num(v); }
 
-std::string Format(const Eigen::Matrix3d& M) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "[";
-  for (int i = 0; i < 3; ++i) {
-    os << (i ? ", [" : "[");
-    for (int j = 0; j < 3; ++j) os << (j ? ", " : "") << M(i, j) + 0.0;  // + 0.0: no "-0"
-    os << "]";
-  }
-  os << "]";
-  return os.str();
-}
-
-// Finite, symmetric (to 1e-9 relative), smallest eigenvalue > 0 (definite) or
-// >= -1e-12 * scale (semidefinite). Returns the symmetrised matrix.
+// Covariance settings: the shared check (tvcbf/estimation/covariance_check.h).
 Eigen::Matrix3d ValidateSymmetric(std::string_view field, const Eigen::Matrix3d& M, bool definite) {
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (!std::isfinite(M(i, j))) {
-        Fail(std::string(field) + "(" + std::to_string(i) + "," + std::to_string(j) + ")",
-             "must be finite, " + Got(M(i, j)));
-      }
-    }
-  }
-  const double scale = M.cwiseAbs().maxCoeff();
-  const double asym = (M - M.transpose()).cwiseAbs().maxCoeff();
-  if (asym > 1e-9 * scale) {
-    Fail(field, "must be symmetric, got max |M - M^T| = " + Num(asym) + " in " + Format(M));
-  }
-  const Eigen::Matrix3d S = 0.5 * (M + M.transpose());
-  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  if (definite && !(lmin > 0)) {
-    Fail(field, "must be positive definite, got smallest eigenvalue " + Num(lmin) + " of " + Format(M));
-  }
-  if (!definite && !(lmin >= -1e-12 * scale)) {
-    Fail(field, "must be positive semidefinite, got smallest eigenvalue " + Num(lmin) + " of " + Format(M));
-  }
-  return S;
+  return internal::ValidateCovariance("pose_ekf", field, M, definite);
 }
 
 void ValidateStd(std::string_view field, double v) {
