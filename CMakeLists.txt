@@ -98,11 +98,14 @@ add_library(tvcbf_tool STATIC
   tools/tvcbf/scaling_command.cc
   tools/tvcbf/scenario_file.cc
   tools/tvcbf/run_command.cc
+  tools/tvcbf/view_command.cc
+  tools/tvcbf/batch_command.cc
   tools/tvcbf/robot_file.cc
 )
 target_include_directories(tvcbf_tool PUBLIC tools)
 target_link_libraries(tvcbf_tool PUBLIC tvcbf::tvcbf tvcbf::sim tvcbf::robot nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
 target_compile_options(tvcbf_tool PRIVATE ${TVCBF_WARNINGS})
+set_target_properties(tvcbf_tool PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 add_executable(tvcbf_cli tools/tvcbf/main.cc)
 set_target_properties(tvcbf_cli PROPERTIES OUTPUT_NAME tvcbf)
 target_link_libraries(tvcbf_cli PRIVATE tvcbf_tool)
@@ -185,6 +188,15 @@ if(TVCBF_BUILD_TESTS)
   add_test(NAME cli_run_contract
     COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/run_cli_test.py $<TARGET_FILE:tvcbf_cli>
             ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME cli_view_replay
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/viewer_test.py $<TARGET_FILE:tvcbf_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(cli_view_replay PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  add_test(NAME cli_batch_contract
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/batch_cli_test.py $<TARGET_FILE:tvcbf_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR})
+  tvcbf_add_test(batch_test tools/tvcbf/test/batch_test.cc)
+  target_link_libraries(batch_test PRIVATE tvcbf_tool)
   add_test(NAME plot_scripts
     COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test/plot_scripts_test.py)
   add_test(NAME plot_arm_scripts
@@ -215,3 +227,10 @@ if(TVCBF_BUILD_BENCHMARKS)
   target_link_libraries(qp_bench PRIVATE tvcbf::tvcbf benchmark::benchmark)
   target_compile_options(qp_bench PRIVATE ${TVCBF_WARNINGS})
 endif()
+
+# ---------------------------------------------------------------- Python module, replay viewer, install
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
+  add_subdirectory(python)
+endif()
+include(cmake/viewer.cmake OPTIONAL)
+include(cmake/install.cmake OPTIONAL)

@@ -8,11 +8,15 @@ PACKAGES=(
   liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev libmujoco-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib
+  nodejs chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# npm (the viewer's build, cmake/viewer.cmake): Debian's package, unless the
+# installed nodejs already brings it (NodeSource's nodejs does, and conflicts with it).
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
   SUDO=""
   [ "$(id -u)" -ne 0 ] && SUDO="sudo"

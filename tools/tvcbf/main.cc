@@ -10,9 +10,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "tvcbf/batch_command.h"
 #include "tvcbf/command.h"
 #include "tvcbf/run_command.h"
 #include "tvcbf/scaling_command.h"
+#include "tvcbf/view_command.h"
 
 #ifndef TVCBF_VERSION
 #define TVCBF_VERSION "0.1.0"
@@ -36,6 +38,8 @@ int Main(int argc, char** argv) {
   std::vector<Command> commands;
   commands.push_back(tvcbf::tool::AddScalingCommand(app));
   commands.push_back(tvcbf::tool::AddRunCommand(app));
+  commands.push_back(tvcbf::tool::AddViewCommand(app));
+  commands.push_back(tvcbf::tool::AddBatchCommand(app));
   // Future subcommands (batch, view, ...) are added here.
 
   app.footer("Run 'tvcbf SUBCOMMAND --help' for the options of a subcommand.");

@@ -13,6 +13,7 @@
 
 #include "tvcbf/scenario_file.h"
 #include "tvcbf/shape_json.h"
+#include "tvcbf/view_command.h"
 
 namespace tvcbf::tool {
 namespace {
@@ -307,9 +308,19 @@ Command AddRunCommand(CLI::App& app) {
   sub->add_option("--set", opts->overrides, "Override a field: path=value (YAML value), e.g. controller.k=2")
       ->allow_extra_args(false);
   sub->add_flag("--quiet", opts->quiet, "Do not print the one-line summary");
-  return Command{sub, [opts, seed, seed_opt] {
+  auto viewer = std::make_shared<bool>(false);
+  sub->add_flag("--viewer", *viewer, "Also write DIR/replay.html, the 3D replay page (as `tvcbf view DIR`)");
+  return Command{sub, [opts, seed, seed_opt, viewer] {
                    if (seed_opt->count() > 0) opts->seed = *seed;
-                   return RunRunCommand(*opts);
+                   const int rc = RunRunCommand(*opts);
+                   if (rc != kExitOk || !*viewer) return rc;
+                   try {  // after the run's outputs are written: the page is made from them
+                     WriteReplayPage(opts->out_dir);
+                   } catch (const std::exception& e) {
+                     std::cerr << "tvcbf run: --viewer: " << e.what() << "\n";
+                     return kExitFailure;
+                   }
+                   return rc;
                  }};
 }
 
