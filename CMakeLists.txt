@@ -232,5 +232,6 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
   add_subdirectory(python)
 endif()
+add_subdirectory(examples/cpp)   # after python/: its "matches_python" tests need tvcbf_python
 include(cmake/viewer.cmake OPTIONAL)
 include(cmake/install.cmake OPTIONAL)

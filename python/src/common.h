@@ -1,0 +1,154 @@
+#pragma once
+// Shared helpers of the tvcbf Python bindings: size-checked numpy -> Eigen
+// conversions that report problems as std::invalid_argument naming the field
+// (pybind11 turns that into ValueError with the same message), string <->
+// enum tables, and nlohmann::json -> Python objects.
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "tvcbf/barrier/barrier.h"
+#include "tvcbf/collision/scaling.h"
+#include "tvcbf/geometry/pose.h"
+
+namespace tvcbf::python {
+
+namespace py = pybind11;
+
+// ------------------------------------------------------------------ numpy -> Eigen
+
+/// Any Python object, shown as numpy.typing.ArrayLike in signatures; the
+/// To* functions below convert it (ValueError naming the field on a bad one).
+class ArrayLike : public py::object {
+ public:
+  using py::object::object;
+  ArrayLike() = default;
+  static bool check_(py::handle h) { return h.ptr() != nullptr; }
+};
+
+/// Any 1-D array-like of numbers (or an (n, 1) / (1, n) array) -> vector.
+/// n >= 0: required size. Throws std::invalid_argument "<field> must ...".
+Eigen::VectorXd ToVector(py::handle obj, const std::string& field, int n = -1);
+/// A 2-D array-like of numbers -> matrix; rows / cols >= 0: required sizes.
+Eigen::MatrixXd ToMatrix(py::handle obj, const std::string& field, int rows = -1, int cols = -1);
+Eigen::Vector3d ToVec3(py::handle obj, const std::string& field);
+Eigen::Vector4d ToVec4(py::handle obj, const std::string& field);
+Vector6d ToVec6(py::handle obj, const std::string& field);
+Eigen::Matrix3d ToMat3(py::handle obj, const std::string& field);
+
+/// Conversion by target type (used by EigenProperty).
+template <class M>
+M FromPython(py::handle obj, const std::string& field);
+template <>
+inline Eigen::Vector3d FromPython<Eigen::Vector3d>(py::handle obj, const std::string& field) {
+  return ToVec3(obj, field);
+}
+template <>
+inline Eigen::Vector4d FromPython<Eigen::Vector4d>(py::handle obj, const std::string& field) {
+  return ToVec4(obj, field);
+}
+template <>
+inline Vector6d FromPython<Vector6d>(py::handle obj, const std::string& field) {
+  return ToVec6(obj, field);
+}
+template <>
+inline Eigen::Matrix3d FromPython<Eigen::Matrix3d>(py::handle obj, const std::string& field) {
+  return ToMat3(obj, field);
+}
+template <>
+inline Eigen::VectorXd FromPython<Eigen::VectorXd>(py::handle obj, const std::string& field) {
+  return ToVector(obj, field);
+}
+template <>
+inline Eigen::MatrixXd FromPython<Eigen::MatrixXd>(py::handle obj, const std::string& field) {
+  return ToMatrix(obj, field);
+}
+
+/// A read-write attribute for an Eigen member: the getter returns a copy (a
+/// new numpy array), the setter takes any array-like of the right size and
+/// raises ValueError naming `field` otherwise.
+template <class C, class M, class... Options>
+void EigenProperty(py::class_<C, Options...>& cls, const char* name, M C::*member, const std::string& field,
+                   const char* doc) {
+  cls.def_property(
+      name, [member](const C& c) -> M { return c.*member; },
+      [member, field](C& c, ArrayLike v) { c.*member = FromPython<M>(v, field); }, doc);
+}
+
+/// __copy__ / __deepcopy__ for a copyable value type.
+template <class C, class... Options>
+void Copyable(py::class_<C, Options...>& cls) {
+  cls.def("__copy__", [](const C& c) { return C(c); });
+  cls.def(
+      "__deepcopy__", [](const C& c, py::dict) { return C(c); }, py::arg("memo"));
+}
+
+// ------------------------------------------------------------------ enums as strings
+
+template <class E, size_t N>
+using EnumTable = std::array<std::pair<std::string_view, E>, N>;
+
+inline constexpr EnumTable<DhDtMode, 3> kDhDtModes{{{"analytic", DhDtMode::kAnalytic},
+                                                    {"finite_difference", DhDtMode::kFiniteDifference},
+                                                    {"static", DhDtMode::kStatic}}};
+inline constexpr EnumTable<DangerMode, 2> kDangerModes{{{"paper", DangerMode::kPaper}, {"exact", DangerMode::kExact}}};
+inline constexpr EnumTable<InflationMode, 2> kInflationModes{
+    {{"right_hand_side", InflationMode::kRightHandSide}, {"whole_constraint", InflationMode::kWholeConstraint}}};
+/// Scaling methods: the short names first (what the getters return), then the
+/// C++ names (ScalingMethodName) as aliases.
+inline constexpr EnumTable<ScalingMethod, 4> kScalingMethods{{{"raycast", ScalingMethod::kSupportRaycast},
+                                                              {"ipm", ScalingMethod::kInteriorPoint},
+                                                              {"support_raycast", ScalingMethod::kSupportRaycast},
+                                                              {"interior_point", ScalingMethod::kInteriorPoint}}};
+
+std::string QuotedChoices(const std::string_view* names, size_t n);
+
+template <class E, size_t N>
+E ParseEnum(const std::string& value, const EnumTable<E, N>& table, const std::string& field) {
+  for (const auto& [name, e] : table) {
+    if (name == value) return e;
+  }
+  std::array<std::string_view, N> names;
+  for (size_t i = 0; i < N; ++i) names[i] = table[i].first;
+  throw std::invalid_argument(field + " must be one of " + QuotedChoices(names.data(), N) + ", got \"" + value + "\"");
+}
+
+template <class E, size_t N>
+std::string EnumName(E value, const EnumTable<E, N>& table) {
+  for (const auto& [name, e] : table) {
+    if (e == value) return std::string(name);
+  }
+  return "unknown";
+}
+
+// ------------------------------------------------------------------ json -> Python
+
+/// Objects -> dict (key order kept), arrays -> list, numbers -> int / float
+/// (+-inf and NaN kept), null -> None.
+py::object JsonToPython(const nlohmann::json& j);
+py::object JsonToPython(const nlohmann::ordered_json& j);
+
+// ------------------------------------------------------------------ module parts
+
+void BindGeometry(py::module_& m);    // Pose, Shape, compute_scaling (geometry.cc)
+void BindFilter(py::module_& m);      // barrier and safety filter (filter.cc)
+void BindEstimation(py::module_& m);  // CvKalmanFilter, PoseEkf (estimation.cc)
+void BindKinematics(py::module_& m);  // RobotModel, RobotData, FK, Jacobians (kinematics.cc)
+void BindScenario(py::module_& m);    // load_scenario, run_scenario (scenario.cc)
+
+}  // namespace tvcbf::python
+
+namespace pybind11::detail {
+template <>
+struct handle_type_name<tvcbf::python::ArrayLike> {
+  static constexpr auto name = const_name("numpy.typing.ArrayLike");
+};
+}  // namespace pybind11::detail

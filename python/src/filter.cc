@@ -1,0 +1,408 @@
+// The barrier of one pair and the TVCBF-QP safety filter
+// (tvcbf/barrier/barrier.h, tvcbf/filter/safety_filter.h).
+
+#include <limits>
+#include <sstream>
+
+#include "common.h"
+#include "tvcbf/filter/safety_filter.h"
+
+namespace tvcbf::python {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+/// Pose-valued argument that may be None (identity).
+Pose PoseOr(const std::optional<Pose>& X) { return X.value_or(Pose()); }
+
+/// The inputs of SafetyFilter.step with their sizes checked (ValueError
+/// naming the argument); values (finiteness) are left to the filter, which
+/// reports them as status "invalid_input".
+void CheckStepSizes(const SafetyFilter& f, int num_robot_shapes, int num_obstacles,
+                    const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles) {
+  const int n = f.config().num_inputs;
+  if (static_cast<int>(robot.size()) != num_robot_shapes) {
+    throw std::invalid_argument("robot must have one RobotPrimitiveState per robot shape (" +
+                                std::to_string(num_robot_shapes) + "), got " + std::to_string(robot.size()));
+  }
+  for (size_t i = 0; i < robot.size(); ++i) {
+    if (robot[i].J.cols() != n) {
+      throw std::invalid_argument("robot[" + std::to_string(i) + "].jacobian must be 6 x num_inputs = 6 x " +
+                                  std::to_string(n) + ", got 6 x " + std::to_string(robot[i].J.cols()));
+    }
+  }
+  if (static_cast<int>(obstacles.size()) != num_obstacles) {
+    throw std::invalid_argument("obstacles must have one ObstacleState per obstacle model (" +
+                                std::to_string(num_obstacles) + "), got " + std::to_string(obstacles.size()));
+  }
+}
+
+/// SafetyFilter plus what the C++ class does not expose (its sizes).
+struct PySafetyFilter {
+  PySafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> robot_shapes,
+                 std::vector<ObstacleModel> obstacles)
+      : num_robot(static_cast<int>(robot_shapes.size())),
+        num_obstacles(static_cast<int>(obstacles.size())),
+        filter(config, std::move(robot_shapes), std::move(obstacles)) {}
+  int num_robot, num_obstacles;
+  SafetyFilter filter;
+};
+
+}  // namespace
+
+void BindFilter(py::module_& m) {
+  // ---------------------------------------------------------------- barrier
+  py::class_<BarrierParams> params(m, "BarrierParams", R"doc(
+Barrier parameters: h = alpha* - beta, constraint dh/dt >= -gamma h; k is the
+Mahalanobis radius of the noise-aware pose psi_D (0: off), b the gain of the
+actuation-aware inflation s_a = max(1, b a_v) (0: off).
+)doc");
+  params.def(py::init([](double gamma, double beta, double k, double b) {
+               return BarrierParams{gamma, beta, k, b};
+             }),
+             py::arg("gamma") = 1.0, py::arg("beta") = 1.03, py::arg("k") = 0.0, py::arg("b") = 0.0,
+             "BarrierParams(gamma=1.0, beta=1.03, k=0.0, b=0.0); not validated until used (or validate()).");
+  params.def_readwrite("gamma", &BarrierParams::gamma, "Class-K gain (> 0).");
+  params.def_readwrite("beta", &BarrierParams::beta, "Offset of h = alpha* - beta (> 0).");
+  params.def_readwrite("k", &BarrierParams::k, "Mahalanobis radius of psi_D (>= 0; 0 disables).");
+  params.def_readwrite("b", &BarrierParams::b, "Inflation gain of s_a (>= 0; 0 disables).");
+  params.def(
+      "validate", [](const BarrierParams& p, const std::string& where) { Validate(p, where.c_str()); },
+      py::arg("where") = "barrier", "Raises ValueError naming '<where>.<field>' if a parameter is out of range.");
+  params.def("__repr__", [](const BarrierParams& p) {
+    return "BarrierParams(gamma=" + Fmt(p.gamma) + ", beta=" + Fmt(p.beta) + ", k=" + Fmt(p.k) + ", b=" + Fmt(p.b) +
+           ")";
+  });
+  Copyable(params);
+
+  py::class_<ObstacleState> obs(m, "ObstacleState", R"doc(
+An obstacle as the estimator sees it (C++ ObstacleState): mean pose (X_WO),
+velocity of its origin (v_WO), angular velocity in the world (w_WO), position
+covariance (Sigma_p, used when k > 0), and for dhdt='finite_difference' the
+predicted pose pose_next (X_WO_next) at t + fd_dt.
+)doc");
+  obs.def(py::init([](std::optional<Pose> pose, ArrayLike velocity, ArrayLike angular_velocity,
+                      ArrayLike position_covariance, std::optional<Pose> pose_next, double fd_dt) {
+            ObstacleState o;
+            o.X_WO = PoseOr(pose);
+            if (!velocity.is_none()) o.v_WO = ToVec3(velocity, "ObstacleState.velocity");
+            if (!angular_velocity.is_none()) o.w_WO = ToVec3(angular_velocity, "ObstacleState.angular_velocity");
+            if (!position_covariance.is_none()) {
+              o.Sigma_p = ToMat3(position_covariance, "ObstacleState.position_covariance");
+            }
+            o.X_WO_next = PoseOr(pose_next);
+            o.fd_dt = fd_dt;
+            return o;
+          }),
+          py::arg("pose") = py::none(), py::arg("velocity") = py::none(), py::arg("angular_velocity") = py::none(),
+          py::arg("position_covariance") = py::none(), py::arg("pose_next") = py::none(), py::arg("fd_dt") = 0.0,
+          "ObstacleState(pose=Pose(), velocity=0, angular_velocity=0, position_covariance=0, pose_next=Pose(), "
+          "fd_dt=0).");
+  obs.def_readwrite("pose", &ObstacleState::X_WO, "Mean pose X_WO.");
+  EigenProperty(obs, "velocity", &ObstacleState::v_WO, "ObstacleState.velocity", "v_WO (3,), m/s.");
+  EigenProperty(obs, "angular_velocity", &ObstacleState::w_WO, "ObstacleState.angular_velocity",
+                "w_WO (3,), rad/s, world frame.");
+  EigenProperty(obs, "position_covariance", &ObstacleState::Sigma_p, "ObstacleState.position_covariance",
+                "Sigma_p (3, 3), m^2.");
+  obs.def_readwrite("pose_next", &ObstacleState::X_WO_next, "Predicted mean pose at t + fd_dt (finite difference).");
+  obs.def_readwrite("fd_dt", &ObstacleState::fd_dt, "Time step of pose_next (s).");
+  Copyable(obs);
+
+  py::class_<PrimitiveState> prim(m, "PrimitiveState", "A robot primitive's pose X_WR and origin velocity v_WR.");
+  prim.def(py::init([](std::optional<Pose> pose, ArrayLike velocity) {
+             PrimitiveState s;
+             s.X_WR = PoseOr(pose);
+             if (!velocity.is_none()) s.v_WR = ToVec3(velocity, "PrimitiveState.velocity");
+             return s;
+           }),
+           py::arg("pose") = py::none(), py::arg("velocity") = py::none(),
+           "PrimitiveState(pose=Pose(), velocity=[0, 0, 0]).");
+  prim.def_readwrite("pose", &PrimitiveState::X_WR, "Pose X_WR.");
+  EigenProperty(prim, "velocity", &PrimitiveState::v_WR, "PrimitiveState.velocity",
+                "Velocity of the primitive's origin (3,), for the approach speed a_v.");
+  Copyable(prim);
+
+  py::class_<PairOptions> opts(m, "PairOptions", "Options of evaluate_pair (tvcbf/barrier/barrier.h).");
+  opts.def(py::init([](const BarrierParams& p, const std::string& dhdt, const std::string& danger,
+                       const std::string& inflation, int exact_iterations, std::optional<ScalingSettings> scaling) {
+             PairOptions o;
+             o.params = p;
+             o.dhdt = ParseEnum(dhdt, kDhDtModes, "dhdt");
+             o.danger = ParseEnum(danger, kDangerModes, "danger");
+             o.inflation = ParseEnum(inflation, kInflationModes, "inflation");
+             o.exact_iterations = exact_iterations;
+             if (scaling) o.scaling = *scaling;
+             return o;
+           }),
+           py::arg("params") = BarrierParams{}, py::arg("dhdt") = "analytic", py::arg("danger") = "paper",
+           py::arg("inflation") = "right_hand_side", py::arg("exact_iterations") = 8, py::arg("scaling") = py::none(),
+           "PairOptions(params=BarrierParams(), dhdt='analytic', danger='paper', inflation='right_hand_side', "
+           "exact_iterations=8, scaling=ScalingSettings()).");
+  opts.def_readwrite("params", &PairOptions::params, "BarrierParams.");
+  opts.def_property(
+      "dhdt", [](const PairOptions& o) { return EnumName(o.dhdt, kDhDtModes); },
+      [](PairOptions& o, const std::string& v) { o.dhdt = ParseEnum(v, kDhDtModes, "dhdt"); },
+      "\"analytic\" (grad_B . twist), \"finite_difference\" (over pose_next) or \"static\" (0).");
+  opts.def_property(
+      "danger", [](const PairOptions& o) { return EnumName(o.danger, kDangerModes); },
+      [](PairOptions& o, const std::string& v) { o.danger = ParseEnum(v, kDangerModes, "danger"); },
+      "\"paper\" (eq:p_danger) or \"exact\" (iterative worst case over the k-ellipsoid).");
+  opts.def_property(
+      "inflation", [](const PairOptions& o) { return EnumName(o.inflation, kInflationModes); },
+      [](PairOptions& o, const std::string& v) { o.inflation = ParseEnum(v, kInflationModes, "inflation"); },
+      "\"right_hand_side\" (s_a only in -gamma h, the paper's wording) or \"whole_constraint\".");
+  opts.def_readwrite("exact_iterations", &PairOptions::exact_iterations, "danger='exact': refinement iterations.");
+  opts.def_readwrite("scaling", &PairOptions::scaling, "ScalingSettings of the alpha* solves.");
+  Copyable(opts);
+
+  py::class_<PairBarrier> pair(m, "PairBarrier", "The barrier of one robot primitive x obstacle primitive pair.");
+  pair.def_property_readonly(
+      "status", [](const PairBarrier& p) { return std::string(p.status == PairStatus::kOk ? "ok" : "scaling_failed"); },
+      "\"ok\" or \"scaling_failed\" (then alpha = 0, h = -beta: treated as collision).");
+  pair.def_readonly("h", &PairBarrier::h, "alpha* - beta at psi_D with s_a (the -gamma h term).");
+  pair.def_readonly("alpha", &PairBarrier::alpha, "alpha* at psi_D with s_a.");
+  pair.def_readonly("alpha_lhs", &PairBarrier::alpha_lhs, "alpha* of the solve that gives the gradients.");
+  pair.def_readonly("dhdt", &PairBarrier::dhdt, "Partial dh/dt.");
+  pair.def_property_readonly(
+      "grad_robot", [](const PairBarrier& p) -> Vector6d { return p.grad_robot; },
+      "dh/d pose of the robot primitive (6,).");
+  pair.def_property_readonly(
+      "grad_obstacle", [](const PairBarrier& p) -> Vector6d { return p.grad_obstacle; },
+      "dh/d pose of the obstacle primitive at psi_D (6,).");
+  pair.def_readonly("a_v", &PairBarrier::a_v, "Approach speed (m/s).");
+  pair.def_readonly("s_a", &PairBarrier::s_a, "Inflation used.");
+  pair.def_property_readonly(
+      "p_D", [](const PairBarrier& p) -> Eigen::Vector3d { return p.p_D; },
+      "Obstacle position used (the mean when k = 0).");
+  pair.def("__repr__", [](const PairBarrier& p) {
+    return "<PairBarrier h=" + Fmt(p.h) + " alpha=" + Fmt(p.alpha) + " dhdt=" + Fmt(p.dhdt) + ">";
+  });
+  Copyable(pair);
+
+  m.def(
+      "evaluate_pair",
+      [](const Shape& robot, const PrimitiveState& robot_state, const Shape& obstacle,
+         const ObstacleState& obstacle_state, const PairOptions& options) {
+        Validate(options.params, "options.params");
+        return EvaluatePair(robot, robot_state, obstacle, obstacle_state, options);
+      },
+      py::arg("robot"), py::arg("robot_state"), py::arg("obstacle"), py::arg("obstacle_state"),
+      py::arg("options") = PairOptions{}, R"doc(
+The time-varying barrier of one pair: h = alpha*(robot, s_a * obstacle at psi_D) - beta,
+its pose gradients and dh/dt. Out-of-range options.params raise ValueError
+("options.params.gamma must be finite and > 0, got 0").
+)doc");
+  m.def(
+      "danger_position",
+      [](ArrayLike mu, ArrayLike Sigma, double k, ArrayLike g) -> Eigen::Vector3d {
+        return DangerPosition(ToVec3(mu, "mu"), ToMat3(Sigma, "Sigma"), k, ToVec3(g, "g"));
+      },
+      py::arg("mu"), py::arg("Sigma"), py::arg("k"), py::arg("g"),
+      "Noise-aware position p_D = mu + k d / sqrt(d^T Sigma^-1 d), d = -g/|g| (mu if g = 0, k = 0 or Sigma not PD).");
+  m.def(
+      "approach_speed",
+      [](ArrayLike p_r, ArrayLike v_r, ArrayLike p_o, ArrayLike v_o) {
+        return ApproachSpeed(ToVec3(p_r, "p_r"), ToVec3(v_r, "v_r"), ToVec3(p_o, "p_o"), ToVec3(v_o, "v_o"));
+      },
+      py::arg("p_r"), py::arg("v_r"), py::arg("p_o"), py::arg("v_o"),
+      "Approach speed a_v = (v_o - v_r)^T (p_r - p_o) / |p_r - p_o| (0 at coincident points).");
+
+  // ---------------------------------------------------------------- safety filter
+  py::class_<QpSettings> qp(m, "QpSettings", "Settings of the dense QP solver (docs/qp.md).");
+  qp.def(py::init([](double tolerance, int max_iterations, bool warm_start, double dependence_tolerance) {
+           QpSettings s;
+           s.tolerance = tolerance;
+           s.max_iterations = max_iterations;
+           s.warm_start = warm_start;
+           s.dependence_tolerance = dependence_tolerance;
+           return s;
+         }),
+         py::arg("tolerance") = 1e-9, py::arg("max_iterations") = 0, py::arg("warm_start") = true,
+         py::arg("dependence_tolerance") = 1e-10,
+         "QpSettings(tolerance=1e-9, max_iterations=0 (automatic), warm_start=True, dependence_tolerance=1e-10).");
+  qp.def_readwrite("tolerance", &QpSettings::tolerance, "Feasibility tolerance.");
+  qp.def_readwrite("max_iterations", &QpSettings::max_iterations, "Cap on working-set changes; 0: automatic.");
+  qp.def_readwrite("warm_start", &QpSettings::warm_start, "Start from the previous active set.");
+  qp.def_readwrite("dependence_tolerance", &QpSettings::dependence_tolerance, "Linear-dependence threshold in (0, 1).");
+  Copyable(qp);
+
+  py::class_<SafetyFilterConfig> cfg(m, "SafetyFilterConfig", R"doc(
+Configuration of the TVCBF-QP: num_inputs, global BarrierParams (an obstacle
+may override them), the input set u_min <= u <= u_max (+-inf allowed), the
+diagonal weights of W, the dh/dt, danger and inflation modes, the scaling and
+QP settings and the relaxation weight rho. Validated by SafetyFilter(...),
+which raises ValueError naming the field ("safety_filter.u_min[0] ...").
+)doc");
+  cfg.def(py::init([](int num_inputs, const BarrierParams& p, ArrayLike u_min, ArrayLike u_max, ArrayLike weights,
+                      const std::string& dhdt, const std::string& danger, const std::string& inflation,
+                      std::optional<ScalingSettings> scaling, double relaxation_weight, std::optional<QpSettings> qps) {
+            SafetyFilterConfig c;
+            c.num_inputs = num_inputs;
+            c.params = p;
+            const int n = std::max(num_inputs, 0);
+            c.u_min = u_min.is_none() ? Eigen::VectorXd::Constant(n, -kInf) : ToVector(u_min, "u_min");
+            c.u_max = u_max.is_none() ? Eigen::VectorXd::Constant(n, kInf) : ToVector(u_max, "u_max");
+            if (!weights.is_none()) c.weights = ToVector(weights, "weights");
+            c.dhdt = ParseEnum(dhdt, kDhDtModes, "dhdt");
+            c.danger = ParseEnum(danger, kDangerModes, "danger");
+            c.inflation = ParseEnum(inflation, kInflationModes, "inflation");
+            if (scaling) c.scaling = *scaling;
+            c.relaxation_weight = relaxation_weight;
+            if (qps) c.qp = *qps;
+            return c;
+          }),
+          py::arg("num_inputs") = 2, py::arg("params") = BarrierParams{}, py::arg("u_min") = py::none(),
+          py::arg("u_max") = py::none(), py::arg("weights") = py::none(), py::arg("dhdt") = "analytic",
+          py::arg("danger") = "paper", py::arg("inflation") = "right_hand_side", py::arg("scaling") = py::none(),
+          py::arg("relaxation_weight") = 1e6, py::arg("qp") = py::none(),
+          "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
+          "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
+          "relaxation_weight=1e6, qp=QpSettings()).");
+  cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
+  cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
+  EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
+  EigenProperty(cfg, "u_max", &SafetyFilterConfig::u_max, "u_max", "Upper input bounds (num_inputs,).");
+  EigenProperty(cfg, "weights", &SafetyFilterConfig::weights, "weights", "Diagonal of W (> 0); empty: all ones.");
+  cfg.def_property(
+      "dhdt", [](const SafetyFilterConfig& c) { return EnumName(c.dhdt, kDhDtModes); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.dhdt = ParseEnum(v, kDhDtModes, "dhdt"); },
+      "\"analytic\", \"finite_difference\" or \"static\".");
+  cfg.def_property(
+      "danger", [](const SafetyFilterConfig& c) { return EnumName(c.danger, kDangerModes); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.danger = ParseEnum(v, kDangerModes, "danger"); },
+      "\"paper\" or \"exact\".");
+  cfg.def_property(
+      "inflation", [](const SafetyFilterConfig& c) { return EnumName(c.inflation, kInflationModes); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.inflation = ParseEnum(v, kInflationModes, "inflation"); },
+      "\"right_hand_side\" or \"whole_constraint\".");
+  cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
+  cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");
+  cfg.def_readwrite("qp", &SafetyFilterConfig::qp, "QpSettings.");
+  Copyable(cfg);
+
+  py::class_<ObstacleModel> model(m, "ObstacleModel", R"doc(
+One rigid obstacle: primitives `shapes` at poses `poses` (X_OP, in the obstacle
+frame; empty: all at the origin) and optional per-obstacle BarrierParams
+(None: the filter's global ones). List attributes are copies: assign a new
+list to change them.
+)doc");
+  model.def(py::init([](std::vector<Shape> shapes, std::vector<Pose> poses, std::optional<BarrierParams> p) {
+              ObstacleModel o;
+              o.shapes = std::move(shapes);
+              o.X_OP = std::move(poses);
+              o.params = p;
+              return o;
+            }),
+            py::arg("shapes"), py::arg("poses") = std::vector<Pose>{}, py::arg("params") = py::none(),
+            "ObstacleModel(shapes, poses=[], params=None).");
+  model.def_readwrite("shapes", &ObstacleModel::shapes, "list[Shape].");
+  model.def_readwrite("poses", &ObstacleModel::X_OP, "list[Pose] (X_OP), empty or one per shape.");
+  model.def_readwrite("params", &ObstacleModel::params, "BarrierParams or None.");
+  Copyable(model);
+
+  py::class_<RobotPrimitiveState> rps(m, "RobotPrimitiveState", R"doc(
+A robot primitive's state for SafetyFilter.step: pose X_WR, origin velocity
+v_WR (for a_v) and its 6 x num_inputs world-aligned Jacobian ([v; w] = J u).
+)doc");
+  rps.def(py::init([](std::optional<Pose> pose, ArrayLike velocity, ArrayLike jacobian) {
+            RobotPrimitiveState r;
+            r.state.X_WR = PoseOr(pose);
+            if (!velocity.is_none()) r.state.v_WR = ToVec3(velocity, "RobotPrimitiveState.velocity");
+            if (!jacobian.is_none()) r.J = ToMatrix(jacobian, "RobotPrimitiveState.jacobian", 6, -1);
+            return r;
+          }),
+          py::arg("pose") = py::none(), py::arg("velocity") = py::none(), py::arg("jacobian") = py::none(),
+          "RobotPrimitiveState(pose=Pose(), velocity=[0, 0, 0], jacobian=6 x 0).");
+  rps.def_property(
+      "pose", [](const RobotPrimitiveState& r) { return r.state.X_WR; },
+      [](RobotPrimitiveState& r, const Pose& X) { r.state.X_WR = X; }, "Pose X_WR (a copy; assign to change).");
+  rps.def_property(
+      "velocity", [](const RobotPrimitiveState& r) -> Eigen::Vector3d { return r.state.v_WR; },
+      [](RobotPrimitiveState& r, ArrayLike v) { r.state.v_WR = ToVec3(v, "RobotPrimitiveState.velocity"); },
+      "Origin velocity (3,).");
+  rps.def_property(
+      "jacobian", [](const RobotPrimitiveState& r) -> Eigen::MatrixXd { return r.J; },
+      [](RobotPrimitiveState& r, ArrayLike J) { r.J = ToMatrix(J, "RobotPrimitiveState.jacobian", 6, -1); },
+      "Jacobian (6, num_inputs).");
+  Copyable(rps);
+
+  py::class_<FilterOutput> out(m, "FilterOutput", "The result of one SafetyFilter.step (a copy).");
+  out.def_property_readonly(
+      "status", [](const FilterOutput& o) { return std::string(FilterStatusName(o.status)); },
+      "\"ok\", \"relaxed\" (slack relaxation used), \"fallback\" or \"invalid_input\" (u = the fallback command).");
+  out.def_property_readonly(
+      "u", [](const FilterOutput& o) -> Eigen::VectorXd { return o.u; }, "The command (num_inputs,), finite, in U.");
+  out.def_readonly("pairs", &FilterOutput::pairs, "list[PairBarrier], robot primitive major.");
+  out.def_property_readonly(
+      "active",
+      [](const FilterOutput& o) {
+        std::vector<bool> a(o.active.begin(), o.active.end());
+        return a;
+      },
+      "Per pair: the barrier row is active at the solution.");
+  out.def_property_readonly(
+      "qp_status", [](const FilterOutput& o) { return std::string(QpStatusName(o.qp_status)); },
+      "\"solved\", \"primal_infeasible\", \"max_iterations\", \"numerical_error\", \"non_convex\" or "
+      "\"invalid_input\".");
+  out.def_readonly("max_slack", &FilterOutput::max_slack, "status 'relaxed': the largest slack.");
+  out.def_readonly("num_pairs", &FilterOutput::num_pairs, "Number of pairs.");
+  out.def("__repr__", [](const FilterOutput& o) {
+    std::string u;
+    for (int i = 0; i < o.u.size(); ++i) u += (i ? ", " : "") + Fmt(o.u[i]);
+    return "<FilterOutput status=" + std::string(FilterStatusName(o.status)) + " u=[" + u + "]>";
+  });
+  Copyable(out);
+
+  py::class_<PySafetyFilter> filter(m, "SafetyFilter", R"doc(
+The TVCBF-QP safety filter over every robot primitive x obstacle primitive:
+
+  min (u - u_ref)^T W (u - u_ref)  s.t.  u_min <= u <= u_max,
+      grad_robot^T J_i u >= -gamma h_ij - dh_ij/dt,
+
+with the slack relaxation when infeasible and the fallback command (the point
+of U nearest to zero) on failure.
+)doc");
+  filter.def(py::init<const SafetyFilterConfig&, std::vector<Shape>, std::vector<ObstacleModel>>(), py::arg("config"),
+             py::arg("robot_shapes"), py::arg("obstacles"),
+             "SafetyFilter(config, robot_shapes, obstacles). A bad configuration raises ValueError naming the field.");
+  filter.def(
+      "step",
+      [](PySafetyFilter& f, const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
+         ArrayLike u_ref, ArrayLike u_min, ArrayLike u_max) {
+        const int n = f.filter.config().num_inputs;
+        CheckStepSizes(f.filter, f.num_robot, f.num_obstacles, robot, obstacles);
+        const Eigen::VectorXd ur = ToVector(u_ref, "u_ref", n);
+        if (u_min.is_none() != u_max.is_none()) {
+          throw std::invalid_argument("u_min and u_max must be given together");
+        }
+        if (u_min.is_none()) return FilterOutput(f.filter.Step(robot, obstacles, ur));
+        return FilterOutput(
+            f.filter.Step(robot, obstacles, ur, ToVector(u_min, "u_min", n), ToVector(u_max, "u_max", n)));
+      },
+      py::arg("robot"), py::arg("obstacles"), py::arg("u_ref"), py::arg("u_min") = py::none(),
+      py::arg("u_max") = py::none(), R"doc(
+One control tick: robot = one RobotPrimitiveState per robot shape, obstacles =
+one ObstacleState per ObstacleModel, u_ref (num_inputs,); optionally this
+tick's input bounds u_min, u_max in place of the configured ones. Wrong sizes
+raise ValueError; non-finite values give status "invalid_input" (the C++
+contract). Returns a FilterOutput.
+)doc");
+  filter.def_property_readonly(
+      "num_pairs", [](const PySafetyFilter& f) { return f.filter.num_pairs(); }, "Number of barrier rows.");
+  filter.def_property_readonly(
+      "config", [](const PySafetyFilter& f) { return f.filter.config(); }, "The configuration (a copy).");
+  filter.def_property_readonly(
+      "fallback_command", [](const PySafetyFilter& f) -> Eigen::VectorXd { return f.filter.fallback_command(); },
+      "The fallback command: the point of U nearest to zero.");
+  filter.def_property_readonly(
+      "output", [](const PySafetyFilter& f) { return f.filter.output(); }, "The last FilterOutput (a copy).");
+}
+
+}  // namespace tvcbf::python

@@ -1,0 +1,181 @@
+// Serial-arm kinematics (tvcbf/kinematics/serial_chain.h) and robot files
+// (tools/tvcbf/robot_file.h).
+
+#include <variant>
+
+#include "common.h"
+#include "tvcbf/kinematics/serial_chain.h"
+#include "tvcbf/robot_file.h"
+
+namespace tvcbf::python {
+namespace {
+
+int FrameArg(const RobotModel& model, const std::variant<int, std::string>& frame) {
+  if (const auto* name = std::get_if<std::string>(&frame)) return model.chain.FrameIndex(*name);
+  const int f = std::get<int>(frame);
+  if (f < 0 || f >= model.chain.num_frames()) {
+    throw std::invalid_argument("frame must be in [0, " + std::to_string(model.chain.num_frames()) + "), got " +
+                                std::to_string(f));
+  }
+  return f;
+}
+
+Eigen::MatrixXd AxisRows(const std::vector<Eigen::Vector3d>& v) {
+  Eigen::MatrixXd M(static_cast<Eigen::Index>(v.size()), 3);
+  for (size_t i = 0; i < v.size(); ++i) M.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+  return M;
+}
+
+}  // namespace
+
+void BindKinematics(py::module_& m) {
+  py::class_<RobotModel> model(m, "RobotModel", R"doc(
+A serial chain (frames, joints, limits) with convex collision primitives
+attached to its frames. Load one with load_robot_file(path). Frame 0 is the
+base, placed in the world at base_pose.
+)doc");
+  model.def_property_readonly(
+      "nq", [](const RobotModel& r) { return r.chain.nq(); }, "Number of joints.");
+  model.def_property_readonly(
+      "num_frames", [](const RobotModel& r) { return r.chain.num_frames(); }, "Number of frames (base included).");
+  model.def_property_readonly("num_primitives", &RobotModel::num_primitives, "Number of collision primitives.");
+  model.def_property_readonly(
+      "frame_names",
+      [](const RobotModel& r) {
+        std::vector<std::string> names;
+        for (const auto& f : r.chain.frames()) names.push_back(f.name);
+        return names;
+      },
+      "Frame (link) names, by index.");
+  model.def_property_readonly(
+      "joint_names",
+      [](const RobotModel& r) {
+        std::vector<std::string> names;
+        for (const auto& j : r.chain.joints()) names.push_back(j.name);
+        return names;
+      },
+      "Movable joint names, in chain order.");
+  model.def_property_readonly(
+      "joint_types",
+      [](const RobotModel& r) {
+        std::vector<std::string> t;
+        for (const auto& j : r.chain.joints()) t.emplace_back(JointTypeName(j.type));
+        return t;
+      },
+      "\"revolute\" or \"prismatic\" per joint.");
+  model.def_property_readonly(
+      "position_lower_limits", [](const RobotModel& r) { return r.chain.PositionLowerLimits(); }, "q_min (nq,).");
+  model.def_property_readonly(
+      "position_upper_limits", [](const RobotModel& r) { return r.chain.PositionUpperLimits(); }, "q_max (nq,).");
+  model.def_property_readonly(
+      "velocity_limits", [](const RobotModel& r) { return r.chain.VelocityLimits(); }, "v_max (nq,).");
+  model.def_property_readonly(
+      "effort_limits", [](const RobotModel& r) { return r.chain.EffortLimits(); }, "Effort limits (nq,).");
+  model.def_property(
+      "base_pose", [](const RobotModel& r) { return r.chain.base_pose(); },
+      [](RobotModel& r, const Pose& X) { r.chain.set_base_pose(X); },
+      "Pose of the base frame in the world (setting it validates: ValueError if not rigid).");
+  model.def_property_readonly(
+      "shapes", [](const RobotModel& r) { return r.shapes; }, "The primitives' shapes (list[Shape], a copy).");
+  model.def_property_readonly(
+      "primitive_names",
+      [](const RobotModel& r) {
+        std::vector<std::string> n;
+        for (const auto& a : r.attachments) n.push_back(a.name);
+        return n;
+      },
+      "Primitive names (may be empty strings).");
+  model.def_property_readonly(
+      "primitive_frames",
+      [](const RobotModel& r) {
+        std::vector<std::string> n;
+        for (const auto& a : r.attachments) n.push_back(r.chain.frame(a.frame).name);
+        return n;
+      },
+      "Name of the frame (link) each primitive is attached to.");
+  model.def_property_readonly(
+      "primitive_offsets",
+      [](const RobotModel& r) {
+        std::vector<Pose> X;
+        for (const auto& a : r.attachments) X.push_back(a.X_LP);
+        return X;
+      },
+      "X_LP per primitive: its body frame in its link frame (list[Pose]).");
+  model.def(
+      "frame_index", [](const RobotModel& r, const std::string& name) { return r.chain.FrameIndex(name); },
+      py::arg("name"), "Index of the frame named `name`; ValueError listing the frames otherwise.");
+  model.def("__repr__", [](const RobotModel& r) {
+    return "<RobotModel nq=" + std::to_string(r.chain.nq()) + " frames=" + std::to_string(r.chain.num_frames()) +
+           " primitives=" + std::to_string(r.num_primitives()) + ">";
+  });
+  Copyable(model);
+
+  m.def("load_robot_file", &tool::LoadRobotFile, py::arg("path"), R"doc(
+Reads a robot file (YAML: URDF chain + collision primitives, e.g.
+models/fr3/collision.yaml) into a RobotModel. Problems raise RobotFileError
+(a ValueError) whose message starts with the file and names the field.
+)doc");
+
+  py::class_<RobotData> data(m, "RobotData", R"doc(
+Workspace of a RobotModel: the results of the last forward_kinematics
+(frame and primitive world poses, the configuration).
+)doc");
+  data.def(py::init<const RobotModel&>(), py::arg("model"), "RobotData(model), at no configuration yet.");
+  data.def_property_readonly(
+      "q", [](const RobotData& d) -> Eigen::VectorXd { return d.chain.q; },
+      "The configuration of the last forward_kinematics (nq,).");
+  data.def_property_readonly(
+      "frame_poses", [](const RobotData& d) { return d.chain.X_WF; }, "World pose of every frame (list[Pose]).");
+  data.def_property_readonly(
+      "primitive_poses", [](const RobotData& d) { return d.X_WP; }, "World pose of every primitive (list[Pose]).");
+  data.def_property_readonly(
+      "joint_axes", [](const RobotData& d) { return AxisRows(d.chain.axis_W); }, "World axis of every joint (nq, 3).");
+  Copyable(data);
+
+  m.def(
+      "forward_kinematics",
+      [](const RobotModel& model, RobotData& data, ArrayLike q) {
+        ForwardKinematics(model, data, ToVector(q, "q", model.chain.nq()));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"),
+      "World pose of every frame and primitive at configuration q (nq,), stored in data. ValueError on a wrong size "
+      "or non-finite q, or data made for another model.");
+  m.def(
+      "primitive_poses",
+      [](const RobotModel& model, RobotData& data) {
+        PrimitivePoses(model, data);
+        return data.X_WP;
+      },
+      py::arg("model"), py::arg("data"),
+      "Recomputes data.primitive_poses from the frame poses of the last forward_kinematics and returns them.");
+  m.def(
+      "primitive_jacobian",
+      [](const RobotModel& model, const RobotData& data, int i) {
+        Matrix6Xd J(6, model.chain.nq());
+        PrimitiveJacobian(model, data, i, J);
+        return Eigen::MatrixXd(J);
+      },
+      py::arg("model"), py::arg("data"), py::arg("i"),
+      "Jacobian (6, nq) of primitive i's origin at the last forward_kinematics: [v; w] = J qdot, v the origin's "
+      "velocity, w the angular velocity, world coordinates.");
+  m.def(
+      "frame_jacobian",
+      [](const RobotModel& model, const RobotData& data, const std::variant<int, std::string>& frame) {
+        Matrix6Xd J(6, model.chain.nq());
+        FrameJacobian(model.chain, data.chain, FrameArg(model, frame), J);
+        return Eigen::MatrixXd(J);
+      },
+      py::arg("model"), py::arg("data"), py::arg("frame"),
+      "Jacobian (6, nq) of a frame's origin (frame: index or name).");
+  m.def(
+      "point_jacobian",
+      [](const RobotModel& model, const RobotData& data, const std::variant<int, std::string>& frame, ArrayLike p_W) {
+        Matrix6Xd J(6, model.chain.nq());
+        PointJacobian(model.chain, data.chain, FrameArg(model, frame), ToVec3(p_W, "p_W"), J);
+        return Eigen::MatrixXd(J);
+      },
+      py::arg("model"), py::arg("data"), py::arg("frame"), py::arg("p_W"),
+      "Jacobian (6, nq) of the world point p_W rigidly attached to `frame` (index or name).");
+}
+
+}  // namespace tvcbf::python

@@ -1,0 +1,169 @@
+// Scenario files and the simulation runner (tools/tvcbf/scenario_file.h,
+// tvcbf/sim/planar_sim.h, tvcbf/sim/arm_sim.h; summary as tools/tvcbf/run_command.cc).
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "common.h"
+#include "tvcbf/run_command.h"
+#include "tvcbf/scenario_file.h"
+#include "tvcbf/sim/planar_sim.h"
+
+namespace tvcbf::python {
+namespace {
+
+/// A loaded scenario with the tree it was parsed from (overrides applied).
+struct PyScenario {
+  std::string file;
+  sim::Scenario scenario;
+  nlohmann::json resolved;
+};
+
+/// A run: the log as arrays plus the summary.
+struct PyRunResult {
+  std::vector<std::string> columns;
+  py::array_t<double> data;
+  std::vector<std::string> qp_status, status;
+  py::object summary;
+
+  py::array_t<double> Column(const std::string& name) const {
+    for (size_t c = 0; c < columns.size(); ++c) {
+      if (columns[c] == name) {
+        const py::ssize_t rows = data.shape(0);
+        py::array_t<double> col(rows);
+        auto out = col.mutable_unchecked<1>();
+        auto in = data.unchecked<2>();
+        for (py::ssize_t r = 0; r < rows; ++r) out(r) = in(r, static_cast<py::ssize_t>(c));
+        return col;
+      }
+    }
+    throw py::key_error("no column \"" + name + "\" in the log");
+  }
+};
+
+std::string RobotTypeName(sim::RobotType t) { return t == sim::RobotType::kArm ? "arm" : "planar"; }
+std::string PlantName(sim::PlantType t) { return t == sim::PlantType::kMujoco ? "mujoco" : "kinematic"; }
+
+}  // namespace
+
+void BindScenario(py::module_& m) {
+  py::class_<PyScenario> sc(m, "Scenario", R"doc(
+A validated scenario (docs/scenarios.md), as loaded by load_scenario. Read-only;
+change it with overrides (load_scenario(file, ["controller.k=2"])).
+)doc");
+  sc.def_readonly("file", &PyScenario::file, "The scenario file.");
+  sc.def_property_readonly(
+      "name", [](const PyScenario& s) { return s.scenario.name; }, "name.");
+  sc.def_property_readonly(
+      "description", [](const PyScenario& s) { return s.scenario.description; }, "description.");
+  sc.def_property_readonly(
+      "dt", [](const PyScenario& s) { return s.scenario.dt; }, "Control period (s).");
+  sc.def_property_readonly(
+      "duration", [](const PyScenario& s) { return s.scenario.duration; }, "Duration (s).");
+  sc.def_property_readonly(
+      "plant_substeps", [](const PyScenario& s) { return s.scenario.plant_substeps; }, "Plant steps per period.");
+  sc.def_property_readonly(
+      "seed", [](const PyScenario& s) { return s.scenario.seed; }, "Seed of the sensor noise.");
+  sc.def_property_readonly(
+      "robot_type", [](const PyScenario& s) { return RobotTypeName(s.scenario.robot_type); }, "\"planar\" or \"arm\".");
+  sc.def_property_readonly(
+      "plant", [](const PyScenario& s) { return PlantName(s.scenario.plant); }, "\"kinematic\" or \"mujoco\".");
+  sc.def_property_readonly(
+      "controller", [](const PyScenario& s) { return sim::ControllerName(s.scenario.controller); },
+      "\"tvcbf\", \"static_cbf\", \"circular_cbf\", \"mpc\" or \"none\".");
+  sc.def_property_readonly(
+      "obstacle_names",
+      [](const PyScenario& s) {
+        std::vector<std::string> n;
+        for (const auto& o : s.scenario.obstacles) n.push_back(o.name);
+        return n;
+      },
+      "Obstacle names.");
+  sc.def_property_readonly(
+      "pair_names", [](const PyScenario& s) { return sim::PairNames(s.scenario); },
+      "Ground-truth pair names r{i}_o{j}_p{l}, in log column order.");
+  sc.def_property_readonly(
+      "robot_shapes", [](const PyScenario& s) { return sim::RobotShapes(s.scenario); },
+      "The robot's collision primitives (list[Shape]).");
+  sc.def_property_readonly(
+      "robot_model",
+      [](const PyScenario& s) -> std::optional<RobotModel> {
+        if (s.scenario.robot_type != sim::RobotType::kArm || !s.scenario.arm.model) return std::nullopt;
+        return *s.scenario.arm.model;
+      },
+      "Arm scenarios: the RobotModel (a copy); planar: None.");
+  sc.def_property_readonly(
+      "resolved", [](const PyScenario& s) { return JsonToPython(s.resolved); },
+      "The scenario tree as run (YAML as a dict, overrides applied).");
+  sc.def("__repr__", [](const PyScenario& s) {
+    return "<Scenario " + s.scenario.name + " (" + sim::ControllerName(s.scenario.controller) + ") from " + s.file +
+           ">";
+  });
+
+  m.def(
+      "load_scenario",
+      [](const std::string& file, const std::vector<std::string>& overrides) {
+        PyScenario s;
+        s.file = file;
+        s.scenario = tool::LoadScenario(file, overrides, &s.resolved);
+        return s;
+      },
+      py::arg("file"), py::arg("overrides") = std::vector<std::string>{}, R"doc(
+Reads and validates a scenario file (YAML, docs/scenarios.md). overrides are
+`tvcbf run --set` assignments "path=value" (YAML value), e.g.
+["controller.k=2", "seed=3", "obstacles.0.motion.velocity=[-6, 0, 0]"].
+Problems raise ScenarioError (a ValueError) naming the file and the field.
+)doc");
+
+  py::class_<PyRunResult> rr(m, "RunResult", R"doc(
+The outcome of run_scenario: the per-tick log (columns, data as a
+(rows, len(columns)) array, qp_status and status per tick; columns as log.csv,
+docs/scenarios.md "Outputs") and summary, a dict with the fields of
+summary.json (non-finite numbers as None).
+)doc");
+  rr.def_readonly("columns", &PyRunResult::columns, "Numeric column names (list[str]).");
+  rr.def_readonly("data", &PyRunResult::data, "The numeric log, (rows, len(columns)) float64.");
+  rr.def_readonly("qp_status", &PyRunResult::qp_status, "Per tick: the controller's QP status.");
+  rr.def_readonly("status", &PyRunResult::status, "Per tick: the controller's status.");
+  rr.def_readonly("summary", &PyRunResult::summary, "summary.json as a dict.");
+  rr.def_property_readonly(
+      "rows", [](const PyRunResult& r) { return r.data.shape(0); }, "Number of ticks.");
+  rr.def("column", &PyRunResult::Column, py::arg("name"), "One column as a (rows,) array; KeyError if absent.");
+  rr.def("__getitem__", &PyRunResult::Column, py::arg("name"), "result[name]: the same as column(name).");
+  rr.def(
+      "__contains__",
+      [](const PyRunResult& r, const std::string& name) {
+        return std::find(r.columns.begin(), r.columns.end(), name) != r.columns.end();
+      },
+      py::arg("name"));
+
+  m.def(
+      "run_scenario",
+      [](const PyScenario& s) {
+        sim::RunResult result;
+        {
+          py::gil_scoped_release release;
+          try {
+            result = sim::RunScenario(s.scenario);
+          } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(s.file + ": " + e.what());
+          }
+        }
+        PyRunResult out;
+        const sim::RunLog& log = result.log;
+        out.columns = log.columns;
+        const py::ssize_t rows = log.rows(), cols = static_cast<py::ssize_t>(log.columns.size());
+        out.data = py::array_t<double>({rows, cols});
+        if (rows * cols > 0) std::copy(log.data.begin(), log.data.begin() + rows * cols, out.data.mutable_data());
+        out.qp_status = log.qp_status;
+        out.status = log.status;
+        out.summary = JsonToPython(tool::SummaryToJson(result.summary, s.scenario.description));
+        return out;
+      },
+      py::arg("scenario"), R"doc(
+Runs a scenario (the simulation of `tvcbf run`, without writing files) and
+returns a RunResult. The GIL is released while it runs.
+)doc");
+}
+
+}  // namespace tvcbf::python

@@ -1,0 +1,127 @@
+"""Barrier of one pair and the TVCBF-QP safety filter: the moving circles, errors."""
+
+import math
+
+import numpy as np
+import pytest
+
+import tvcbf
+
+INF = math.inf
+
+
+def planar_state(p, u):
+    J = np.zeros((6, 2))
+    J[0, 0] = J[1, 1] = 1
+    return tvcbf.RobotPrimitiveState(pose=tvcbf.Pose(p), velocity=[u[0], u[1], 0], jacobian=J)
+
+
+def moving_circles(dhdt):
+    """The paper's moving circles (as safety_filter_test.cc): min gap, status counts."""
+    config = tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[0, -INF], u_max=[INF, INF], dhdt=dhdt)
+    f = tvcbf.SafetyFilter(config, [tvcbf.Shape.sphere(0.5)], [tvcbf.ObstacleModel([tvcbf.Shape.sphere(1.5)])])
+    assert f.num_pairs == 1
+    p, po, vo = np.array([-5.0, -0.5, 0]), np.array([5.0, 0, 0]), np.array([-4.0, 0, 0])
+    u = np.zeros(2)
+    min_gap, statuses = INF, {}
+    for _ in range(500):
+        out = f.step([planar_state(p, u)], [tvcbf.ObstacleState(pose=tvcbf.Pose(po), velocity=vo)], [2, 0])
+        statuses[out.status] = statuses.get(out.status, 0) + 1
+        assert out.u[0] >= -1e-12  # within U = {u_x >= 0}
+        u = out.u
+        p = p + 0.01 * np.array([u[0], u[1], 0])
+        po = po + 0.01 * vo
+        min_gap = min(min_gap, np.linalg.norm(p - po) - 2.0)
+    return min_gap, statuses
+
+
+def test_moving_circles_tvcbf_stays_clear_static_collides():
+    gap, statuses = moving_circles("analytic")
+    assert gap > 1.0, gap  # C++: min gap 1.1737 m
+    assert statuses.get("fallback", 0) == 0 and statuses.get("invalid_input", 0) == 0
+    gap_static, _ = moving_circles("static")
+    assert gap_static < 0, "the time-invariant CBF was expected to collide"
+
+
+def test_filter_solution_satisfies_the_barrier_row():
+    config = tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[-1, -1], u_max=[1, 1], params=tvcbf.BarrierParams(k=1, b=1))
+    f = tvcbf.SafetyFilter(config, [tvcbf.Shape.sphere(0.5)], [tvcbf.ObstacleModel([tvcbf.Shape.box([3, 0.4, 2])])])
+    robot = [planar_state([-1.5, -0.5, 0], [0.5, 0])]
+    obs = [tvcbf.ObstacleState(pose=tvcbf.Pose([1.5, 0, 0]), velocity=[-4, 0, 0],
+                               position_covariance=0.05 ** 2 * np.eye(3))]
+    out = f.step(robot, obs, [2, 0])
+    assert out.status in ("ok", "relaxed")
+    assert out.qp_status == "solved"
+    assert np.all(np.abs(out.u) <= 1 + 1e-12)
+    pb = out.pairs[0]
+    assert pb.status == "ok" and pb.s_a > 1
+    lhs = pb.grad_robot @ robot[0].jacobian @ out.u
+    if out.status == "ok":
+        assert lhs >= -config.params.gamma * pb.h - pb.dhdt - 1e-7
+    assert isinstance(out.active[0], bool)
+
+
+def test_per_tick_bounds_and_invalid_input_status():
+    config = tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[-1, -1], u_max=[1, 1])
+    f = tvcbf.SafetyFilter(config, [tvcbf.Shape.sphere(0.5)], [tvcbf.ObstacleModel([tvcbf.Shape.sphere(0.5)])])
+    obs = [tvcbf.ObstacleState(pose=tvcbf.Pose([10, 0, 0]))]
+    out = f.step([planar_state([0, 0, 0], [0, 0])], obs, [2, 2], u_min=[-0.2, -0.2], u_max=[0.3, 0.4])
+    np.testing.assert_allclose(out.u, [0.3, 0.4], atol=1e-9)
+    out = f.step([planar_state([math.nan, 0, 0], [0, 0])], obs, [2, 2])
+    assert out.status == "invalid_input"
+    np.testing.assert_allclose(out.u, f.fallback_command)
+
+
+def test_evaluate_pair_matches_compute_scaling():
+    robot, obstacle = tvcbf.Shape.sphere(0.5), tvcbf.Shape.sphere(1.5)
+    rs = tvcbf.PrimitiveState(pose=tvcbf.Pose([0, 0, 0]))
+    os_ = tvcbf.ObstacleState(pose=tvcbf.Pose([3, 4, 0]), velocity=[-1, 0, 0])
+    pb = tvcbf.evaluate_pair(robot, rs, obstacle, os_, tvcbf.PairOptions(params=tvcbf.BarrierParams(beta=1.03)))
+    r = tvcbf.compute_scaling(robot, rs.pose, obstacle, os_.pose)
+    assert pb.alpha == pytest.approx(r.alpha) and pb.h == pytest.approx(r.alpha - 1.03)
+    np.testing.assert_allclose(pb.grad_robot, r.grad_A)
+    assert pb.dhdt == pytest.approx(r.grad_B[:3] @ [-1, 0, 0])
+    static = tvcbf.evaluate_pair(robot, rs, obstacle, os_, tvcbf.PairOptions(dhdt="static"))
+    assert static.dhdt == 0
+    # Noise-aware pose: the obstacle k sigma closer along the centre line.
+    os_.position_covariance = 0.1 ** 2 * np.eye(3)
+    noisy = tvcbf.evaluate_pair(robot, rs, obstacle, os_, tvcbf.PairOptions(params=tvcbf.BarrierParams(k=2)))
+    np.testing.assert_allclose(noisy.p_D, np.array([3, 4, 0]) * (1 - 0.2 / 5), atol=1e-9)
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[0, 0, 0]), [], []),
+     "safety_filter.u_min"),
+    (lambda: tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(params=tvcbf.BarrierParams(gamma=-1)), [], []),
+     "safety_filter.params.gamma"),
+    (lambda: tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(weights=[1, 0]), [], []), "safety_filter.weights"),
+    (lambda: tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(), [tvcbf.Shape.sphere(1)],
+                                [tvcbf.ObstacleModel([tvcbf.Shape.sphere(1)], params=tvcbf.BarrierParams(k=-1))]),
+     "obstacles[0].k"),
+    (lambda: tvcbf.SafetyFilterConfig(dhdt="dynamic"), "dhdt"),
+    (lambda: tvcbf.PairOptions(inflation="both"), "inflation"),
+    (lambda: tvcbf.BarrierParams(beta=0).validate(), "barrier.beta"),
+    (lambda: tvcbf.evaluate_pair(tvcbf.Shape.sphere(1), tvcbf.PrimitiveState(), tvcbf.Shape.sphere(1),
+                                 tvcbf.ObstacleState(), tvcbf.PairOptions(params=tvcbf.BarrierParams(gamma=0))),
+     "options.params.gamma"),
+    (lambda: tvcbf.ObstacleState(velocity=[1, 2]), "ObstacleState.velocity"),
+    (lambda: tvcbf.RobotPrimitiveState(jacobian=np.zeros((3, 2))), "RobotPrimitiveState.jacobian"),
+])
+def test_bad_configuration_raises_value_error_naming_the_field(make, field):
+    with pytest.raises(ValueError) as info:
+        make()
+    assert str(info.value).startswith(field), str(info.value)
+
+
+def test_step_size_errors():
+    f = tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(), [tvcbf.Shape.sphere(0.5)],
+                           [tvcbf.ObstacleModel([tvcbf.Shape.sphere(1.0)])])
+    obs = [tvcbf.ObstacleState(pose=tvcbf.Pose([5, 0, 0]))]
+    with pytest.raises(ValueError, match="^u_ref must be a vector of 2 numbers"):
+        f.step([planar_state([0, 0, 0], [0, 0])], obs, [1, 2, 3])
+    with pytest.raises(ValueError, match="^robot must have one RobotPrimitiveState per robot shape"):
+        f.step([], obs, [1, 2])
+    with pytest.raises(ValueError, match=r"^robot\[0\]\.jacobian must be 6 x num_inputs"):
+        f.step([tvcbf.RobotPrimitiveState(jacobian=np.zeros((6, 3)))], obs, [1, 2])
+    with pytest.raises(ValueError, match="^obstacles must have one ObstacleState"):
+        f.step([planar_state([0, 0, 0], [0, 0])], [], [1, 2])
