@@ -40,7 +40,7 @@ int Main(int argc, char** argv) {
   commands.push_back(tvcbf::tool::AddRunCommand(app));
   commands.push_back(tvcbf::tool::AddViewCommand(app));
   commands.push_back(tvcbf::tool::AddBatchCommand(app));
-  // Future subcommands (batch, view, ...) are added here.
+  // New subcommands are added here (command.h).
 
   app.footer("Run 'tvcbf SUBCOMMAND --help' for the options of a subcommand.");
 
