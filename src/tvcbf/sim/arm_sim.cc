@@ -9,6 +9,7 @@
 
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/sim/fcl_geometry.h"
+#include "tvcbf/sim/run_util.h"
 
 namespace tvcbf::sim {
 namespace {
@@ -24,12 +25,6 @@ SafetyFilterConfig FilterConfig(const Scenario& s) {
   c.inflation = s.controller.inflation;
   c.relaxation_weight = s.controller.relaxation_weight;
   return c;
-}
-
-std::vector<ObstacleModel> Models(const Scenario& s) {
-  std::vector<ObstacleModel> m;
-  for (const ObstacleSpec& o : s.obstacles) m.push_back(ObstacleModel{o.shapes, o.X_OP, std::nullopt});
-  return m;
 }
 
 PoseEkfSettings EkfSettings(const Scenario& s) {
@@ -49,18 +44,7 @@ Pose Extrapolate(const Pose& X, const Eigen::Vector3d& v, const Eigen::Vector3d&
   return Pose(X.p_WB + dt * v, ExpSO3(dt * w) * X.R_WB);
 }
 
-Pose PrimitivePose(const Pose& X_WO, const Pose& X_OP) {
-  return Pose(X_WO.ToWorld(X_OP.p_WB), X_WO.R_WB * X_OP.R_WB);
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  const size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (pos - i) * (v[j] - v[i]);
-}
+using internal::PrimitivePose;
 
 class KinematicArmPlant final : public ArmPlant {
  public:
@@ -100,7 +84,7 @@ ArmController::ArmController(const Scenario& s)
     : s_(&s),
       model_(s.arm.model),
       data_(*s.arm.model),
-      filter_(FilterConfig(s), s.arm.model->shapes, Models(s)),
+      filter_(FilterConfig(s), s.arm.model->shapes, internal::ObstacleModels(s)),
       obstacles_(s.obstacles.size()),
       u_ref_(Eigen::VectorXd::Zero(s.arm.model->chain.nq())),
       lb_(u_ref_),
@@ -374,9 +358,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
   sum.ticks = ticks;
   ForwardKinematics(model, truth_data, plant->q());
   sum.final_position = truth_data.X_WP[P - 1].p_WB;
-  sum.step_time_us.median = Quantile(step_us, 0.5);
-  sum.step_time_us.p99 = Quantile(step_us, 0.99);
-  sum.step_time_us.max = step_us.empty() ? 0 : *std::max_element(step_us.begin(), step_us.end());
+  sum.step_time_us = internal::SummarizeStepTimes(step_us);
   for (int i = 0; i < P; ++i) {
     const std::string nm = model.attachments[i].name.empty() ? "r" + std::to_string(i) : model.attachments[i].name;
     sum.min_h_true_per_primitive.emplace_back(nm, min_h_prim[i]);

@@ -15,6 +15,7 @@
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/sim/arm_sim.h"
 #include "tvcbf/sim/fcl_geometry.h"
+#include "tvcbf/sim/run_util.h"
 
 namespace tvcbf::sim {
 namespace {
@@ -33,7 +34,7 @@ CbfQpSettings QpSettingsFor(const Scenario& s) {
 
 class TvcbfController final : public Controller {
  public:
-  explicit TvcbfController(const Scenario& s) : filter_(Config(s), s.robot.shapes, Models(s)), offsets_(Offsets(s)) {
+  explicit TvcbfController(const Scenario& s) : filter_(Config(s), s.robot.shapes, internal::ObstacleModels(s)), offsets_(Offsets(s)) {
     robot_.resize(s.robot.shapes.size());
     for (auto& r : robot_) {
       r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
@@ -68,11 +69,6 @@ class TvcbfController final : public Controller {
     c.inflation = s.controller.inflation;
     c.relaxation_weight = s.controller.relaxation_weight;
     return c;
-  }
-  static std::vector<ObstacleModel> Models(const Scenario& s) {
-    std::vector<ObstacleModel> m;
-    for (const ObstacleSpec& o : s.obstacles) m.push_back(ObstacleModel{o.shapes, o.X_OP, std::nullopt});
-    return m;
   }
   static std::vector<Eigen::Vector3d> Offsets(const Scenario& s) {
     std::vector<Eigen::Vector3d> o = s.robot.offsets;
@@ -225,18 +221,7 @@ struct TruthPair {
   FclShape fa, fb;
 };
 
-Pose PrimitivePose(const Pose& X_WO, const Pose& X_OP) {
-  return Pose(X_WO.ToWorld(X_OP.p_WB), X_WO.R_WB * X_OP.R_WB);
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  const size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (pos - i) * (v[j] - v[i]);
-}
+using internal::PrimitivePose;
 
 }  // namespace
 
@@ -448,9 +433,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   }
   sum.ticks = ticks;
   sum.final_position = p;
-  sum.step_time_us.median = Quantile(step_us, 0.5);
-  sum.step_time_us.p99 = Quantile(step_us, 0.99);
-  sum.step_time_us.max = step_us.empty() ? 0 : *std::max_element(step_us.begin(), step_us.end());
+  sum.step_time_us = internal::SummarizeStepTimes(step_us);
   if (pairs.empty()) sum.min_distance = sum.min_h_true = 0;
   return result;
 }

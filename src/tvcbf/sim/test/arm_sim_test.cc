@@ -41,12 +41,11 @@ TEST(ArmPlant, KinematicLagAndAccelerationLimit) {
 }
 
 TEST(ArmController, JointLimitsBecomeVelocityBounds) {
-  Scenario s = Load("fr3_two_boxes", {"duration=0.1"});
-  ArmController c(s);
+  const Scenario s = Load("fr3_two_boxes", {"duration=0.1"});
   ArmTickInput in;
   in.q = s.arm.qbar;
   const Eigen::VectorXd q_max = s.arm.model->chain.PositionUpperLimits();
-  in.q[3] = q_max[3] - 0.01;  // joint 4 close to its upper limit; the PD pulls towards qbar (away) ...
+  in.q[3] = q_max[3] - 0.01;  // joint 4 close to its upper limit ...
   in.q[1] = s.arm.model->chain.PositionLowerLimits()[1] + 0.02;  // ... and joint 2 near its lower limit
   in.qdot = Eigen::VectorXd::Zero(7);
   in.truth.resize(s.obstacles.size());
