@@ -9,6 +9,9 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -29,3 +32,14 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+// The counter itself works (every test binary that includes this header runs
+// it, so a zero count elsewhere cannot come from a broken counter).
+TEST(AllocationCounter, CountsHeapAllocations) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* v = new std::vector<double>(100);
+  g_counting = false;
+  delete v;
+  EXPECT_GE(g_allocations.load(), 1);
+}

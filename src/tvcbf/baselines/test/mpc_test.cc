@@ -497,15 +497,6 @@ TEST(Mpc, ValidateNamesTheField) {
   EXPECT_NO_THROW(PlanarMpc(MpcSettings{}, 0.5, 0, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.5, 0.5)));
 }
 
-TEST(Mpc, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(100);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 TEST(Mpc, StepIsAllocationFree) {
   PlanarMpc mpc(MpcSettings{}, 0.5, 1, kUmin, kUmax);
   MpcSettings failing;

@@ -15,15 +15,6 @@
 namespace tvcbf {
 namespace {
 
-TEST(ScalingAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(100);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 TEST(ScalingAllocation, NoHeapAllocationPerQuery) {
   const auto shapes = testing::AllTestShapes();
   testing::PoseSampler rng(2);

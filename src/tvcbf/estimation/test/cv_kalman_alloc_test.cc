@@ -18,15 +18,6 @@
 namespace tvcbf {
 namespace {
 
-TEST(CvKalmanAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(100);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 TEST(CvKalmanAllocation, NoHeapAllocationPerTick) {
   CvKalmanSettings settings;
   settings.measurement_covariance << 0.0025, 0.0005, 0, 0.0005, 0.0025, 0, 0, 0, 0.004;

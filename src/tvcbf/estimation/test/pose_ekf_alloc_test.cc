@@ -17,15 +17,6 @@
 namespace tvcbf {
 namespace {
 
-TEST(PoseEkfAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(100);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 Eigen::Vector4d Wxyz(const Eigen::Quaterniond& q) { return Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()); }
 
 TEST(PoseEkfAllocation, NoHeapAllocationPerTick) {

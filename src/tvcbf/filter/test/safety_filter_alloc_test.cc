@@ -26,15 +26,6 @@ void ExpectNoAllocation(testing::FilterCase fc, int ticks) {
   EXPECT_EQ(ok, ticks);  // every tick solved (exact or relaxed), none fell back
 }
 
-TEST(SafetyFilterAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(10);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 TEST(SafetyFilterAllocation, RectangleTick) { ExpectNoAllocation(testing::RectangleCase(), 150); }
 
 TEST(SafetyFilterAllocation, ArmSizedTick) { ExpectNoAllocation(testing::ArmSizedCase(), 100); }

@@ -29,15 +29,6 @@ RobotModel Fr3Robot() {
   return robot;
 }
 
-TEST(SerialChainAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(100);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 TEST(SerialChainAllocation, NoHeapAllocationPerCall) {
   const RobotModel robot = Fr3Robot();
   RobotData data(robot);

@@ -19,15 +19,6 @@ namespace {
 using testing::QpProblem;
 using testing::QpRng;
 
-TEST(DenseQpAllocation, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  auto* v = new std::vector<double>(100);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 1);
-}
-
 class DenseQpAllocation : public ::testing::TestWithParam<int> {};
 
 INSTANTIATE_TEST_SUITE_P(Sizes, DenseQpAllocation, ::testing::Values(2, 7, 60, 100),
