@@ -73,6 +73,7 @@ add_library(tvcbf_sim
   src/tvcbf/sim/motion.cc
   src/tvcbf/sim/scenario.cc
   src/tvcbf/sim/planar_sim.cc
+  src/tvcbf/sim/sensor_faults.cc
   src/tvcbf/sim/arm_sim.cc
   src/tvcbf/sim/mujoco_plant.cc
   src/tvcbf/baselines/circular_cbf.cc
@@ -195,6 +196,9 @@ if(TVCBF_BUILD_TESTS)
   add_test(NAME cli_batch_contract
     COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/batch_cli_test.py $<TARGET_FILE:tvcbf_cli>
             ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME cli_malformed_corpus
+    COMMAND ${TVCBF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tvcbf/test/malformed_corpus_test.py $<TARGET_FILE:tvcbf_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR})
   tvcbf_add_test(batch_test tools/tvcbf/test/batch_test.cc)
   target_link_libraries(batch_test PRIVATE tvcbf_tool)
   add_test(NAME plot_scripts
@@ -235,3 +239,7 @@ endif()
 add_subdirectory(examples/cpp)   # after python/: its "matches_python" tests need tvcbf_python
 include(cmake/viewer.cmake OPTIONAL)
 include(cmake/install.cmake OPTIONAL)
+option(TVCBF_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; scripts/fuzz.sh)" OFF)
+if(TVCBF_FUZZ)
+  add_subdirectory(fuzz)
+endif()

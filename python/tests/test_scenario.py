@@ -15,7 +15,8 @@ import tvcbf
 
 SUMMARY_FIELDS = ["scenario", "description", "controller", "seed", "collided", "first_collision_time", "min_distance",
                   "min_h_true", "min_h_true_time", "goal_reached", "time_to_goal", "max_abs_y", "final_position",
-                  "step_time_us", "qp_status_counts", "status_counts", "max_slack", "ticks"]
+                  "step_time_us", "qp_status_counts", "status_counts", "max_slack", "ticks",
+                  "unsafe_tick_fraction", "measurement_counts", "max_position_error", "mahalanobis_coverage"]
 
 
 def planar_columns(num_obstacles=1, pairs=("r0_o0_p0",)):
@@ -24,7 +25,7 @@ def planar_columns(num_obstacles=1, pairs=("r0_o0_p0",)):
         o = f"obs{j}"
         cols += [f"{o}_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
         cols += [f"{o}_est_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz")]
-        cols += [f"{o}_meas_{c}" for c in ("x", "y", "z")]
+        cols += [f"{o}_meas_{c}" for c in ("x", "y", "z")] + [f"{o}_est_std", f"{o}_meas_age"]
     cols += [f"h_ctrl_{p}" for p in pairs] + [f"h_true_{p}" for p in pairs] + [f"dist_{p}" for p in pairs]
     return cols + ["step_us", "max_slack"]
 

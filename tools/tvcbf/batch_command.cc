@@ -720,8 +720,8 @@ std::string CheckRunRecord(const ordered_json& r) {
 
 ordered_json BatchStatistics(const std::vector<ordered_json>& runs) {
   const std::uint64_t n = runs.size();
-  std::uint64_t collisions = 0, goals = 0;
-  double relaxed_sum = 0, fallback_sum = 0;
+  std::uint64_t collisions = 0, goals = 0, unsafe = 0, coverage_runs = 0;
+  double relaxed_sum = 0, fallback_sum = 0, unsafe_tick_sum = 0, coverage_sum = 0;
   std::vector<double> min_distance, min_h_true, step_median, step_p99;
   ordered_json collided = ordered_json::array();
   auto add = [](std::vector<double>* v, const ordered_json& x) {
@@ -739,6 +739,15 @@ ordered_json BatchStatistics(const std::vector<ordered_json>& runs) {
     fallback_sum += static_cast<double>(sc.value("fallback", std::uint64_t{0})) / ticks;
     add(&min_distance, r["min_distance"]);
     add(&min_h_true, r["min_h_true"]);
+    // min_h_true is null when it was not finite (a failed solve counts as unsafe).
+    if (!r["min_h_true"].is_number() || r["min_h_true"].get<double>() < 0) ++unsafe;
+    const auto uf = r.find("unsafe_tick_fraction");
+    if (uf != r.end() && uf->is_number()) unsafe_tick_sum += uf->get<double>();
+    const auto cov = r.find("mahalanobis_coverage");
+    if (cov != r.end() && cov->is_number()) {
+      coverage_sum += cov->get<double>();
+      ++coverage_runs;
+    }
     add(&step_median, r["step_time_us"]["median"]);
     add(&step_p99, r["step_time_us"]["p99"]);
   }
@@ -765,6 +774,17 @@ ordered_json BatchStatistics(const std::vector<ordered_json>& runs) {
   s["goal_reached_rate"] = n > 0 ? Num(static_cast<double>(goals) / nn) : ordered_json(nullptr);
   s["relaxed_tick_fraction_mean"] = n > 0 ? Num(relaxed_sum / nn) : ordered_json(nullptr);
   s["fallback_tick_fraction_mean"] = n > 0 ? Num(fallback_sum / nn) : ordered_json(nullptr);
+  s["unsafe_runs"] = unsafe;
+  s["unsafe_rate"] = n > 0 ? Num(static_cast<double>(unsafe) / nn) : ordered_json(nullptr);
+  if (n > 0) {
+    const Interval ci = WilsonInterval(unsafe, n);
+    s["unsafe_rate_ci95"] = ordered_json::array({Num(ci.lo), Num(ci.hi)});
+  } else {
+    s["unsafe_rate_ci95"] = nullptr;
+  }
+  s["unsafe_tick_fraction_mean"] = n > 0 ? Num(unsafe_tick_sum / nn) : ordered_json(nullptr);
+  s["mahalanobis_coverage_mean"] =
+      coverage_runs > 0 ? Num(coverage_sum / static_cast<double>(coverage_runs)) : ordered_json(nullptr);
   s["quantiles"] = {{"min_distance", quantiles(min_distance)},
                     {"min_h_true", quantiles(min_h_true)},
                     {"step_time_us_median", quantiles(step_median)},

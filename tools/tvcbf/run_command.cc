@@ -115,6 +115,11 @@ ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& descript
   for (const auto& [k, v] : s.status_counts) j["status_counts"][k] = v;
   j["max_slack"] = Num(s.max_slack);
   j["ticks"] = s.ticks;
+  j["unsafe_tick_fraction"] = Num(s.unsafe_tick_fraction);
+  j["measurement_counts"] = ordered_json::object();
+  for (const auto& [k, v] : s.measurement_counts) j["measurement_counts"][k] = v;
+  j["max_position_error"] = Num(s.max_position_error);
+  j["mahalanobis_coverage"] = s.mahalanobis_coverage >= 0 ? Num(s.mahalanobis_coverage) : ordered_json(nullptr);
   if (!s.min_h_true_per_primitive.empty()) {
     j["max_joint_deviation"] = Num(s.max_joint_deviation);
     j["min_h_true_per_primitive"] = ordered_json::object();

@@ -433,8 +433,19 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   const json& obstacles = Array(doc, "", "obstacles", false);
   for (size_t j = 0; j < obstacles.size(); ++j) s.obstacles.push_back(ParseObstacle(obstacles[j], At("obstacles", j)));
   const json& sensor = Object(doc, "", "sensor");
-  Keys(sensor, "sensor", {"noise_std", "frame", "rotation_noise_std", "rate"});
+  Keys(sensor, "sensor", {"noise_std", "frame", "rotation_noise_std", "rate", "dropouts", "outlier_probability",
+                          "outlier_sigma", "delay_ticks"});
   s.sensor.noise_std = Number(sensor, "sensor", "noise_std", s.sensor.noise_std);
+  const json& dropouts = Array(sensor, "sensor", "dropouts", false);
+  for (size_t i = 0; i < dropouts.size(); ++i) {
+    const std::string p = At("sensor.dropouts", i);
+    const Eigen::VectorXd v = ParseVectorX(dropouts[i], p);
+    if (v.size() != 2) Fail(p, "must be [start, end] (2 entries), got " + std::to_string(v.size()) + " entries");
+    s.sensor.dropouts.emplace_back(v[0], v[1]);
+  }
+  s.sensor.outlier_probability = Number(sensor, "sensor", "outlier_probability", s.sensor.outlier_probability);
+  s.sensor.outlier_sigma = Number(sensor, "sensor", "outlier_sigma", s.sensor.outlier_sigma);
+  s.sensor.delay_ticks = Integer(sensor, "sensor", "delay_ticks", s.sensor.delay_ticks, 0, 100);
   s.sensor.rotation_noise_std = Number(sensor, "sensor", "rotation_noise_std", s.sensor.rotation_noise_std);
   s.sensor.rate = Number(sensor, "sensor", "rate", s.sensor.rate);
   s.sensor.frame = Enum(sensor, "sensor", "frame", s.sensor.frame,

@@ -90,7 +90,8 @@ ArmController::ArmController(const Scenario& s)
       lb_(u_ref_),
       ub_(u_ref_),
       q_min_(s.arm.model->chain.PositionLowerLimits()),
-      q_max_(s.arm.model->chain.PositionUpperLimits()) {
+      q_max_(s.arm.model->chain.PositionUpperLimits()),
+      last_accepted_(s.obstacles.size(), -1.0) {
   if (s.estimator.type == EstimatorType::kPoseEkf) ekf_.assign(s.obstacles.size(), PoseEkf(EkfSettings(s)));
   if (s.estimator.type == EstimatorType::kKalman) {
     throw std::invalid_argument("estimator.type must be pose_ekf or truth for an arm, got kalman");
@@ -117,7 +118,11 @@ const FilterOutput& ArmController::Step(const ArmTickInput& in) {
     }
   }
   if (!ekf_.empty()) {
-    for (const PoseMeasurement& m : in.measurements) ekf_[m.obstacle].Update(m.t, m.p, m.q);
+    for (const PoseMeasurement& m : in.measurements) {
+      const MeasurementStatus st = ekf_[m.obstacle].Update(m.t, m.p, m.q);
+      counts_.Count(st);
+      if (st == MeasurementStatus::kAccepted) last_accepted_[m.obstacle] = m.t;
+    }
     for (size_t j = 0; j < obstacles_.size(); ++j) {
       ObstacleState& o = obstacles_[j];
       const auto e = ekf_[j].PredictAt(in.t + ahead);
@@ -220,6 +225,8 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     for (const char* f : pose_fields) cols.push_back(o + "est_" + f);
     for (const char* f : {"vx", "vy", "vz"}) cols.push_back(o + "est_" + f);
     for (const char* f : {"x", "y", "z"}) cols.push_back(o + "meas_" + f);
+    cols.push_back(o + "est_std");
+    cols.push_back(o + "meas_age");
   }
   for (const auto& nme : pair_names) cols.push_back("h_ctrl_" + nme);
   for (const auto& nme : pair_names) cols.push_back("h_true_" + nme);
@@ -242,6 +249,14 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
   double next_mocap = 0;
   std::vector<MotionState> truth(s.obstacles.size());
   std::vector<Eigen::Vector3d> last_meas(s.obstacles.size(), Eigen::Vector3d::Constant(std::nan("")));
+  internal::SensorFaults faults(s.sensor, s.dt, s.seed);
+  internal::MeasurementCounts counts;
+  internal::DelayLine<PoseMeasurement> in_flight;
+  const bool estimated = s.estimator.type != EstimatorType::kTruth;
+  const double ahead = s.estimator.predict_steps * s.dt;
+  const double k2 = s.controller.params.k * s.controller.params.k;
+  long coverage_n = 0, coverage_in = 0;
+  int unsafe_ticks = 0;
   ArmTickInput in;
   in.truth.resize(s.obstacles.size());
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
@@ -284,8 +299,16 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
         const Eigen::Vector3d dth = s.sensor.rotation_noise_std * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
         const Eigen::Quaterniond qz(ExpSO3(dth) * m.X_WO.R_WB);
         z.q = Eigen::Vector4d(qz.w(), qz.x(), qz.y(), qz.z());
-        in.measurements.push_back(z);
-        last_meas[j] = z.p;
+        const Eigen::Vector3d outlier = faults.Outlier(false);
+        if (!estimated) continue;
+        ++counts.taken;
+        if (faults.Dropped(z.t)) {
+          ++counts.dropped;
+          continue;
+        }
+        if (faults.any_outliers() && outlier.squaredNorm() > 0) ++counts.outliers;
+        z.p += outlier;
+        in_flight.Push(faults.DeliveryTime(z.t), z);
       }
       next_mocap += mocap_period;
     }
@@ -294,13 +317,20 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
   for (int it = 0; it < ticks; ++it) {
     const double t = it * s.dt;
     check(t, true);
+    bool unsafe = false;
     for (double v : h_true) {
       if (v < sum.min_h_true) {
         sum.min_h_true = v;
         sum.min_h_true_time = t;
       }
+      if (!(v >= 0)) unsafe = true;
     }
+    unsafe_ticks += unsafe;
     measure(t);
+    in_flight.PopDue(t, [&](const PoseMeasurement& m) {
+      in.measurements.push_back(m);
+      last_meas[m.obstacle] = m.p;
+    });
     in.t = t;
     in.q = plant->q();
     in.qdot = plant->qdot();
@@ -313,6 +343,17 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     step_us.push_back(us);
     in.measurements.clear();
     u = f.u.allFinite() ? f.u : Eigen::VectorXd::Zero(n);
+    for (size_t j = 0; j < s.obstacles.size(); ++j) {
+      if (!estimated || !controller.has_estimate(j)) continue;
+      const ObstacleState& o = controller.estimates()[j];
+      const Eigen::Vector3d e = o.X_WO.p_WB - Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB;
+      sum.max_position_error = std::max(sum.max_position_error, e.norm());
+      const double d2 = internal::MahalanobisSq(e, o.Sigma_p);
+      if (d2 >= 0) {
+        ++coverage_n;
+        coverage_in += d2 <= k2;
+      }
+    }
     if (it == 0) hand_y0 = controller.robot_data().X_WP[P - 1].p_WB.y();
     // Log.
     auto& d = log.data;
@@ -330,6 +371,8 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
       }
       const Eigen::Vector3d& v = controller.estimates()[j].v_WO;
       d.insert(d.end(), {v.x(), v.y(), v.z(), last_meas[j].x(), last_meas[j].y(), last_meas[j].z()});
+      d.push_back(estimated && controller.has_estimate(j) ? internal::LargestStd(controller.estimates()[j].Sigma_p) : 0.0);
+      d.push_back(controller.last_accepted(j) >= 0 ? t - controller.last_accepted(j) : -1.0);
     }
     for (int k = 0; k < f.num_pairs; ++k) d.push_back(f.pairs[k].h);
     d.insert(d.end(), h_true.begin(), h_true.end());
@@ -356,6 +399,16 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     }
   }
   sum.ticks = ticks;
+  sum.unsafe_tick_fraction = static_cast<double>(unsafe_ticks) / ticks;
+  if (estimated) {
+    const internal::MeasurementCounts& c = controller.measurement_counts();
+    counts.delivered = c.delivered;
+    counts.accepted = c.accepted;
+    counts.rejected_outlier = c.rejected_outlier;
+    counts.rejected_invalid = c.rejected_invalid;
+    sum.measurement_counts = counts.ToMap();
+  }
+  sum.mahalanobis_coverage = coverage_n > 0 ? static_cast<double>(coverage_in) / coverage_n : -1.0;
   ForwardKinematics(model, truth_data, plant->q());
   sum.final_position = truth_data.X_WP[P - 1].p_WB;
   sum.step_time_us = internal::SummarizeStepTimes(step_us);

@@ -13,6 +13,7 @@
 #include "tvcbf/estimation/pose_ekf.h"
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/sim/planar_sim.h"
+#include "tvcbf/sim/sensor_faults.h"
 
 namespace tvcbf::sim {
 
@@ -50,6 +51,13 @@ class ArmController {
   const RobotData& robot_data() const { return data_; }
   const Eigen::VectorXd& u_ref() const { return u_ref_; }
   int num_pairs() const { return filter_.num_pairs(); }
+  /// True once obstacle j's estimator has a measurement (or for the truth estimator).
+  bool has_estimate(size_t j) const { return ekf_.empty() || ekf_[j].initialized(); }
+  /// Time stamp of obstacle j's last accepted measurement; -1 before the first.
+  double last_accepted(size_t j) const { return last_accepted_[j]; }
+  /// What the estimators did with the measurements so far (delivered,
+  /// accepted, rejected_outlier, rejected_invalid).
+  const internal::MeasurementCounts& measurement_counts() const { return counts_; }
 
  private:
   const Scenario* s_;
@@ -61,6 +69,8 @@ class ArmController {
   std::vector<RobotPrimitiveState> robot_;
   Eigen::VectorXd u_ref_, lb_, ub_, q_min_, q_max_;
   FilterOutput none_;  ///< controller type none: u = u_ref clipped to the bounds
+  std::vector<double> last_accepted_;
+  internal::MeasurementCounts counts_;
 };
 
 /// Runs an arm scenario (RunScenario dispatches here for robot type arm).

@@ -16,6 +16,7 @@
 #include "tvcbf/sim/arm_sim.h"
 #include "tvcbf/sim/fcl_geometry.h"
 #include "tvcbf/sim/run_util.h"
+#include "tvcbf/sim/sensor_faults.h"
 
 namespace tvcbf::sim {
 namespace {
@@ -168,15 +169,16 @@ class ObstacleTracker {
     }
   }
 
-  // z: the measured position in the sensor's frame.
-  void Measure(double t, const Eigen::Vector3d& z) {
-    if (!kf_) return;
-    if (!kf_->initialized()) {
-      kf_->Initialize(t, z);
-    } else {
-      kf_->Update(t, z);
-    }
+  // z: the position measured at t in the sensor's frame.
+  MeasurementStatus Measure(double t, const Eigen::Vector3d& z) {
+    if (!kf_) return MeasurementStatus::kAccepted;
+    const MeasurementStatus st = kf_->Update(t, z);  // initialises an uninitialised filter
+    if (st == MeasurementStatus::kAccepted) last_accepted_ = t;
+    return st;
   }
+  bool has_estimate() const { return !kf_ || kf_->initialized(); }
+  bool has_covariance() const { return kf_.has_value() && kf_->initialized(); }
+  double last_accepted() const { return last_accepted_; }
 
   // The estimate handed to the controller at time t.
   ObstacleState Estimate(double t, const MotionState& truth, const Eigen::Vector3d& p_r, const Eigen::Vector3d& v_r) const {
@@ -188,6 +190,16 @@ class ObstacleTracker {
       o.v_WO = truth.v_WO;
       o.w_WO = truth.w_WO;
       o.X_WO_next = Pose(o.X_WO.p_WB + dt_ * o.v_WO, ExpSO3(dt_ * o.w_WO) * o.X_WO.R_WB);
+      return o;
+    }
+    if (!kf_->initialized()) {
+      // No measurement yet (a dropout or delay at the start): an estimate far
+      // away with no motion, so the barrier is inactive (as in the arm loop).
+      o.X_WO = Pose(Eigen::Vector3d(1e3, 1e3, 0), truth.X_WO.R_WB);
+      o.v_WO.setZero();
+      o.w_WO.setZero();
+      o.Sigma_p.setZero();
+      o.X_WO_next = o.X_WO;
       return o;
     }
     const auto pred = kf_->PredictAt(t + ahead);
@@ -212,6 +224,7 @@ class ObstacleTracker {
   SensorFrame frame_;
   double dt_;
   std::optional<CvKalmanFilter> kf_;
+  double last_accepted_ = -1;
 };
 
 // ------------------------------------------------------------------ ground truth
@@ -297,6 +310,8 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
     for (const char* f : pose_fields) cols.push_back(o + "est_" + f);
     for (const char* f : {"vx", "vy", "vz"}) cols.push_back(o + "est_" + f);
     for (const char* f : {"x", "y", "z"}) cols.push_back(o + "meas_" + f);
+    cols.push_back(o + "est_std");
+    cols.push_back(o + "meas_age");
   }
   for (const auto& n : value_names) cols.push_back("h_ctrl_" + n);
   for (const auto& n : pair_names) cols.push_back("h_true_" + n);
@@ -315,7 +330,20 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   in.obstacles.resize(s.obstacles.size());
   std::vector<ObstacleState>& estimates = in.obstacles;
   std::vector<MotionState> truth(s.obstacles.size());
-  std::vector<Eigen::Vector3d> meas(s.obstacles.size());
+  std::vector<Eigen::Vector3d> meas(s.obstacles.size(), Eigen::Vector3d::Constant(std::nan("")));
+  internal::SensorFaults faults(s.sensor, s.dt, s.seed);
+  internal::MeasurementCounts counts;
+  struct InFlight {
+    size_t obstacle;
+    double t;
+    Eigen::Vector3d z, z_world;
+  };
+  internal::DelayLine<InFlight> in_flight;
+  const bool estimated = s.estimator.type != EstimatorType::kTruth;
+  const double ahead = s.estimator.predict_steps * s.dt;
+  const double k2 = s.controller.params.k * s.controller.params.k;
+  long coverage_n = 0, coverage_in = 0;
+  int unsafe_ticks = 0;
   in.goal = s.reference.goal;
   in.u_ref = Eigen::VectorXd::Zero(2);
   ControllerOutput out;
@@ -352,12 +380,15 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
     double md = 0;
     truth_at(t, true, &md);
     sum.min_distance = std::min(sum.min_distance, md);
+    bool unsafe = false;
     for (double h : h_true) {
       if (h < sum.min_h_true) {
         sum.min_h_true = h;
         sum.min_h_true_time = t;
       }
+      if (!(h >= 0)) unsafe = true;
     }
+    unsafe_ticks += unsafe;
     if (md <= 0 && !sum.collided) {
       sum.collided = true;
       sum.first_collision_time = t;
@@ -368,9 +399,35 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
       const Eigen::Vector3d p_o = truth[j].X_WO.p_WB;
       const Eigen::Vector3d z = s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(p_o - p + noise)
                                                                       : Eigen::Vector3d(p_o + noise);
-      meas[j] = s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(z + p) : z;
-      trackers[j].Measure(t, z);
+      const Eigen::Vector3d outlier = faults.Outlier(true);
+      if (!estimated) {
+        meas[j] = s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(z + p) : z;
+        continue;
+      }
+      ++counts.taken;
+      if (faults.Dropped(t)) {
+        ++counts.dropped;
+        continue;
+      }
+      if (faults.any_outliers() && outlier.squaredNorm() > 0) ++counts.outliers;
+      const Eigen::Vector3d zf = z + outlier;
+      in_flight.Push(faults.DeliveryTime(t),
+                     InFlight{j, t, zf, s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(zf + p) : zf});
+    }
+    in_flight.PopDue(t, [&](const InFlight& m) {
+      counts.Count(trackers[m.obstacle].Measure(m.t, m.z));
+      meas[m.obstacle] = m.z_world;
+    });
+    for (size_t j = 0; j < s.obstacles.size(); ++j) {
       estimates[j] = trackers[j].Estimate(t, truth[j], p, v);
+      if (!estimated || !trackers[j].has_estimate()) continue;
+      const Eigen::Vector3d e = estimates[j].X_WO.p_WB - Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB;
+      sum.max_position_error = std::max(sum.max_position_error, e.norm());
+      const double d2 = internal::MahalanobisSq(e, estimates[j].Sigma_p);
+      if (d2 >= 0) {
+        ++coverage_n;
+        coverage_in += d2 <= k2;
+      }
     }
     // Reference and command.
     if (has_goal) {
@@ -398,6 +455,8 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
       }
       d.insert(d.end(), {estimates[j].v_WO.x(), estimates[j].v_WO.y(), estimates[j].v_WO.z()});
       d.insert(d.end(), {meas[j].x(), meas[j].y(), meas[j].z()});
+      d.push_back(trackers[j].has_covariance() ? internal::LargestStd(estimates[j].Sigma_p) : 0.0);
+      d.push_back(trackers[j].last_accepted() >= 0 ? t - trackers[j].last_accepted() : -1.0);
     }
     for (Eigen::Index k = 0; k < out.values.size(); ++k) d.push_back(out.values[k]);
     d.insert(d.end(), h_true.begin(), h_true.end());
@@ -433,6 +492,9 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   }
   sum.ticks = ticks;
   sum.final_position = p;
+  sum.unsafe_tick_fraction = static_cast<double>(unsafe_ticks) / ticks;
+  if (estimated) sum.measurement_counts = counts.ToMap();
+  sum.mahalanobis_coverage = coverage_n > 0 ? static_cast<double>(coverage_in) / coverage_n : -1.0;
   sum.step_time_us = internal::SummarizeStepTimes(step_us);
   if (pairs.empty()) sum.min_distance = sum.min_h_true = 0;
   return result;

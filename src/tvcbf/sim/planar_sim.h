@@ -98,6 +98,20 @@ struct RunSummary {
   std::map<std::string, int> qp_status_counts;  ///< per tick: the controller's QP status
   std::map<std::string, int> status_counts;     ///< per tick: ok / relaxed / fallback / invalid_input
   double max_slack = 0;
+  /// Fraction of ticks at which some pair's h_true < 0 (the paper's notion of
+  /// unsafe: alpha* < beta at the true poses).
+  double unsafe_tick_fraction = 0;
+  /// Sensor and estimator bookkeeping: taken, dropped, outliers, delivered,
+  /// accepted, rejected_outlier, rejected_invalid (empty for the truth estimator).
+  std::map<std::string, int> measurement_counts;
+  /// Largest |p_est - p_true| over ticks and obstacles, both at the time the
+  /// estimate is for (t + predict_steps dt); ticks before the first
+  /// measurement are skipped (m; 0 for the truth estimator).
+  double max_position_error = 0;
+  /// Fraction of (tick, obstacle) estimates whose true position lies within
+  /// Mahalanobis distance k of the estimate under its covariance, i.e. in
+  /// S_k (paper Sec. measurement noise); -1 when no estimate has a covariance.
+  double mahalanobis_coverage = -1;
   // Arms only:
   double max_joint_deviation = 0;  ///< largest |q_i - qbar_i| (rad)
   std::vector<std::pair<std::string, double>> min_h_true_per_primitive;  ///< per robot primitive (name, min over obstacles and time)

@@ -126,6 +126,20 @@ void Validate(const Scenario& s) {
   NonNegative(s.sensor.noise_std, "sensor.noise_std");
   NonNegative(s.sensor.rotation_noise_std, "sensor.rotation_noise_std");
   NonNegative(s.sensor.rate, "sensor.rate");
+  for (size_t i = 0; i < s.sensor.dropouts.size(); ++i) {
+    const auto [a, b] = s.sensor.dropouts[i];
+    if (!std::isfinite(a) || !std::isfinite(b) || a < 0 || !(a < b)) {
+      Fail("sensor.dropouts." + std::to_string(i), "must be [start, end) with 0 <= start < end, both finite, got [" +
+                                                       Str(a) + ", " + Str(b) + "]");
+    }
+  }
+  if (!(s.sensor.outlier_probability >= 0 && s.sensor.outlier_probability <= 1)) {
+    Fail("sensor.outlier_probability", "must be in [0, 1], got " + Str(s.sensor.outlier_probability));
+  }
+  NonNegative(s.sensor.outlier_sigma, "sensor.outlier_sigma");
+  if (s.sensor.delay_ticks < 0 || s.sensor.delay_ticks > 100) {
+    Fail("sensor.delay_ticks", "must be in [0, 100], got " + std::to_string(s.sensor.delay_ticks));
+  }
   Positive(s.estimator.process_noise, "estimator.process_noise");
   Positive(s.estimator.angular_process_noise, "estimator.angular_process_noise");
   Positive(s.estimator.initial_velocity_std, "estimator.initial_velocity_std");

@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -90,6 +91,18 @@ struct SensorSpec {
   SensorFrame frame = SensorFrame::kWorld;
   double rotation_noise_std = 0;  ///< rad, world-frame small-rotation noise on the orientation (pose_ekf)
   double rate = 0;                ///< Hz; 0: one measurement per control tick
+  // Faults (docs/safety.md). A fault's random draws come from their own
+  // generator, so adding a fault leaves the noise of the other measurements
+  // unchanged.
+  /// [start, end) intervals (s) in which no measurement arrives.
+  std::vector<std::pair<double, double>> dropouts;
+  double outlier_probability = 0;  ///< per measurement: probability of an outlier
+  /// An outlier's position is displaced by outlier_sigma * noise_std in a
+  /// uniformly random direction (planar: in the x-y plane).
+  double outlier_sigma = 10;
+  /// A measurement taken at t reaches the estimator at t + delay_ticks * dt,
+  /// stamped with t (the estimator fuses it at its true time and predicts).
+  int delay_ticks = 0;
 };
 
 enum class EstimatorType {

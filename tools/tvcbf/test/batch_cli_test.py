@@ -27,7 +27,8 @@ QUANTILE_LEVELS = [("min", 0.0), ("p01", 0.01), ("p05", 0.05), ("p25", 0.25), ("
                    ("p95", 0.95), ("p99", 0.99), ("max", 1.0)]
 BATCH_KEYS = ["scenario", "description", "controller", "file", "overrides", "seeds", "shard", "runs", "collisions",
               "collision_rate", "collision_rate_ci95", "goal_reached_rate", "relaxed_tick_fraction_mean",
-              "fallback_tick_fraction_mean", "quantiles", "collided_seeds", "wall_time_s", "threads"]
+              "fallback_tick_fraction_mean", "unsafe_runs", "unsafe_rate", "unsafe_rate_ci95",
+              "unsafe_tick_fraction_mean", "mahalanobis_coverage_mean", "quantiles", "collided_seeds", "wall_time_s", "threads"]
 TIMING_QUANTILES = ("step_time_us_median", "step_time_us_p99")
 # What differs between two batches of the same seeds: timing, and how they were run.
 RUN_FIELDS = ("wall_time_s", "threads", "merged_from")
@@ -144,6 +145,18 @@ class BatchTest(unittest.TestCase):
         self.assertAlmostEqual(b["goal_reached_rate"], sum(r["goal_reached"] for r in runs) / n, places=15)
         relaxed = sum(r["status_counts"].get("relaxed", 0) / r["ticks"] for r in runs) / n
         self.assertAlmostEqual(b["relaxed_tick_fraction_mean"], relaxed, places=12)
+        unsafe = [r for r in runs if r["min_h_true"] is None or r["min_h_true"] < 0]
+        self.assertEqual(b["unsafe_runs"], len(unsafe))
+        self.assertAlmostEqual(b["unsafe_rate"], len(unsafe) / n, places=15)
+        for (k, w) in zip(b["unsafe_rate_ci95"], wilson(len(unsafe), n)):
+            self.assertAlmostEqual(k, w, delta=1e-12)
+        self.assertAlmostEqual(b["unsafe_tick_fraction_mean"], sum(r["unsafe_tick_fraction"] for r in runs) / n,
+                               places=12)
+        cov = [r["mahalanobis_coverage"] for r in runs if r["mahalanobis_coverage"] is not None]
+        if cov:
+            self.assertAlmostEqual(b["mahalanobis_coverage_mean"], sum(cov) / len(cov), places=12)
+        else:
+            self.assertIsNone(b["mahalanobis_coverage_mean"])
         values = {"min_distance": [r["min_distance"] for r in runs], "min_h_true": [r["min_h_true"] for r in runs],
                   "step_time_us_median": [r["step_time_us"]["median"] for r in runs],
                   "step_time_us_p99": [r["step_time_us"]["p99"] for r in runs]}
