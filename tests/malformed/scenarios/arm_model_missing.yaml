@@ -1,0 +1,8 @@
+# malformed: an arm without a robot model
+name: arm_model_missing
+duration: 0.05
+robot:
+  type: arm
+  qbar: [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]
+estimator:
+  type: truth

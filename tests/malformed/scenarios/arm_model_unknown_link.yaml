@@ -1,0 +1,9 @@
+# malformed: a robot file whose primitive is on a link not in the chain
+name: arm_model_unknown_link
+duration: 0.05
+robot:
+  type: arm
+  model: models/unknown_link.yaml
+  qbar: [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]
+estimator:
+  type: truth

@@ -1,0 +1,11 @@
+# malformed: a planar-robot key on an arm
+name: arm_planar_key
+duration: 0.05
+robot:
+  type: arm
+  model: ../../../models/fr3/collision.yaml
+  qbar: [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]
+  primitives:
+    - {type: sphere, radius: 0.5}
+estimator:
+  type: truth

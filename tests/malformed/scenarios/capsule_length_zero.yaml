@@ -1,0 +1,13 @@
+# malformed: a zero capsule length
+name: capsule_length_zero
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: capsule, radius: 0.5, length: 0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

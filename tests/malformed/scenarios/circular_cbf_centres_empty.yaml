@@ -1,0 +1,17 @@
+# malformed: a circle cover without centres
+name: circular_cbf_centres_empty
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+controller:
+  type: circular_cbf
+  circles:
+    - {centres: []}

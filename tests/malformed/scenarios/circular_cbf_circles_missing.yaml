@@ -1,0 +1,15 @@
+# malformed: circular_cbf without a circle cover
+name: circular_cbf_circles_missing
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+controller:
+  type: circular_cbf

@@ -1,0 +1,15 @@
+# malformed: a number where the controller.circles list belongs
+name: controller_circles_is_number
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+controller:
+  circles: 1

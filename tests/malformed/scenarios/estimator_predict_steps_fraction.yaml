@@ -1,0 +1,15 @@
+# malformed: a fractional predict_steps
+name: estimator_predict_steps_fraction
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+estimator:
+  predict_steps: 1.5

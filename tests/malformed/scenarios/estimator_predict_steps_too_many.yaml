@@ -1,0 +1,15 @@
+# malformed: predict_steps > 100
+name: estimator_predict_steps_too_many
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+estimator:
+  predict_steps: 101

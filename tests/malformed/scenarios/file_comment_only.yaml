@@ -1,0 +1,2 @@
+# malformed: a file with nothing but a comment
+# nothing here

@@ -1,0 +1,1 @@
+# malformed: an empty file

@@ -1,0 +1,2 @@
+# malformed: the top level is a plain scalar
+just a string

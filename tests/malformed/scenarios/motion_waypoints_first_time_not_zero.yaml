@@ -1,0 +1,14 @@
+# malformed: times[0] != 0
+name: motion_waypoints_first_time_not_zero
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      type: waypoints
+      times: [0.5, 1.0]
+      points: [[0, 0, 0], [1, 0, 0]]

@@ -1,0 +1,14 @@
+# malformed: a number for the times list
+name: motion_waypoints_times_number
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      type: waypoints
+      times: 1.0
+      points: [[0, 0, 0], [1, 0, 0]]

@@ -1,0 +1,20 @@
+# malformed: a zero MPC horizon
+name: mpc_horizon_zero
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+reference:
+  type: goal
+  goal: [10.0, 0.0, 0.0]
+controller:
+  type: mpc
+  mpc:
+    horizon: 0

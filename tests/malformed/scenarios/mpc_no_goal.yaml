@@ -1,0 +1,15 @@
+# malformed: the MPC with a constant reference
+name: mpc_no_goal
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+controller:
+  type: mpc

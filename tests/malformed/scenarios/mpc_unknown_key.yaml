@@ -1,0 +1,16 @@
+# malformed: a misspelt MPC key
+name: mpc_unknown_key
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+controller:
+  mpc:
+    horiz: 1.0

@@ -1,0 +1,13 @@
+# malformed: a zero quaternion
+name: primitive_quaternion_zero
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: box, size: [1, 2, 3], quaternion: [0, 0, 0, 0]}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

@@ -1,0 +1,14 @@
+# malformed: an unknown robot type
+name: robot_type_unknown
+duration: 0.1
+robot:
+  type: hexapod
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

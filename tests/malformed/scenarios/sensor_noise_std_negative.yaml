@@ -1,0 +1,15 @@
+# malformed: a negative noise standard deviation
+name: sensor_noise_std_negative
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+sensor:
+  noise_std: -0.5

@@ -1,0 +1,13 @@
+# malformed: a valid scenario; the error is in the --set override of set_no_equals.args
+name: set_no_equals
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

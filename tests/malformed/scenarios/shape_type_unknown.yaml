@@ -1,0 +1,13 @@
+# malformed: an unknown shape type
+name: shape_type_unknown
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: torus, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

@@ -1,0 +1,13 @@
+# malformed: a string for the radius
+name: sphere_radius_string
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: "1"}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

@@ -1,0 +1,13 @@
+# malformed: a zero radius
+name: sphere_radius_zero
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

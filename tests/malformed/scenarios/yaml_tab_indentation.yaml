@@ -1,0 +1,3 @@
+# malformed: YAML syntax: a tab used for indentation
+name: yaml_tab_indentation
+	robot: {}
