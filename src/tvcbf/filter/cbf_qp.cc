@@ -139,7 +139,17 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
     SetFallback(FilterStatus::kFallback);
     return status_;
   }
-  if (!u_out_.allFinite()) SetFallback(FilterStatus::kFallback);
+  // Verify the solver's answer: with extreme (finite) input the arithmetic
+  // can overflow into an iterate outside U; that is a numerical failure.
+  for (int i = 0; i < n_; ++i) {
+    const double slack = 1e-6 * (1.0 + std::abs(u_out_[i]));
+    if (!std::isfinite(u_out_[i]) || u_out_[i] < u_min[i] - slack || u_out_[i] > u_max[i] + slack) {
+      SetFallback(FilterStatus::kFallback);
+      qp_status_ = QpStatus::kNumericalError;
+      return status_;
+    }
+  }
+  u_out_ = u_out_.cwiseMax(u_min).cwiseMin(u_max);  // rounding-level excursions
   return status_;
 }
 

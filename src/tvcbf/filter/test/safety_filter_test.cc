@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -183,6 +184,96 @@ TEST(SafetyFilter, ConfigValidationNamesField) {
   o.params = BarrierParams{};
   o.params->gamma = -1;
   expect(c, "obstacles[0].gamma");
+}
+
+TEST(SafetyFilter, IterationLimitGivesFallbackCommandAndStatus) {
+  // Solver non-convergence: a working-set cap of 1 cannot reach an optimum
+  // with two active rows (two obstacles squeezing the robot) and an active
+  // bound, so the QP stops at max_iterations and the filter falls back.
+  SafetyFilterConfig c = PlanarConfig(-1, 1, 0.1, 1);
+  c.qp.max_iterations = 1;
+  c.qp.warm_start = false;
+  ObstacleModel o;
+  o.shapes = {Shape::Sphere(1.0)};
+  SafetyFilter f(c, {Shape::Sphere(0.5)}, {o, o});
+  std::vector<RobotPrimitiveState> robot{Planar({0, 0, 0}, {0, 0})};
+  std::vector<ObstacleState> obs(2);
+  obs[0].X_WO = Pose(Eigen::Vector3d(1.6, 0.4, 0), Eigen::Matrix3d::Identity());
+  obs[0].v_WO = Eigen::Vector3d(-1, 0, 0);
+  obs[1].X_WO = Pose(Eigen::Vector3d(1.6, -0.4, 0), Eigen::Matrix3d::Identity());
+  obs[1].v_WO = Eigen::Vector3d(-1, 0, 0);
+  const FilterOutput& out = f.Step(robot, obs, Eigen::Vector2d(3, 0));
+  EXPECT_EQ(out.qp_status, QpStatus::kMaxIterations);
+  EXPECT_EQ(out.status, FilterStatus::kFallback);
+  EXPECT_TRUE(out.u.isApprox(f.fallback_command()));
+  EXPECT_TRUE(out.u.isApprox(Eigen::Vector2d(0, 0.1)));  // the point of U nearest to zero
+  EXPECT_EQ(out.max_slack, 0);
+  // The same tick with the automatic cap is solved.
+  SafetyFilterConfig c2 = c;
+  c2.qp.max_iterations = 0;
+  SafetyFilter g(c2, {Shape::Sphere(0.5)}, {o, o});
+  EXPECT_NE(g.Step(robot, obs, Eigen::Vector2d(3, 0)).status, FilterStatus::kFallback);
+}
+
+TEST(SafetyFilter, ArbitraryInputNeverGivesNonFiniteCommand) {
+  // 20000 ticks of random, partly non-finite, huge or degenerate input: the
+  // command is always finite and inside U, and every non-finite input is
+  // reported as invalid_input.
+  SafetyFilterConfig c = PlanarConfig(-2, 2, -1, 3);
+  c.params.k = 1.0;
+  c.params.b = 1.0;
+  ObstacleModel box;
+  box.shapes = {Shape::Box(Eigen::Vector3d(1, 0.4, 2))};
+  ObstacleModel ball;
+  ball.shapes = {Shape::Sphere(0.7)};
+  SafetyFilter f(c, {Shape::Sphere(0.5), Shape::Capsule(0.2, 1.0)}, {box, ball});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::uniform_int_distribution<int> pick(0, 19);
+  const double specials[] = {std::nan(""), kInf, -kInf, 1e300, -1e300, 1e-300, 0.0};
+  auto value = [&](double scale, bool* nonfinite) {
+    const int k = pick(rng);
+    if (k < 7) {
+      const double v = specials[k];
+      if (!std::isfinite(v)) *nonfinite = true;
+      return v;
+    }
+    return scale * U(rng);
+  };
+  int invalid = 0, seen_nonfinite = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    bool nonfinite = false;
+    const bool garbage = trial % 2 == 0;  // half the ticks are clean, to reach the solver
+    auto v = [&](double scale) {
+      if (!garbage) return scale * U(rng);
+      return value(scale, &nonfinite);
+    };
+    std::vector<RobotPrimitiveState> robot{Planar({v(3), v(3), 0}, {v(2), v(2)}), Planar({v(3), v(3), 0}, {0, 0})};
+    std::vector<ObstacleState> obs(2);
+    for (ObstacleState& o : obs) {
+      o.X_WO = Pose(Eigen::Vector3d(v(3), v(3), 0), Eigen::Matrix3d::Identity());
+      o.v_WO = Eigen::Vector3d(v(10), v(10), 0);
+      const double a = v(0.5), b = v(0.5);
+      o.Sigma_p << a * a, 0.3 * a * b, 0, 0.3 * a * b, b * b, 0, 0, 0, 1e-6;
+      if (trial % 7 == 0) o.Sigma_p(0, 0) = -1;  // not a covariance
+    }
+    const Eigen::Vector2d u_ref(v(5), v(5));
+    const FilterOutput& out = f.Step(robot, obs, u_ref);
+    ASSERT_TRUE(out.u.allFinite()) << "trial " << trial;
+    EXPECT_TRUE((out.u.array() >= Eigen::Array2d(-2, -1) - 1e-9).all() &&
+                (out.u.array() <= Eigen::Array2d(2, 3) + 1e-9).all())
+        << "trial " << trial << ": u = " << out.u.transpose();
+    for (int p = 0; p < out.num_pairs; ++p) {
+      EXPECT_FALSE(std::isnan(out.pairs[p].h)) << "trial " << trial;
+    }
+    if (nonfinite) {
+      ++seen_nonfinite;
+      EXPECT_EQ(out.status, FilterStatus::kInvalidInput) << "trial " << trial;
+    }
+    invalid += out.status == FilterStatus::kInvalidInput;
+  }
+  EXPECT_GT(seen_nonfinite, 5000);
+  EXPECT_LT(invalid, 15000);  // the clean half is not rejected
 }
 
 }  // namespace
