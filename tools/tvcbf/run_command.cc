@@ -1,11 +1,14 @@
 #include "tvcbf/run_command.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
@@ -75,6 +78,17 @@ void EmitYaml(YAML::Emitter& e, const nlohmann::json& j) {
   } else {
     e << YAML::Null;
   }
+}
+
+// A seed on the command line: decimal digits only, within 2^64 - 1 (a sign,
+// spaces, a fraction or an out-of-range value are rejected, never wrapped or
+// clamped).
+std::optional<std::uint64_t> ParseSeed(std::string_view s) {
+  if (s.empty() || s.front() < '0' || s.front() > '9') return std::nullopt;
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return v;
 }
 
 void WriteJson(const ordered_json& j, const std::filesystem::path& file) {
@@ -308,15 +322,24 @@ Command AddRunCommand(CLI::App& app) {
   auto* sub = app.add_subcommand("run", "Run a scenario file; write log.csv, summary.json, geometry.json to --out");
   sub->add_option("file", opts->file, "Scenario file (YAML, docs/scenarios.md)")->required();
   sub->add_option("--out", opts->out_dir, "Output directory (created if missing)")->required();
-  auto seed = std::make_shared<std::uint64_t>(0);
-  CLI::Option* seed_opt = sub->add_option("--seed", *seed, "Seed (overrides the file's seed)");
+  auto seed = std::make_shared<std::string>();
+  CLI::Option* seed_opt =
+      sub->add_option("--seed", *seed, "Seed, an integer in [0, 2^64 - 1] (overrides the file's seed)")->type_name("N");
   sub->add_option("--set", opts->overrides, "Override a field: path=value (YAML value), e.g. controller.k=2")
       ->allow_extra_args(false);
   sub->add_flag("--quiet", opts->quiet, "Do not print the one-line summary");
   auto viewer = std::make_shared<bool>(false);
   sub->add_flag("--viewer", *viewer, "Also write DIR/replay.html, the 3D replay page (as `tvcbf view DIR`)");
   return Command{sub, [opts, seed, seed_opt, viewer] {
-                   if (seed_opt->count() > 0) opts->seed = *seed;
+                   if (seed_opt->count() > 0) {
+                     const auto s = ParseSeed(*seed);
+                     if (!s) {
+                       std::cerr << "tvcbf run: --seed must be an integer in [0, 2^64 - 1], got " << *seed
+                                 << "\nRun 'tvcbf run --help' for more information.\n";
+                       return kExitUsage;
+                     }
+                     opts->seed = *s;
+                   }
                    const int rc = RunRunCommand(*opts);
                    if (rc != kExitOk || !*viewer) return rc;
                    try {  // after the run's outputs are written: the page is made from them

@@ -328,7 +328,11 @@ void ParseController(const json& c, sim::ControllerSpec* ctl) {
 json ParseYamlText(const std::string& text, const std::string& what) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // LoadAll, not Load: Load would silently use the first of several
+    // documents ("---" separators).
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1) throw ScenarioError(what + ": must hold one YAML document, got " + std::to_string(docs.size()));
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::Exception& e) {
     throw ScenarioError(what + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
                         std::to_string(e.mark.column + 1) + ": " + e.msg);
@@ -341,6 +345,10 @@ json ParseYamlText(const std::string& text, const std::string& what) {
 }
 
 json LoadYamlFile(const std::string& file) {
+  // A directory opens as a stream but reads as empty (it would be reported
+  // as an empty document).
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw ScenarioError(file + ": cannot read the file: it is a directory");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ScenarioError(file + ": cannot open the file");
   std::ostringstream ss;

@@ -12,13 +12,21 @@ Pose Pose::FromPositionQuaternion(const Eigen::Vector3d& p, const Eigen::Vector4
     os << "position must be finite, got [" << p.transpose() << "]";
     throw std::invalid_argument(os.str());
   }
-  const double norm = wxyz.norm();
+  // Normalised robustly: divided by the largest |entry| first, so that the
+  // norm of huge entries (e.g. 1e200) does not overflow to inf (which would
+  // make every entry 0, the identity) and that of tiny ones does not
+  // underflow. The scaled vector has norm in [1, 2]; `norm` is the true norm
+  // (inf if it overflows, which still passes the non-zero check).
+  const double scale = wxyz.cwiseAbs().maxCoeff();
+  const Eigen::Vector4d scaled = scale > 0 ? Eigen::Vector4d(wxyz / scale) : wxyz;
+  const double norm = scale * scaled.norm();
   if (!wxyz.allFinite() || !(norm > 1e-12)) {
     std::ostringstream os;
     os << "quaternion must be finite and non-zero, got [" << wxyz.transpose() << "]";
     throw std::invalid_argument(os.str());
   }
-  const Eigen::Quaterniond q(wxyz[0] / norm, wxyz[1] / norm, wxyz[2] / norm, wxyz[3] / norm);
+  const Eigen::Vector4d u = scaled / scaled.norm();
+  const Eigen::Quaterniond q(u[0], u[1], u[2], u[3]);
   return Pose(p, q.toRotationMatrix());
 }
 

@@ -1,8 +1,9 @@
 #include "tvcbf/sim/motion.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 
 namespace tvcbf::sim {
@@ -12,38 +13,56 @@ namespace {
   throw std::invalid_argument(where + "." + field + " " + what);
 }
 
+// The shortest of %.15g, %.16g, %.17g that reads back as v (so 0.1 prints
+// as 0.1, not 0.10000000000000001); nan and +-inf as nan, inf, -inf.
 std::string Str(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  if (std::isnan(v)) return "nan";
+  char buf[32];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (precision == 17 || std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
+
+// [a,b,c], as the parser shows a vector it was given.
+std::string Str(const Eigen::Vector3d& v) { return "[" + Str(v[0]) + "," + Str(v[1]) + "," + Str(v[2]) + "]"; }
+std::string Str(const Eigen::Vector4d& v) {
+  return "[" + Str(v[0]) + "," + Str(v[1]) + "," + Str(v[2]) + "," + Str(v[3]) + "]";
+}
+
+// Entry i of a list, as the parser names it: "times.2".
+std::string Entry(const std::string& list, size_t i) { return list + "." + std::to_string(i); }
 
 }  // namespace
 
 void Validate(const Motion& m, const std::string& where) {
-  if (!m.p0.allFinite()) Fail(where, "position", "must be finite");
-  if (!m.q0.allFinite() || !(m.q0.norm() > 1e-12)) Fail(where, "quaternion", "must be finite and non-zero");
-  if (!m.velocity.allFinite()) Fail(where, "velocity", "must be finite");
-  if (!m.angular_velocity.allFinite()) Fail(where, "angular_velocity", "must be finite");
+  if (!m.p0.allFinite()) Fail(where, "position", "must be finite, got " + Str(m.p0));
+  // The norm of the quaternion scaled by its largest |entry| (as
+  // Pose::FromPositionQuaternion normalises it), so huge entries do not overflow.
+  const double q_scale = m.q0.cwiseAbs().maxCoeff();
+  const double q_norm = q_scale > 0 ? q_scale * (m.q0 / q_scale).norm() : 0.0;
+  if (!m.q0.allFinite() || !(q_norm > 1e-12)) Fail(where, "quaternion", "must be finite and non-zero, got " + Str(m.q0));
+  if (!m.velocity.allFinite()) Fail(where, "velocity", "must be finite, got " + Str(m.velocity));
+  if (!m.angular_velocity.allFinite()) Fail(where, "angular_velocity", "must be finite, got " + Str(m.angular_velocity));
   if (m.type == MotionType::kWaypoints) {
     if (m.times.size() < 2) Fail(where, "times", "needs at least 2 waypoints, got " + std::to_string(m.times.size()));
     if (m.points.size() != m.times.size()) {
       Fail(where, "points", "must have one point per time (" + std::to_string(m.times.size()) + "), got " +
                                 std::to_string(m.points.size()));
     }
-    if (m.times[0] != 0) Fail(where, "times[0]", "must be 0, got " + Str(m.times[0]));
+    if (m.times[0] != 0) Fail(where, Entry("times", 0), "must be 0, got " + Str(m.times[0]));
     for (size_t i = 0; i < m.times.size(); ++i) {
-      if (!std::isfinite(m.times[i])) Fail(where, "times[" + std::to_string(i) + "]", "must be finite");
+      if (!std::isfinite(m.times[i])) Fail(where, Entry("times", i), "must be finite, got " + Str(m.times[i]));
       if (i > 0 && !(m.times[i] > m.times[i - 1])) {
-        Fail(where, "times[" + std::to_string(i) + "]",
+        Fail(where, Entry("times", i),
              "must be greater than the previous time " + Str(m.times[i - 1]) + ", got " + Str(m.times[i]));
       }
-      if (!m.points[i].allFinite()) Fail(where, "points[" + std::to_string(i) + "]", "must be finite");
+      if (!m.points[i].allFinite()) Fail(where, Entry("points", i), "must be finite, got " + Str(m.points[i]));
     }
   }
   if (m.type == MotionType::kSinusoid) {
-    if (!m.amplitude.allFinite()) Fail(where, "amplitude", "must be finite");
+    if (!m.amplitude.allFinite()) Fail(where, "amplitude", "must be finite, got " + Str(m.amplitude));
     if (!std::isfinite(m.frequency) || m.frequency < 0) Fail(where, "frequency", "must be finite and >= 0, got " + Str(m.frequency));
     if (!std::isfinite(m.phase)) Fail(where, "phase", "must be finite, got " + Str(m.phase));
   }

@@ -1,22 +1,40 @@
 #include "tvcbf/sim/scenario.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
 namespace tvcbf::sim {
 namespace {
 
+// The shortest of %.15g, %.16g, %.17g that reads back as v (so 0.1 prints
+// as 0.1, not 0.10000000000000001); nan and +-inf as nan, inf, -inf.
 std::string Str(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  if (std::isnan(v)) return "nan";
+  char buf[32];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (precision == 17 || std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+// [a,b,c], as the parser shows a vector it was given.
+std::string Str(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i > 0 ? "," : "") + Str(v[i]);
+  return s + "]";
 }
 
 [[noreturn]] void Fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument(field + " " + what);
+}
+
+// Requires every entry of `v` to be finite.
+void Finite(const Eigen::VectorXd& v, const std::string& field) {
+  if (!v.allFinite()) Fail(field, "must be finite, got " + Str(v));
 }
 
 void Positive(double v, const std::string& field) {
@@ -32,7 +50,9 @@ void ValidateArm(const Scenario& s);
 
 void Sized(const Eigen::VectorXd& v, int n, const std::string& field) {
   if (v.size() != n) Fail(field, "must have " + std::to_string(n) + " entries (one per joint), got " + std::to_string(v.size()));
-  if (!v.allFinite()) Fail(field, "must be finite");
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) Fail(field + "[" + std::to_string(i) + "]", "must be finite, got " + Str(v[i]));
+  }
 }
 
 void ValidateArm(const Scenario& s) {
@@ -72,8 +92,11 @@ void ValidateArm(const Scenario& s) {
   if (s.controller.type != ControllerType::kTvcbf && s.controller.type != ControllerType::kNone) {
     Fail("controller.type", "must be tvcbf or none for an arm, got " + ControllerName(s.controller));
   }
-  for (const Shape& sh : a.model->shapes) {
-    if (sh.type() == ShapeType::kPaddedPolygon) Fail("robot.model", "padded polygons have no FCL form for the ground truth");
+  for (size_t i = 0; i < a.model->shapes.size(); ++i) {
+    if (a.model->shapes[i].type() == ShapeType::kPaddedPolygon) {
+      Fail("robot.model", "has a padded polygon as primitives." + std::to_string(i) +
+                              ", which has no FCL form for the ground truth; use a polytope");
+    }
   }
 }
 
@@ -115,9 +138,10 @@ void Validate(const Scenario& s) {
     const ObstacleSpec& o = s.obstacles[j];
     if (o.shapes.empty()) Fail(w + ".primitives", "must list at least one primitive");
     if (!o.X_OP.empty() && o.X_OP.size() != o.shapes.size()) Fail(w + ".primitives", "poses must be given for every primitive or none");
-    for (const Shape& sh : o.shapes) {
-      if (sh.type() == ShapeType::kPaddedPolygon) {
-        Fail(w + ".primitives", "padded polygons have no FCL form for the ground truth; use a polytope");
+    for (size_t i = 0; i < o.shapes.size(); ++i) {
+      if (o.shapes[i].type() == ShapeType::kPaddedPolygon) {
+        Fail(w + ".primitives." + std::to_string(i),
+             "must not be a padded polygon (it has no FCL form for the ground truth); use a polytope");
       }
     }
     Validate(o.motion, w + ".motion");
@@ -163,9 +187,9 @@ void ValidatePlanar(const Scenario& s) {
     Fail("robot.primitives", "offsets must be given for every primitive or none");
   }
   for (size_t i = 0; i < s.robot.offsets.size(); ++i) {
-    if (!s.robot.offsets[i].allFinite()) Fail("robot.primitives." + std::to_string(i) + ".offset", "must be finite");
+    Finite(s.robot.offsets[i], "robot.primitives." + std::to_string(i) + ".offset");
   }
-  if (!s.robot.start.allFinite()) Fail("robot.start", "must be finite");
+  Finite(s.robot.start, "robot.start");
   for (int a = 0; a < 2; ++a) {
     const std::string idx = "[" + std::to_string(a) + "]";
     const double lo = s.robot.u_min[a], hi = s.robot.u_max[a];
@@ -177,15 +201,16 @@ void ValidatePlanar(const Scenario& s) {
   }
   // Reference.
   if (s.reference.type == ReferenceType::kConstant) {
-    if (!s.reference.u.allFinite()) Fail("reference.u", "must be finite");
+    Finite(s.reference.u, "reference.u");
   } else {
-    if (!s.reference.goal.allFinite()) Fail("reference.goal", "must be finite");
+    Finite(s.reference.goal, "reference.goal");
     Positive(s.reference.kp, "reference.kp");
     Positive(s.reference.goal_tolerance, "reference.goal_tolerance");
   }
-  for (const Shape& sh : s.robot.shapes) {
-    if (sh.type() == ShapeType::kPaddedPolygon) {
-      Fail("robot.primitives", "padded polygons have no FCL form for the ground truth; use a polytope");
+  for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
+    if (s.robot.shapes[i].type() == ShapeType::kPaddedPolygon) {
+      Fail("robot.primitives." + std::to_string(i),
+           "must not be a padded polygon (it has no FCL form for the ground truth); use a polytope");
     }
   }
   if (s.controller.type == ControllerType::kCircularCbf) {

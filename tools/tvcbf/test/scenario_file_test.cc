@@ -4,10 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
 #include "tvcbf/shape_json.h"
+#include "tvcbf/sim/motion.h"
 
 namespace tvcbf::tool {
 namespace {
@@ -96,7 +98,14 @@ TEST(ScenarioFile, MalformedFilesNameTheFieldAndValue) {
       {{"robot.u_min=[2, 2]"}, "robot.u_min[0] must satisfy u_min <= u_max"},
       {{"obstacles.0.motion.velocity=[1, 2]"}, "obstacles.0.motion.velocity must have 3 entries, got 2"},
       {{"obstacles.0.motion.type=teleport"}, "obstacles.0.motion.type must be one of constant_velocity, waypoints, sinusoid; got \"teleport\""},
-      {{"obstacles.0.motion.quaternion=[0, 0, 0, 0]"}, "obstacles.0.motion.quaternion must be finite and non-zero"},
+      {{"obstacles.0.motion.quaternion=[0, 0, 0, 0]"},
+       "obstacles.0.motion.quaternion must be finite and non-zero, got [0,0,0,0]"},
+      {{"robot.start=[0, .nan, 0]"}, "robot.start must be finite, got [0,nan,0]"},
+      {{"obstacles.0.motion.velocity=[-4, .inf, 0.25]"}, "obstacles.0.motion.velocity must be finite, got [-4,inf,0.25]"},
+      {{"obstacles.0.motion={type: waypoints, times: [0, 1, 1], points: [[5, 0, 0], [4, 0, 0], [3, 0, 0]]}"},
+       "obstacles.0.motion.times.2 must be greater than the previous time 1, got 1"},
+      {{"obstacles.0.primitives.1={type: padded_polygon, C: [[1, 0], [-1, 0], [0, 1], [0, -1]], d: [1, 1, 1, 1], radius: 0.1}"},
+       "obstacles.0.primitives.1 must not be a padded polygon (it has no FCL form for the ground truth); use a polytope"},
       {{"obstacles.0.primitives.0.size=[3, -0.4, 2]"}, "obstacles.0.primitives.0.size"},
       {{"obstacles.0.colour=red"}, "obstacles.0 has unknown key \"colour\""},
       {{"controller.k=-1"}, "controller.k must be finite and >= 0, got -1"},
@@ -149,6 +158,52 @@ TEST(ScenarioFile, FileErrorsStartWithTheFileName) {
   } catch (const ScenarioError& e) {
     EXPECT_EQ(std::string(e.what()), field + ": dt must be finite and > 0, got 0");
   }
+  // A directory is a read error, not an empty document.
+  try {
+    LoadScenario(dir.string(), {});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() + ": cannot read the file: it is a directory");
+  }
+}
+
+// A quaternion is normalised by its largest |entry| first: [1e200, 1e200, 0, 0]
+// (whose plain norm overflows to inf) is [1, 1, 0, 0], not the identity.
+TEST(ScenarioFile, HugeQuaternionsAreNormalisedNotLost) {
+  const Eigen::Matrix3d expected = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto primitive = [](const std::string& q) {
+    return Parse(kMinimal, {"obstacles.0.primitives.0.quaternion=" + q}).obstacles[0].X_OP[0].R_WB;
+  };
+  const auto motion = [](const std::string& q) {
+    const sim::Scenario s = Parse(kMinimal, {"obstacles.0.motion.quaternion=" + q});
+    sim::Validate(s);
+    return sim::Evaluate(s.obstacles[0].motion, 0.0).X_WO.R_WB;
+  };
+  for (const std::string q : {"[1, 1, 0, 0]", "[1e200, 1e200, 0, 0]", "[1.7e308, 1.7e308, 0, 0]", "[1e-10, 1e-10, 0, 0]"}) {
+    SCOPED_TRACE(q);
+    EXPECT_TRUE(primitive(q).isApprox(expected, 1e-15)) << primitive(q);
+    EXPECT_TRUE(motion(q).isApprox(expected, 1e-15)) << motion(q);
+  }
+  // The JSON pose reader (tvcbf scaling, robot files) shares the normalisation.
+  const Pose X = ParsePose(nlohmann::json{{"position", {0, 0, 0}}, {"quaternion", {1e200, 1e200, 0, 0}}}, "a");
+  EXPECT_TRUE(X.R_WB.isApprox(expected, 1e-15)) << X.R_WB;
+  // Zero stays an error, however it is written.
+  EXPECT_NE(ErrorOf(kMinimal, {"obstacles.0.primitives.0.quaternion=[0, 0, 0, 0]"})
+                .find("obstacles.0.primitives.0.quaternion must be finite and non-zero, got [0,0,0,0]"),
+            std::string::npos);
+}
+
+TEST(ScenarioFile, OneYamlDocumentPerFile) {
+  try {
+    ParseYamlText(std::string(kMinimal) + "---\nname: second\n", "two.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), "two.yaml: must hold one YAML document, got 2");
+  }
+  // A document start marker on its own is still one document.
+  EXPECT_EQ(Parse(std::string("---\n") + kMinimal).name, "t");
+  // An empty file holds no document: it reads as null (rejected later, as not a mapping).
+  EXPECT_TRUE(ParseYamlText("", "empty.yaml").is_null());
 }
 
 TEST(ScenarioFile, EveryShippedScenarioLoads) {

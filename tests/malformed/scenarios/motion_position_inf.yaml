@@ -1,0 +1,13 @@
+# malformed: an infinite obstacle start position
+name: motion_position_inf
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, -.inf, 0.0]
+      velocity: [-1.0, 0.0, 0.0]

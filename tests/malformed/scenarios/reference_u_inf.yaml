@@ -1,0 +1,15 @@
+# malformed: an infinite constant input
+name: reference_u_inf
+duration: 0.1
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
+obstacles:
+  - name: ball
+    primitives:
+      - {type: sphere, radius: 1.0}
+    motion:
+      position: [5.0, 0.0, 0.0]
+      velocity: [-1.0, 0.0, 0.0]
+reference:
+  u: [.inf, 0.0]
