@@ -233,6 +233,17 @@ if(TVCBF_BUILD_BENCHMARKS)
   add_executable(qp_bench bench/qp_bench.cc)
   target_link_libraries(qp_bench PRIVATE tvcbf::tvcbf benchmark::benchmark)
   target_compile_options(qp_bench PRIVATE ${TVCBF_WARNINGS})
+  # The soak run (docs/safety.md): 10^6 ticks per loop; `cmake --build build --target soak`.
+  add_executable(tvcbf_soak bench/soak.cc)
+  target_link_libraries(tvcbf_soak PRIVATE tvcbf_tool)
+  target_include_directories(tvcbf_soak PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_compile_definitions(tvcbf_soak PRIVATE TVCBF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_options(tvcbf_soak PRIVATE ${TVCBF_WARNINGS} -Wno-mismatched-new-delete)
+  add_custom_target(soak
+    COMMAND tvcbf_soak --ticks 1000000 --out ${CMAKE_BINARY_DIR}/soak.json
+    DEPENDS tvcbf_soak
+    COMMENT "soak: 10^6 control ticks of the planar and the arm loop (writes soak.json)"
+    USES_TERMINAL)
 endif()
 
 # ---------------------------------------------------------------- Python module, replay viewer, install
