@@ -1,0 +1,281 @@
+#!/usr/bin/python3
+"""Tables and figures of the Monte Carlo safety study (docs/safety.md).
+
+Usage:
+
+  scripts/safety_report.py DIR [--docs docs/safety.md] [--figures docs/figures]
+
+DIR is the output of scripts/safety_study.sh: one `tvcbf batch` directory
+per batch (batch.json + runs.jsonl), k_sweep/* and b_sweep/* below it. The
+tables replace the text between the `<!-- safety-report:begin -->` and
+`<!-- safety-report:end -->` markers of the docs file (printed to stdout when
+the file has no markers); the figures are written as
+FIGURES/safety_rates.png, safety_k_sweep.png and safety_b_sweep.png.
+Every number is read from the batch files; nothing is typed in.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BEGIN, END = "<!-- safety-report:begin -->", "<!-- safety-report:end -->"
+
+# (id, what it is, ours?) in the order of the rates table.
+RATE_ROWS = [
+    ("circles_noise_aware", "moving circles, 0.5 m noise: noise-aware TVCBF (k = 1)", True),
+    ("circles_noise_unaware", "  ablation: noise-unaware (k = 0)", False),
+    ("rectangle_tvcbf", "rectangle, 0.05 m noise: TVCBF (k = 1, b = 1)", True),
+    ("rectangle_mpc", "  baseline: MPC (White et al.)", False),
+    ("rectangle_fast_world", "rectangle at -8 m/s, world-frame sensor: TVCBF (k = 1, b = 4)", True),
+    ("rectangle_fast_ego", "rectangle at -8 m/s, egocentric sensor: TVCBF (k = 1, b = 4)", True),
+    ("rectangle_fast_plain", "  ablation: plain TVCBF (k = 0, b = 0)", False),
+    ("rectangle_fast_circular", "  baseline: circular CBF", False),
+    ("fr3_board_top", "FR3, board from above: TVCBF (k = 3, b = 2.5)", True),
+    ("fr3_board_top_plain", "  ablation: plain (k = 0, b = 0)", False),
+    ("fr3_board_behind", "FR3, board from behind: TVCBF (k = 3, b = 2.5)", True),
+    ("fr3_board_behind_plain", "  ablation: plain (k = 0, b = 0)", False),
+    ("fr3_two_boxes", "FR3, two boxes: TVCBF (k = 3, b = 1)", True),
+    ("fr3_two_boxes_plain", "  ablation: plain (k = 0, b = 0)", False),
+]
+K_VALUES = ["0", "0.5", "1", "1.5", "2", "2.5", "3"]
+NOISE = ["0.5", "1.0"]
+B_VALUES = ["0", "1", "2", "3", "4", "6"]
+RHOS = ["1e6", "1"]
+
+
+def load(d):
+    with open(os.path.join(d, "batch.json")) as f:
+        b = json.load(f)
+    runs = []
+    with open(os.path.join(d, "runs.jsonl")) as f:
+        for line in f:
+            if line.strip():
+                runs.append(json.loads(line))
+    return b, runs
+
+
+def wilson(k, n, z=1.96):
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (0.0 if k == 0 else max(0.0, c - h), 1.0 if k == n else min(1.0, c + h))
+
+
+def prob_k(k, dof):
+    """P(chi-square with dof degrees of freedom <= k^2): Prob_k of the paper."""
+    x = k * k / 2
+    if dof == 2:
+        return 1 - math.exp(-x)
+    if dof == 3:
+        return math.erf(k / math.sqrt(2)) - math.sqrt(2 / math.pi) * k * math.exp(-x)
+    raise ValueError(dof)
+
+
+def pct(x, digits=1):
+    return "-" if x is None else f"{100 * x:.{digits}f} %"
+
+
+def ci(pair, digits=1):
+    return f"[{100 * pair[0]:.{digits}f}, {100 * pair[1]:.{digits}f}] %"
+
+
+def mean(xs):
+    xs = [x for x in xs if x is not None]
+    return sum(xs) / len(xs) if xs else None
+
+
+def rates_table(root, suffix, title):
+    lines = [f"**{title}**", "",
+             "| scenario | seeds | collisions | collision rate (95 % CI) | runs with h_true < 0 (95 % CI) | "
+             "min distance p01 / median (m) | relaxed ticks |",
+             "|---|---|---|---|---|---|---|"]
+    rows = []
+    for rid, what, ours in RATE_ROWS:
+        d = os.path.join(root, rid + suffix)
+        if not os.path.exists(os.path.join(d, "batch.json")):
+            continue
+        b, runs = load(d)
+        q = b["quantiles"]["min_distance"]
+        name = f"`{rid}`" + ("" if ours else "")
+        lines.append(f"| {what.strip()} ({name}) | {b['runs']} | {b['collisions']} | {pct(b['collision_rate'])} "
+                     f"{ci(b['collision_rate_ci95'])} | {b['unsafe_runs']} {ci(b['unsafe_rate_ci95'])} | "
+                     f"{q['p01']:.3f} / {q['median']:.3f} | {pct(b['relaxed_tick_fraction_mean'], 2)} |")
+        rows.append((rid, what, ours, b))
+    return lines, rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dir")
+    ap.add_argument("--docs", default=os.path.join(ROOT, "docs", "safety.md"))
+    ap.add_argument("--figures", default=os.path.join(ROOT, "docs", "figures"))
+    a = ap.parse_args()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(a.figures, exist_ok=True)
+    out = []
+
+    # ------------------------------------------------------------ rates
+    out.append("### Collision rates")
+    out.append("")
+    lines, rows = rates_table(a.dir, "", "Kinematic plants (planar single integrator; FR3 kinematic plant)")
+    out += lines + [""]
+    lines_m, rows_m = rates_table(a.dir, "_mujoco", "FR3 on the MuJoCo plant")
+    if rows_m:
+        out += lines_m + [""]
+    if rows:
+        fig, ax = plt.subplots(figsize=(9, 0.35 * (len(rows) + len(rows_m)) + 1.2))
+        labels, lo, hi, val, colours = [], [], [], [], []
+        for (rid, what, ours, b), tag in [(r, "") for r in rows] + [(r, " [MuJoCo]") for r in rows_m]:
+            labels.append(rid + tag)
+            val.append(100 * b["collision_rate"])
+            lo.append(100 * (b["collision_rate"] - b["collision_rate_ci95"][0]))
+            hi.append(100 * (b["collision_rate_ci95"][1] - b["collision_rate"]))
+            colours.append("tab:blue" if ours else "tab:orange")
+        y = range(len(labels))
+        ax.barh(y, val, xerr=[lo, hi], color=colours, capsize=3)
+        ax.set_yticks(list(y))
+        ax.set_yticklabels(labels, fontsize=8)
+        ax.invert_yaxis()
+        ax.set_xlabel("collision rate (%), 95 % Wilson interval")
+        ax.set_title("Collision rate per scenario (blue: ours, orange: ablation / baseline)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.figures, "safety_rates.png"), dpi=110)
+        plt.close(fig)
+        out.append("![collision rates](figures/safety_rates.png)")
+        out.append("")
+
+    # ------------------------------------------------------------ k sweep + Prob_k
+    ks = {}
+    for std in NOISE:
+        for k in K_VALUES:
+            d = os.path.join(a.dir, "k_sweep", f"noise{std}_k{k}")
+            if os.path.exists(os.path.join(d, "batch.json")):
+                ks[(std, k)] = load(d)
+    if ks:
+        out.append("### k against noise (moving circles, `circles_noise_aware`)")
+        out.append("")
+        out.append("| noise std (m) | k | Prob_k (chi-square, 2 dof) | coverage of S_k | collision rate (95 % CI) | "
+                   "runs with h_true < 0 (95 % CI) | ticks with h_true >= 0 | max \\|dy\\| mean (m) | "
+                   "per-tick bound holds | per-run bound holds |")
+        out.append("|---|---|---|---|---|---|---|---|---|---|")
+        for (std, k), (b, runs) in sorted(ks.items(), key=lambda x: (float(x[0][0]), float(x[0][1]))):
+            p = prob_k(float(k), 2)
+            safe_tick = 1 - b["unsafe_tick_fraction_mean"]
+            safe_run = 1 - b["unsafe_rate"]
+            safe_run_hi = 1 - b["unsafe_rate_ci95"][0]
+            dy = mean([r["max_abs_y"] for r in runs])
+            cov = b["mahalanobis_coverage_mean"]
+            out.append(f"| {std} | {k} | {p:.3f} | {'-' if cov is None else f'{cov:.3f}'} | "
+                       f"{pct(b['collision_rate'])} {ci(b['collision_rate_ci95'])} | {pct(b['unsafe_rate'])} "
+                       f"{ci(b['unsafe_rate_ci95'])} | {safe_tick:.5f} | {dy:.3f} | "
+                       f"{'yes' if safe_tick >= p else 'NO'} | {'yes' if safe_run_hi >= p else 'NO'} |")
+        out.append("")
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+        for std, marker in zip(NOISE, ["o", "s"]):
+            kk = [float(k) for k in K_VALUES if (std, k) in ks]
+            if not kk:
+                continue
+            bs = [ks[(std, k)][0] for k in K_VALUES if (std, k) in ks]
+            rs = [ks[(std, k)][1] for k in K_VALUES if (std, k) in ks]
+            axs[0].errorbar(kk, [100 * b["unsafe_rate"] for b in bs],
+                            yerr=[[100 * (b["unsafe_rate"] - b["unsafe_rate_ci95"][0]) for b in bs],
+                                  [100 * (b["unsafe_rate_ci95"][1] - b["unsafe_rate"]) for b in bs]],
+                            marker=marker, capsize=3, label=f"runs with h_true < 0, noise {std} m")
+            axs[0].errorbar(kk, [100 * b["collision_rate"] for b in bs],
+                            yerr=[[100 * (b["collision_rate"] - b["collision_rate_ci95"][0]) for b in bs],
+                                  [100 * (b["collision_rate_ci95"][1] - b["collision_rate"]) for b in bs]],
+                            marker=marker, capsize=3, linestyle="--", label=f"collisions, noise {std} m")
+            axs[1].plot(kk, [mean([r["max_abs_y"] for r in runs]) for runs in rs], marker=marker,
+                        label=f"noise {std} m")
+        kf = [i / 20 for i in range(61)]
+        ax2 = axs[0].twinx()
+        ax2.plot(kf, [100 * (1 - prob_k(k, 2)) for k in kf], color="grey", linestyle=":",
+                 label="1 - Prob_k (bound on the unsafe rate)")
+        ax2.set_ylabel("1 - Prob_k (%)", color="grey")
+        ax2.legend(loc="upper center", fontsize=7)
+        axs[0].set_xlabel("k")
+        axs[0].set_ylabel("rate over 1000 seeds (%)")
+        axs[0].legend(fontsize=7)
+        axs[0].set_title("Safety against k")
+        axs[1].set_xlabel("k")
+        axs[1].set_ylabel("mean max |dy| (m)")
+        axs[1].set_title("Conservativeness against k")
+        axs[1].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.figures, "safety_k_sweep.png"), dpi=110)
+        plt.close(fig)
+        out.append("![k sweep](figures/safety_k_sweep.png)")
+        out.append("")
+
+    # ------------------------------------------------------------ b sweep
+    bsw = {}
+    for rho in RHOS:
+        for bv in B_VALUES:
+            d = os.path.join(a.dir, "b_sweep", f"rho{rho}_b{bv}")
+            if os.path.exists(os.path.join(d, "batch.json")):
+                bsw[(rho, bv)] = load(d)
+    if bsw:
+        out.append("### b against the input limits (rectangle at -8 m/s, |u| <= 1, `rectangle_fast_world`)")
+        out.append("")
+        out.append("| rho | b | collision rate (95 % CI) | runs with h_true < 0 | relaxed ticks | "
+                   "goal reached | time to goal mean (s) | max \\|dy\\| mean (m) | min distance median (m) |")
+        out.append("|---|---|---|---|---|---|---|---|---|")
+        for (rho, bv), (b, runs) in sorted(bsw.items(), key=lambda x: (-float(x[0][0]), float(x[0][1]))):
+            ttg = mean([r["time_to_goal"] for r in runs])
+            dy = mean([r["max_abs_y"] for r in runs])
+            out.append(f"| {rho} | {bv} | {pct(b['collision_rate'])} {ci(b['collision_rate_ci95'])} | "
+                       f"{pct(b['unsafe_rate'])} | {pct(b['relaxed_tick_fraction_mean'], 2)} | "
+                       f"{pct(b['goal_reached_rate'])} | {'-' if ttg is None else f'{ttg:.2f}'} | {dy:.3f} | "
+                       f"{b['quantiles']['min_distance']['median']:.3f} |")
+        out.append("")
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+        for rho, marker in zip(RHOS, ["o", "s"]):
+            bb = [float(v) for v in B_VALUES if (rho, v) in bsw]
+            if not bb:
+                continue
+            bs = [bsw[(rho, v)][0] for v in B_VALUES if (rho, v) in bsw]
+            rs = [bsw[(rho, v)][1] for v in B_VALUES if (rho, v) in bsw]
+            axs[0].errorbar(bb, [100 * b["collision_rate"] for b in bs],
+                            yerr=[[100 * (b["collision_rate"] - b["collision_rate_ci95"][0]) for b in bs],
+                                  [100 * (b["collision_rate_ci95"][1] - b["collision_rate"]) for b in bs]],
+                            marker=marker, capsize=3, label=f"rho = {rho}")
+            axs[1].plot(bb, [mean([r["max_abs_y"] for r in runs]) for runs in rs], marker=marker,
+                        label=f"max |dy|, rho = {rho}")
+        axs[0].set_xlabel("b")
+        axs[0].set_ylabel("collision rate (%), 95 % CI")
+        axs[0].set_title("Safety against b")
+        axs[0].legend(fontsize=7)
+        axs[1].set_xlabel("b")
+        axs[1].set_ylabel("mean max |dy| (m)")
+        axs[1].set_title("Conservativeness against b")
+        axs[1].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.figures, "safety_b_sweep.png"), dpi=110)
+        plt.close(fig)
+        out.append("![b sweep](figures/safety_b_sweep.png)")
+        out.append("")
+
+    text = "\n".join(out)
+    if os.path.exists(a.docs):
+        with open(a.docs) as f:
+            doc = f.read()
+        if BEGIN in doc and END in doc:
+            head, rest = doc.split(BEGIN, 1)
+            _, tail = rest.split(END, 1)
+            with open(a.docs, "w") as f:
+                f.write(head + BEGIN + "\n" + text + "\n" + END + tail)
+            print(f"safety_report.py: wrote {a.docs} and the figures in {a.figures}")
+            return 0
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
