@@ -41,7 +41,7 @@ RATE_ROWS = [
     ("fr3_two_boxes_plain", "  ablation: plain (k = 0, b = 0)", False),
 ]
 K_VALUES = ["0", "0.5", "1", "1.5", "2", "2.5", "3"]
-NOISE = ["0.5", "1.0"]
+NOISE = ["0.5", "1.0", "3.0"]
 B_VALUES = ["0", "1", "2", "3", "4", "6"]
 RHOS = ["1e6", "1"]
 
@@ -89,11 +89,28 @@ def mean(xs):
     return sum(xs) / len(xs) if xs else None
 
 
+def scenario_k_and_dof(d):
+    """The controller's k and the position dimension (2 planar, 3 arm) from DIR/scenario.yaml."""
+    k, dof, section = 0.0, 2, None
+    with open(os.path.join(d, "scenario.yaml")) as f:
+        for line in f:
+            if line and not line[0].isspace():
+                section = line.split(":")[0]
+                if section == "robot":
+                    pass
+            stripped = line.strip()
+            if section == "controller" and stripped.startswith("k:"):
+                k = float(stripped.split(":", 1)[1])
+            if section == "robot" and stripped.replace('"', "") == "type: arm":
+                dof = 3
+    return k, dof
+
+
 def rates_table(root, suffix, title):
     lines = [f"**{title}**", "",
              "| scenario | seeds | collisions | collision rate (95 % CI) | runs with h_true < 0 (95 % CI) | "
-             "min distance p01 / median (m) | relaxed ticks |",
-             "|---|---|---|---|---|---|---|"]
+             "min distance p01 / median (m) | relaxed ticks | coverage of S_k / Prob_k |",
+             "|---|---|---|---|---|---|---|---|"]
     rows = []
     for rid, what, ours in RATE_ROWS:
         d = os.path.join(root, rid + suffix)
@@ -101,10 +118,13 @@ def rates_table(root, suffix, title):
             continue
         b, runs = load(d)
         q = b["quantiles"]["min_distance"]
-        name = f"`{rid}`" + ("" if ours else "")
+        name = f"`{rid}`"
+        k, dof = scenario_k_and_dof(d)
+        cov = b["mahalanobis_coverage_mean"]
+        cov_text = "-" if cov is None or k == 0 else f"{cov:.3f} / {prob_k(k, dof):.3f}"
         lines.append(f"| {what.strip()} ({name}) | {b['runs']} | {b['collisions']} | {pct(b['collision_rate'])} "
                      f"{ci(b['collision_rate_ci95'])} | {b['unsafe_runs']} {ci(b['unsafe_rate_ci95'])} | "
-                     f"{q['p01']:.3f} / {q['median']:.3f} | {pct(b['relaxed_tick_fraction_mean'], 2)} |")
+                     f"{q['p01']:.3f} / {q['median']:.3f} | {pct(b['relaxed_tick_fraction_mean'], 2)} | {cov_text} |")
         rows.append((rid, what, ours, b))
     return lines, rows
 
@@ -178,7 +198,7 @@ def main():
                        f"{'yes' if safe_tick >= p else 'NO'} | {'yes' if safe_run_hi >= p else 'NO'} |")
         out.append("")
         fig, axs = plt.subplots(1, 2, figsize=(11, 4))
-        for std, marker in zip(NOISE, ["o", "s"]):
+        for std, marker in zip(NOISE, ["o", "s", "^"]):
             kk = [float(k) for k in K_VALUES if (std, k) in ks]
             if not kk:
                 continue

@@ -54,8 +54,8 @@ if [ "$report_only" = 0 ]; then
   for s in fr3_board_top fr3_board_top_plain fr3_board_behind fr3_board_behind_plain fr3_two_boxes fr3_two_boxes_plain; do
     batch "${s}_mujoco" "$s" "$mujoco_seeds" plant=mujoco
   done
-  # 2. k against noise: the moving circles with 0.5 m and 1.0 m noise.
-  for std in 0.5 1.0; do
+  # 2. k against noise: the moving circles with 0.5 m (the paper's), 1.0 m and 3.0 m noise.
+  for std in 0.5 1.0 3.0; do
     for k in 0 0.5 1 1.5 2 2.5 3; do
       batch "k_sweep/noise${std}_k${k}" circles_noise_aware "$seeds" "sensor.noise_std=$std" "controller.k=$k"
     done
