@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages tvcbf builds, tests and runs with.
 set -euo pipefail
 PACKAGES=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config clang libclang-rt-14-dev
   libeigen3-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
   liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev libmujoco-dev

@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
-# Builds tvcbf and runs every test. Usage: scripts/test.sh [release|sanitize|all] (default all:
-# the release build, then the AddressSanitizer + UndefinedBehaviorSanitizer build).
+# Builds tvcbf and runs every test. Usage: scripts/test.sh [release|sanitize|fuzz|all] (default all:
+# the release build, then the AddressSanitizer + UndefinedBehaviorSanitizer build, then the
+# libFuzzer targets for TVCBF_FUZZ_SECONDS each, scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kinds="${1:-all}"
-[ "$kinds" = all ] && kinds="release sanitize"
+[ "$kinds" = all ] && kinds="release sanitize fuzz"
 jobs="${TVCBF_JOBS:-$(nproc)}"
 for kind in $kinds; do
+  if [ "$kind" = fuzz ]; then
+    bash scripts/fuzz.sh
+    continue
+  fi
   bash scripts/build.sh "$kind"
   dir=build; [ "$kind" = sanitize ] && dir=build-asan
   echo "== tests ($kind)"

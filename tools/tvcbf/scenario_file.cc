@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "tvcbf/robot_file.h"
@@ -25,6 +26,20 @@ std::string At(const std::string& path, size_t i) { return path + "." + std::to_
 [[noreturn]] void Fail(const std::string& path, const std::string& what) { throw JsonInputError(path + " " + what); }
 
 // ------------------------------------------------------------------ YAML -> JSON
+
+// Parses without building anything (to count a text's documents).
+class NoEvents final : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 
 json ScalarToJson(const YAML::Node& n) {
   const std::string& s = n.Scalar();
@@ -54,15 +69,23 @@ json ScalarToJson(const YAML::Node& n) {
   return s;
 }
 
-json ToJson(const YAML::Node& n, int depth) {
+// YAML aliases can make a few hundred bytes expand to 10^8 nodes (an
+// "alias bomb"); a scenario has a few hundred, so the conversion stops at
+// this many.
+constexpr long kMaxYamlNodes = 1000000;
+
+json ToJson(const YAML::Node& n, int depth, long* budget) {
   if (depth > 64) throw ScenarioError("nesting deeper than 64 levels");
+  if (--*budget < 0) {
+    throw ScenarioError("expands to more than " + std::to_string(kMaxYamlNodes) + " nodes (YAML aliases?)");
+  }
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined: return nullptr;
     case YAML::NodeType::Scalar: return ScalarToJson(n);
     case YAML::NodeType::Sequence: {
       json a = json::array();
-      for (const auto& e : n) a.push_back(ToJson(e, depth + 1));
+      for (const auto& e : n) a.push_back(ToJson(e, depth + 1, budget));
       return a;
     }
     case YAML::NodeType::Map: {
@@ -73,7 +96,7 @@ json ToJson(const YAML::Node& n, int depth) {
         if (o.contains(key)) {
           throw ScenarioError("duplicate key \"" + key + "\" (line " + std::to_string(kv.first.Mark().line + 1) + ")");
         }
-        o[key] = ToJson(kv.second, depth + 1);
+        o[key] = ToJson(kv.second, depth + 1, budget);
       }
       return o;
     }
@@ -328,17 +351,24 @@ void ParseController(const json& c, sim::ControllerSpec* ctl) {
 json ParseYamlText(const std::string& text, const std::string& what) {
   YAML::Node root;
   try {
-    // LoadAll, not Load: Load would silently use the first of several
-    // documents ("---" separators).
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1) throw ScenarioError(what + ": must hold one YAML document, got " + std::to_string(docs.size()));
-    if (!docs.empty()) root = docs.front();
+    // Load alone would silently use the first of several documents ("---"
+    // separators), so the documents are counted first, stopping at two:
+    // yaml-cpp 0.7's LoadAll never returns on some inputs (a lone ",",
+    // yaml-cpp issue 1040), it keeps producing empty documents.
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    NoEvents none;
+    int documents = 0;
+    while (documents < 2 && parser.HandleNextDocument(none)) ++documents;
+    if (documents > 1) throw ScenarioError(what + ": must hold one YAML document, got more than one");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(what + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
                         std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   try {
-    return ToJson(root, 0);
+    long budget = kMaxYamlNodes;
+    return ToJson(root, 0, &budget);
   } catch (const ScenarioError& e) {
     throw ScenarioError(what + ": " + e.what());
   }

@@ -460,7 +460,10 @@ class Ipm {
       if (!std::isfinite(gap) || !std::isfinite(pres) || !std::isfinite(dres) || !std::isfinite(alpha)) {
         return ScalingStatus::kNumericalError;
       }
-      if (pres <= pfeas_tol && dres <= dfeas_tol && gap <= tol * std::max(std::abs(alpha), 1e-3)) {
+      // alpha > 0: the origins are distinct here (ComputeScaling handles
+      // coincident ones), so alpha* > 0; a non-positive iterate (possible
+      // within the absolute gap floor when alpha* << 1e-3) is not an answer.
+      if (pres <= pfeas_tol && dres <= dfeas_tol && gap <= tol * std::max(std::abs(alpha), 1e-3) && alpha > 0) {
         return ScalingStatus::kSolved;
       }
       if (it == settings.max_iterations) break;

@@ -66,14 +66,18 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const 
     internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
   }
   r.p_W += X_WA.p_WB;
-  if (!std::isfinite(r.alpha) || !r.p_W.allFinite() || !r.n_W.allFinite()) {
+  if (settings.compute_gradients) FillScalingGradients(X_WA, X_WB, r);
+  // The gradients can overflow on their own (p* - r_A near the largest double).
+  if (!std::isfinite(r.alpha) || !r.p_W.allFinite() || !r.n_W.allFinite() || !r.grad_A.allFinite() ||
+      !r.grad_B.allFinite()) {
     r.status = ScalingStatus::kNumericalError;
     r.alpha = 0;
     r.p_W = X_WA.p_WB;
     r.n_W.setZero();
+    r.grad_A.setZero();
+    r.grad_B.setZero();
     return r;
   }
-  if (settings.compute_gradients) FillScalingGradients(X_WA, X_WB, r);
   return r;
 }
 

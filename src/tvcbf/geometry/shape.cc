@@ -217,6 +217,14 @@ void Shape::FinishPolytope() {
   }
   bounding_radius_ = 0;
   for (const auto& v : vertices_) bounding_radius_ = std::max(bounding_radius_, v.norm());
+  // Offsets near the largest double overflow the vertex computation (no
+  // vertex, or an infinite one); Support() needs the vertices.
+  if (vertices_.size() < 4 || !std::isfinite(bounding_radius_)) {
+    std::ostringstream os;
+    os << "must give at least 4 finite vertices (offsets too large?), got " << vertices_.size()
+       << " with bounding radius " << bounding_radius_;
+    Fail("polytope", "b", os.str());
+  }
 }
 
 Shape Shape::PaddedPolygon(const Eigen::MatrixXd& C, const Eigen::VectorXd& d, double radius) {
@@ -292,6 +300,12 @@ void Shape::FinishPolygon() {
   bounding_radius_ = 0;
   for (const auto& v : vertices_) bounding_radius_ = std::max(bounding_radius_, v.norm());
   bounding_radius_ += radius_;
+  if (vertices_.size() < 3 || !std::isfinite(bounding_radius_)) {  // as for polytopes
+    std::ostringstream os;
+    os << "must give at least 3 finite vertices (offsets or radius too large?), got " << vertices_.size()
+       << " with bounding radius " << bounding_radius_;
+    Fail("padded_polygon", "d", os.str());
+  }
 }
 
 Eigen::Vector3d Shape::Support(const Eigen::Vector3d& n) const {

@@ -198,12 +198,35 @@ TEST(ScenarioFile, OneYamlDocumentPerFile) {
     ParseYamlText(std::string(kMinimal) + "---\nname: second\n", "two.yaml");
     FAIL();
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), "two.yaml: must hold one YAML document, got 2");
+    EXPECT_EQ(std::string(e.what()), "two.yaml: must hold one YAML document, got more than one");
   }
   // A document start marker on its own is still one document.
   EXPECT_EQ(Parse(std::string("---\n") + kMinimal).name, "t");
   // An empty file holds no document: it reads as null (rejected later, as not a mapping).
   EXPECT_TRUE(ParseYamlText("", "empty.yaml").is_null());
+  // A lone comma made yaml-cpp 0.7's LoadAll produce empty documents until
+  // memory ran out (found by fuzz_scenario_loader); now it is an error.
+  EXPECT_THROW(ParseYamlText(",", "comma.yaml"), ScenarioError);
+}
+
+TEST(ScenarioFile, AliasBombIsBounded) {
+  // 10 levels of 10 aliases: 10^10 nodes when expanded (found by fuzz_scenario_loader).
+  std::string text = "a0: &a0 [1,1,1,1,1,1,1,1,1,1]\n";
+  for (int i = 1; i < 10; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p;
+    for (int j = 1; j < 10; ++j) text += "," + p;
+    text += "]\n";
+  }
+  try {
+    ParseYamlText(text, "bomb.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), "bomb.yaml: expands to more than 1000000 nodes (YAML aliases?)");
+  }
+  // Aliases within the budget are expanded.
+  const nlohmann::json j = ParseYamlText("a: &x [1, 2]\nb: *x\n", "ok.yaml");
+  EXPECT_EQ(j["b"], nlohmann::json::array({1, 2}));
 }
 
 TEST(ScenarioFile, EveryShippedScenarioLoads) {

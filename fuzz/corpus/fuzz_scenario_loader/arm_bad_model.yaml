@@ -1,0 +1,3 @@
+name: arm
+robot: {type: arm, model: ../models/fr3/fr3.urdf, qbar: 0}
+estimator: {type: truth}

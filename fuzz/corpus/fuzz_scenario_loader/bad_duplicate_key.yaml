@@ -1,0 +1,3 @@
+name: a
+name: b
+robot: {primitives: [{type: sphere, radius: 1}]}

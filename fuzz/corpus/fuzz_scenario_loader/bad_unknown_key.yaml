@@ -1,0 +1,2 @@
+name: typo
+robot: {primitives: [{type: sphere, radus: 1}]}

@@ -1,0 +1,4 @@
+name: minimal
+robot:
+  primitives:
+    - {type: sphere, radius: 0.5}
