@@ -164,7 +164,10 @@ def main():
         ax.set_yticklabels(labels, fontsize=8)
         ax.invert_yaxis()
         ax.set_xlabel("collision rate (%), 95 % Wilson interval")
-        ax.set_title("Collision rate per scenario (blue: ours, orange: ablation / baseline)")
+        title = "Collision rate per scenario (blue: ours, orange: ablation / baseline)"
+        if all(b["collisions"] == 0 for _, _, _, b in rows + rows_m):
+            title += "\nno run collided: the whiskers are the 95 % upper bounds"
+        ax.set_title(title, fontsize=10)
         fig.tight_layout()
         fig.savefig(os.path.join(a.figures, "safety_rates.png"), dpi=110)
         plt.close(fig)
@@ -215,15 +218,14 @@ def main():
             axs[1].plot(kk, [mean([r["max_abs_y"] for r in runs]) for runs in rs], marker=marker,
                         label=f"noise {std} m")
         kf = [i / 20 for i in range(61)]
-        ax2 = axs[0].twinx()
-        ax2.plot(kf, [100 * (1 - prob_k(k, 2)) for k in kf], color="grey", linestyle=":",
-                 label="1 - Prob_k (bound on the unsafe rate)")
-        ax2.set_ylabel("1 - Prob_k (%)", color="grey")
-        ax2.legend(loc="upper center", fontsize=7)
+        top = max([100 * b["unsafe_rate_ci95"][1] for b, _ in ks.values()] + [1.0]) * 1.25
+        axs[0].plot(kf, [100 * (1 - prob_k(k, 2)) for k in kf], color="grey", linestyle=":",
+                    label="1 - Prob_k (the paper's bound on the unsafe rate)")
+        axs[0].set_ylim(-0.02 * top, top)
         axs[0].set_xlabel("k")
         axs[0].set_ylabel("rate over 1000 seeds (%)")
-        axs[0].legend(fontsize=7)
-        axs[0].set_title("Safety against k")
+        axs[0].legend(fontsize=6, loc="upper right")
+        axs[0].set_title("Safety against k (the bound runs off the top for k < 2)")
         axs[1].set_xlabel("k")
         axs[1].set_ylabel("mean max |dy| (m)")
         axs[1].set_title("Conservativeness against k")
