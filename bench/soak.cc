@@ -5,8 +5,10 @@
 // Each loop runs N control ticks (default 10^6) of sensor -> estimator ->
 // TVCBF-QP -> plant against an obstacle that keeps coming back (a sinusoid),
 // with sensor faults on (1 % outliers of 10 sigma under the Mahalanobis gate,
-// a 0.5 s dropout every 100 s). It checks, over the whole run:
-//   - no heap allocation in the tick loop (operator new is counted),
+// a 0.5 s dropout every 100 s; the loop injects them itself, no delay). It
+// checks, over the whole run:
+//   - no heap allocation in the tick loop (operator new and, outside the
+//     sanitizers, malloc and its relatives: tests/alloc_hooks.h),
 //   - every command and barrier value finite, every command inside U,
 //   - no drift of the controller's step time: the median of the last window
 //     of 10^5 ticks is within 25 % (+ 0.5 us) of the first window's,
@@ -73,7 +75,8 @@ void Finish(Result* r, const std::vector<float>& us) {
   r->drift_ok = last <= 1.25 * first + 0.5;
 }
 
-bool Within(const Eigen::VectorXd& u, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+template <typename U>
+bool Within(const Eigen::MatrixBase<U>& u, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
   return ((u.array() >= lo.array() - 1e-9) && (u.array() <= hi.array() + 1e-9)).all();
 }
 
@@ -132,12 +135,12 @@ Result Planar(const std::string& source, long ticks) {
     r.min_h_true = std::min(r.min_h_true, h_true);
     // Sensor with faults; a 0.5 s dropout every 100 s.
     const Eigen::Vector3d outlier = faults.Outlier(true);
-    r.measurements.outliers += outlier.squaredNorm() > 0;
     const Eigen::Vector3d z = truth.X_WO.p_WB + Eigen::Vector3d(sig * normal(rng), sig * normal(rng), 0) + outlier;
     ++r.measurements.taken;
     if (std::fmod(t, 100.0) >= 50.0 && std::fmod(t, 100.0) < 50.5) {
       ++r.measurements.dropped;
     } else {
+      r.measurements.outliers += outlier.squaredNorm() > 0;  // delivered outliers, as in the arm loop
       r.measurements.Count(kf.Update(t, z));
     }
     // Estimate one tick ahead.

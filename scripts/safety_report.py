@@ -192,13 +192,14 @@ def main():
             p = prob_k(float(k), 2)
             safe_tick = 1 - b["unsafe_tick_fraction_mean"]
             safe_run = 1 - b["unsafe_rate"]
-            safe_run_hi = 1 - b["unsafe_rate_ci95"][0]
+            safe_run_lo, safe_run_hi = 1 - b["unsafe_rate_ci95"][1], 1 - b["unsafe_rate_ci95"][0]
+            run_verdict = "yes" if safe_run_lo >= p else ("NO" if safe_run_hi < p else "inconclusive")
             dy = mean([r["max_abs_y"] for r in runs])
             cov = b["mahalanobis_coverage_mean"]
             out.append(f"| {std} | {k} | {p:.3f} | {'-' if cov is None else f'{cov:.3f}'} | "
                        f"{pct(b['collision_rate'])} {ci(b['collision_rate_ci95'])} | {pct(b['unsafe_rate'])} "
                        f"{ci(b['unsafe_rate_ci95'])} | {safe_tick:.5f} | {dy:.3f} | "
-                       f"{'yes' if safe_tick >= p else 'NO'} | {'yes' if safe_run_hi >= p else 'NO'} |")
+                       f"{'yes' if safe_tick >= p else 'NO'} | {run_verdict} |")
         out.append("")
         fig, axs = plt.subplots(1, 2, figsize=(11, 4))
         for std, marker in zip(NOISE, ["o", "s", "^"]):

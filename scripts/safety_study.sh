@@ -7,7 +7,7 @@
 #
 # Defaults: N = 1000, M = 1000, T = all CPUs, DIR = out/safety. Needs a built
 # tool (bash scripts/build.sh release; TVCBF=path overrides build/tvcbf).
-# On a 2-core machine the whole study takes about 25 minutes.
+# Measured on a 2-core VM with --threads 1: about 35 minutes (the MPC batch alone ~9 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds=1000 mujoco_seeds=1000 threads="$(nproc)" out=out/safety report_only=0

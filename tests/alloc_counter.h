@@ -3,7 +3,10 @@
 // plus the counter's self-check, which every test binary that includes this
 // header runs (so a zero count elsewhere cannot come from a broken counter).
 
+#include <cstdlib>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include <gtest/gtest.h>
 
@@ -16,4 +19,18 @@ TEST(AllocationCounter, CountsHeapAllocations) {
   g_counting = false;
   delete v;
   EXPECT_GE(g_allocations.load(), 1);
+#ifdef TVCBF_ALLOC_HOOKS_COUNT_MALLOC
+  // Eigen's heap storage (std::malloc) is counted as well.
+  g_allocations = 0;
+  g_counting = true;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(1000);
+  g_counting = false;
+  EXPECT_GE(g_allocations.load(), 1) << x.size();
+  g_allocations = 0;
+  g_counting = true;
+  void* raw = std::malloc(64);
+  g_counting = false;
+  std::free(raw);
+  EXPECT_EQ(g_allocations.load(), 1);
+#endif
 }

@@ -71,13 +71,22 @@ json ScalarToJson(const YAML::Node& n) {
 
 // YAML aliases can make a few hundred bytes expand to 10^8 nodes (an
 // "alias bomb"); a scenario has a few hundred, so the conversion stops at
-// this many.
+// this many nodes, or at this many bytes of scalar text (a long scalar
+// aliased many times).
 constexpr long kMaxYamlNodes = 1000000;
+constexpr long kMaxYamlBytes = 64L << 20;
 
-json ToJson(const YAML::Node& n, int depth, long* budget) {
+struct YamlBudget {
+  long nodes = kMaxYamlNodes, bytes = kMaxYamlBytes;
+};
+
+json ToJson(const YAML::Node& n, int depth, YamlBudget* budget) {
   if (depth > 64) throw ScenarioError("nesting deeper than 64 levels");
-  if (--*budget < 0) {
+  if (--budget->nodes < 0) {
     throw ScenarioError("expands to more than " + std::to_string(kMaxYamlNodes) + " nodes (YAML aliases?)");
+  }
+  if (n.IsScalar() && (budget->bytes -= static_cast<long>(n.Scalar().size())) < 0) {
+    throw ScenarioError("expands to more than " + std::to_string(kMaxYamlBytes) + " bytes of text (YAML aliases?)");
   }
   switch (n.Type()) {
     case YAML::NodeType::Null:
@@ -360,14 +369,21 @@ json ParseYamlText(const std::string& text, const std::string& what) {
     NoEvents none;
     int documents = 0;
     while (documents < 2 && parser.HandleNextDocument(none)) ++documents;
-    if (documents > 1) throw ScenarioError(what + ": must hold one YAML document, got more than one");
+    if (documents > 1) {
+      // Without a document marker a second document is yaml-cpp failing to
+      // make progress on malformed text (e.g. a lone ","), not a second document.
+      if (text.find("---") == std::string::npos && text.find("...") == std::string::npos) {
+        throw ScenarioError(what + ": YAML syntax error: not a valid YAML document");
+      }
+      throw ScenarioError(what + ": must hold one YAML document, got more than one");
+    }
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(what + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
                         std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   try {
-    long budget = kMaxYamlNodes;
+    YamlBudget budget;
     return ToJson(root, 0, &budget);
   } catch (const ScenarioError& e) {
     throw ScenarioError(what + ": " + e.what());

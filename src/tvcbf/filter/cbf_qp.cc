@@ -150,6 +150,19 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
     }
   }
   u_out_ = u_out_.cwiseMax(u_min).cwiseMin(u_max);  // rounding-level excursions
+  if (status_ == FilterStatus::kOk) {
+    // ... and an answer said to satisfy every barrier row must do so.
+    for (int p = 0; p < m_; ++p) {
+      if (!(l[p] > -kInf)) continue;
+      const double r = C.row(p).dot(u_out_);
+      const double scale = 1.0 + std::abs(l[p]) + C.row(p).cwiseAbs().dot(u_out_.cwiseAbs());
+      if (!(r >= l[p] - 1e-6 * scale)) {
+        SetFallback(FilterStatus::kFallback);
+        qp_status_ = QpStatus::kNumericalError;
+        return status_;
+      }
+    }
+  }
   return status_;
 }
 

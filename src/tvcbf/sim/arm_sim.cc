@@ -257,6 +257,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
   const double k2 = s.controller.params.k * s.controller.params.k;
   long coverage_n = 0, coverage_in = 0;
   int unsafe_ticks = 0;
+  bool h_true_nan = false;
   ArmTickInput in;
   in.truth.resize(s.obstacles.size());
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
@@ -300,7 +301,10 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
         const Eigen::Quaterniond qz(ExpSO3(dth) * m.X_WO.R_WB);
         z.q = Eigen::Vector4d(qz.w(), qz.x(), qz.y(), qz.z());
         const Eigen::Vector3d outlier = faults.Outlier(false);
-        if (!estimated) continue;
+        if (!estimated) {
+          last_meas[j] = z.p;  // logged, not used
+          continue;
+        }
         ++counts.taken;
         if (faults.Dropped(z.t)) {
           ++counts.dropped;
@@ -324,6 +328,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
         sum.min_h_true_time = t;
       }
       if (!(v >= 0)) unsafe = true;
+      if (std::isnan(v)) h_true_nan = true;
     }
     unsafe_ticks += unsafe;
     measure(t);
@@ -358,7 +363,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     // Log.
     auto& d = log.data;
     d.push_back(t);
-    for (const Eigen::VectorXd* v : std::initializer_list<const Eigen::VectorXd*>{&in.q, &in.qdot, &controller.u_ref(), &u}) d.insert(d.end(), v->data(), v->data() + n);
+    for (const Eigen::VectorXd* v : std::initializer_list<const Eigen::VectorXd*>{&in.q, &in.qdot, &controller.u_ref(), &f.u}) d.insert(d.end(), v->data(), v->data() + n);
     for (int i = 0; i < P; ++i) {
       const Pose& X = controller.robot_data().X_WP[i];
       const Eigen::Quaterniond q(X.R_WB);
@@ -417,6 +422,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     sum.min_h_true_per_primitive.emplace_back(nm, min_h_prim[i]);
   }
   for (size_t j = 0; j < s.obstacles.size(); ++j) sum.min_distance_per_obstacle.emplace_back(s.obstacles[j].name, min_d_obs[j]);
+  if (h_true_nan) sum.min_h_true = std::nan("");  // a failed solve at the true poses: not known to be safe
   if (pairs.empty()) sum.min_distance = sum.min_h_true = 0;
   return result;
 }

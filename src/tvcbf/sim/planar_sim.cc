@@ -344,6 +344,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   const double k2 = s.controller.params.k * s.controller.params.k;
   long coverage_n = 0, coverage_in = 0;
   int unsafe_ticks = 0;
+  bool h_true_nan = false;
   in.goal = s.reference.goal;
   in.u_ref = Eigen::VectorXd::Zero(2);
   ControllerOutput out;
@@ -387,6 +388,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
         sum.min_h_true_time = t;
       }
       if (!(h >= 0)) unsafe = true;
+      if (std::isnan(h)) h_true_nan = true;
     }
     unsafe_ticks += unsafe;
     if (md <= 0 && !sum.collided) {
@@ -447,7 +449,8 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
     if (!u.allFinite()) u.setZero();  // never integrate a non-finite command
     // Log.
     auto& d = log.data;
-    d.insert(d.end(), {t, p.x(), p.y(), p.z(), in.u_ref[0], in.u_ref[1], u.x(), u.y()});
+    // The controller's command as it came out (the plant gets zero if it is not finite).
+    d.insert(d.end(), {t, p.x(), p.y(), p.z(), in.u_ref[0], in.u_ref[1], out.u.x(), out.u.y()});
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       for (const Pose* X : {&truth[j].X_WO, &estimates[j].X_WO}) {
         const Eigen::Quaterniond q(X->R_WB);
@@ -496,6 +499,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   if (estimated) sum.measurement_counts = counts.ToMap();
   sum.mahalanobis_coverage = coverage_n > 0 ? static_cast<double>(coverage_in) / coverage_n : -1.0;
   sum.step_time_us = internal::SummarizeStepTimes(step_us);
+  if (h_true_nan) sum.min_h_true = std::nan("");  // a failed solve at the true poses: not known to be safe
   if (pairs.empty()) sum.min_distance = sum.min_h_true = 0;
   return result;
 }

@@ -164,6 +164,11 @@ void Validate(const Scenario& s) {
   if (s.sensor.delay_ticks < 0 || s.sensor.delay_ticks > 100) {
     Fail("sensor.delay_ticks", "must be in [0, 100], got " + std::to_string(s.sensor.delay_ticks));
   }
+  if (s.estimator.type == EstimatorType::kTruth &&
+      (!s.sensor.dropouts.empty() || s.sensor.outlier_probability > 0 || s.sensor.delay_ticks > 0)) {
+    Fail("sensor", "faults (dropouts, outlier_probability, delay_ticks) need an estimator; estimator.type is truth, "
+                   "which uses no measurements");
+  }
   Positive(s.estimator.process_noise, "estimator.process_noise");
   Positive(s.estimator.angular_process_noise, "estimator.angular_process_noise");
   Positive(s.estimator.initial_velocity_std, "estimator.initial_velocity_std");

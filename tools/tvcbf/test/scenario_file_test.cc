@@ -193,6 +193,15 @@ TEST(ScenarioFile, HugeQuaternionsAreNormalisedNotLost) {
             std::string::npos);
 }
 
+std::string ErrorOfText(const std::string& text) {
+  try {
+    ParseYamlText(text, "wide.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(ScenarioFile, OneYamlDocumentPerFile) {
   try {
     ParseYamlText(std::string(kMinimal) + "---\nname: second\n", "two.yaml");
@@ -206,7 +215,7 @@ TEST(ScenarioFile, OneYamlDocumentPerFile) {
   EXPECT_TRUE(ParseYamlText("", "empty.yaml").is_null());
   // A lone comma made yaml-cpp 0.7's LoadAll produce empty documents until
   // memory ran out (found by fuzz_scenario_loader); now it is an error.
-  EXPECT_THROW(ParseYamlText(",", "comma.yaml"), ScenarioError);
+  EXPECT_EQ(ErrorOfText(","), "wide.yaml: YAML syntax error: not a valid YAML document");
 }
 
 TEST(ScenarioFile, AliasBombIsBounded) {
@@ -224,6 +233,11 @@ TEST(ScenarioFile, AliasBombIsBounded) {
   } catch (const ScenarioError& e) {
     EXPECT_EQ(std::string(e.what()), "bomb.yaml: expands to more than 1000000 nodes (YAML aliases?)");
   }
+  // A long scalar aliased many times: few nodes, many bytes.
+  std::string wide = "s: &s " + std::string(1 << 20, 'x') + "\nl: [";
+  for (int i = 0; i < 100; ++i) wide += std::string(i ? "," : "") + "*s";
+  wide += "]\n";
+  EXPECT_EQ(ErrorOfText(wide), "wide.yaml: expands to more than 67108864 bytes of text (YAML aliases?)");
   // Aliases within the budget are expanded.
   const nlohmann::json j = ParseYamlText("a: &x [1, 2]\nb: *x\n", "ok.yaml");
   EXPECT_EQ(j["b"], nlohmann::json::array({1, 2}));

@@ -146,7 +146,7 @@ TEST(Faults, MeasurementsDelayedUpToTwoTicksAreFusedAtTheirTimeStamps) {
     EXPECT_EQ(mc.at("accepted"), mc.at("delivered"));
     // The first d ticks have no estimate; then the age of the last measurement is d dt.
     for (int i = 0; i < d; ++i) EXPECT_EQ(Col(r.log, i, "obs0_meas_age"), -1.0);
-    for (int i = d + 1; i < r.log.rows(); i += 50) EXPECT_NEAR(Col(r.log, i, "obs0_meas_age"), d * base.dt, 1e-9);
+    for (int i = d + 1; i < r.log.rows(); ++i) EXPECT_NEAR(Col(r.log, i, "obs0_meas_age"), d * base.dt, 1e-9);
     EXPECT_FALSE(r.summary.collided) << "delay " << d;
     EXPECT_GE(r.summary.min_h_true, 0) << "delay " << d;
     EXPECT_LT(r.summary.max_position_error, 1.5 * r0.summary.max_position_error) << "delay " << d;

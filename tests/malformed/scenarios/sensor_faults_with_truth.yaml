@@ -1,0 +1,35 @@
+# malformed: sensor faults with the truth estimator (which uses no measurements)
+name: sensor_faults_with_truth
+description: "Moving circles (paper sec:method-tvcbf): diffOpt TVCBF, U = {u_x >= 0}, exact obstacle state"
+dt: 0.01            # control period (docs/scenarios.md: why 10 ms)
+plant_substeps: 10  # the plant and the collision check at 1 ms
+duration: 5.0
+seed: 1
+robot:
+  start: [-5.0, -0.5, 0.0]
+  u_min: [0.0, -.inf]
+  u_max: [.inf, .inf]
+  primitives:
+    - {type: sphere, radius: 0.5}
+reference:
+  type: constant
+  u: [2.0, 0.0]
+obstacles:
+  - name: circle
+    primitives:
+      - {type: sphere, radius: 1.5}
+    motion:
+      type: constant_velocity
+      position: [5.0, 0.0, 0.0]
+      velocity: [-4.0, 0.0, 0.0]
+estimator:
+  type: truth
+controller:
+  type: tvcbf
+  gamma: 1.0
+  beta: 1.03
+  k: 0.0
+  b: 0.0
+  dhdt: analytic
+sensor:
+  dropouts: [[1.0, 1.5]]
