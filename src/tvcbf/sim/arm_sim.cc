@@ -254,8 +254,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
   internal::DelayLine<PoseMeasurement> in_flight;
   const bool estimated = s.estimator.type != EstimatorType::kTruth;
   const double ahead = s.estimator.predict_steps * s.dt;
-  const double k2 = s.controller.params.k * s.controller.params.k;
-  long coverage_n = 0, coverage_in = 0;
+  internal::EstimateQuality quality(s.controller.params.k);
   int unsafe_ticks = 0;
   bool h_true_nan = false;
   ArmTickInput in;
@@ -351,13 +350,7 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       if (!estimated || !controller.has_estimate(j)) continue;
       const ObstacleState& o = controller.estimates()[j];
-      const Eigen::Vector3d e = o.X_WO.p_WB - Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB;
-      sum.max_position_error = std::max(sum.max_position_error, e.norm());
-      const double d2 = internal::MahalanobisSq(e, o.Sigma_p);
-      if (d2 >= 0) {
-        ++coverage_n;
-        coverage_in += d2 <= k2;
-      }
+      quality.Add(o.X_WO.p_WB, o.Sigma_p, Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB);
     }
     if (it == 0) hand_y0 = controller.robot_data().X_WP[P - 1].p_WB.y();
     // Log.
@@ -413,7 +406,8 @@ RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
     counts.rejected_invalid = c.rejected_invalid;
     sum.measurement_counts = counts.ToMap();
   }
-  sum.mahalanobis_coverage = coverage_n > 0 ? static_cast<double>(coverage_in) / coverage_n : -1.0;
+  sum.max_position_error = quality.max_error();
+  sum.mahalanobis_coverage = quality.coverage();
   ForwardKinematics(model, truth_data, plant->q());
   sum.final_position = truth_data.X_WP[P - 1].p_WB;
   sum.step_time_us = internal::SummarizeStepTimes(step_us);

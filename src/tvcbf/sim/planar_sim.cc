@@ -341,8 +341,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   internal::DelayLine<InFlight> in_flight;
   const bool estimated = s.estimator.type != EstimatorType::kTruth;
   const double ahead = s.estimator.predict_steps * s.dt;
-  const double k2 = s.controller.params.k * s.controller.params.k;
-  long coverage_n = 0, coverage_in = 0;
+  internal::EstimateQuality quality(s.controller.params.k);
   int unsafe_ticks = 0;
   bool h_true_nan = false;
   in.goal = s.reference.goal;
@@ -423,13 +422,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       estimates[j] = trackers[j].Estimate(t, truth[j], p, v);
       if (!estimated || !trackers[j].has_estimate()) continue;
-      const Eigen::Vector3d e = estimates[j].X_WO.p_WB - Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB;
-      sum.max_position_error = std::max(sum.max_position_error, e.norm());
-      const double d2 = internal::MahalanobisSq(e, estimates[j].Sigma_p);
-      if (d2 >= 0) {
-        ++coverage_n;
-        coverage_in += d2 <= k2;
-      }
+      quality.Add(estimates[j].X_WO.p_WB, estimates[j].Sigma_p, Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB);
     }
     // Reference and command.
     if (has_goal) {
@@ -497,7 +490,8 @@ RunResult RunScenario(const Scenario& s, const RunOptions& options) {
   sum.final_position = p;
   sum.unsafe_tick_fraction = static_cast<double>(unsafe_ticks) / ticks;
   if (estimated) sum.measurement_counts = counts.ToMap();
-  sum.mahalanobis_coverage = coverage_n > 0 ? static_cast<double>(coverage_in) / coverage_n : -1.0;
+  sum.max_position_error = quality.max_error();
+  sum.mahalanobis_coverage = quality.coverage();
   sum.step_time_us = internal::SummarizeStepTimes(step_us);
   if (h_true_nan) sum.min_h_true = std::nan("");  // a failed solve at the true poses: not known to be safe
   if (pairs.empty()) sum.min_distance = sum.min_h_true = 0;

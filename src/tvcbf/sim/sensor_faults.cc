@@ -1,5 +1,6 @@
 #include "tvcbf/sim/sensor_faults.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -40,6 +41,16 @@ Eigen::Vector3d SensorFaults::Outlier(bool planar) {
   const double n = d.norm();
   d = n > 0 ? Eigen::Vector3d(d / n) : Eigen::Vector3d::UnitX();
   return spec_.outlier_sigma * spec_.noise_std * d;
+}
+
+void EstimateQuality::Add(const Eigen::Vector3d& p_est, const Eigen::Matrix3d& Sigma, const Eigen::Vector3d& p_true) {
+  const Eigen::Vector3d e = p_est - p_true;
+  max_error_ = std::max(max_error_, e.norm());
+  const double d2 = MahalanobisSq(e, Sigma);
+  if (d2 >= 0) {
+    ++n_;
+    inside_ += d2 <= k2_;
+  }
 }
 
 double LargestStd(const Eigen::Matrix3d& Sigma) {

@@ -75,6 +75,22 @@ class DelayLine {
   std::deque<std::pair<double, M>> q_;
 };
 
+/// How good the estimates handed to the controller are
+/// (RunSummary::max_position_error, mahalanobis_coverage).
+class EstimateQuality {
+ public:
+  explicit EstimateQuality(double k) : k2_(k * k) {}
+  /// One estimate (mean, covariance) of a position whose truth is p_true.
+  void Add(const Eigen::Vector3d& p_est, const Eigen::Matrix3d& Sigma, const Eigen::Vector3d& p_true);
+  double max_error() const { return max_error_; }
+  /// Fraction of the estimates with the truth in S_k; -1 if none had a covariance.
+  double coverage() const { return n_ > 0 ? static_cast<double>(inside_) / static_cast<double>(n_) : -1.0; }
+
+ private:
+  double k2_, max_error_ = 0;
+  long n_ = 0, inside_ = 0;
+};
+
 /// sqrt of the largest eigenvalue of a position covariance (m): the log's
 /// obs<j>_est_std.
 double LargestStd(const Eigen::Matrix3d& Sigma);
