@@ -57,13 +57,12 @@ def load(d):
     return b, runs
 
 
-def wilson(k, n, z=1.96):
-    if n == 0:
-        return (float("nan"), float("nan"))
-    p = k / n
-    c = (p + z * z / (2 * n)) / (1 + z * z / n)
-    h = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return (0.0 if k == 0 else max(0.0, c - h), 1.0 if k == n else min(1.0, c + h))
+def rate_percent(batches, key):
+    """A rate of each batch and its 95 % interval, in percent, as matplotlib errorbar values and yerr."""
+    val = [100 * b[key] for b in batches]
+    lo = [100 * (b[key] - b[key + "_ci95"][0]) for b in batches]
+    hi = [100 * (b[key + "_ci95"][1] - b[key]) for b in batches]
+    return val, [lo, hi]
 
 
 def prob_k(k, dof):
@@ -96,8 +95,6 @@ def scenario_k_and_dof(d):
         for line in f:
             if line and not line[0].isspace():
                 section = line.split(":")[0]
-                if section == "robot":
-                    pass
             stripped = line.strip()
             if section == "controller" and stripped.startswith("k:"):
                 k = float(stripped.split(":", 1)[1])
@@ -151,15 +148,12 @@ def main():
         out += lines_m + [""]
     if rows:
         fig, ax = plt.subplots(figsize=(9, 0.35 * (len(rows) + len(rows_m)) + 1.2))
-        labels, lo, hi, val, colours = [], [], [], [], []
-        for (rid, what, ours, b), tag in [(r, "") for r in rows] + [(r, " [MuJoCo]") for r in rows_m]:
-            labels.append(rid + tag)
-            val.append(100 * b["collision_rate"])
-            lo.append(100 * (b["collision_rate"] - b["collision_rate_ci95"][0]))
-            hi.append(100 * (b["collision_rate_ci95"][1] - b["collision_rate"]))
-            colours.append("tab:blue" if ours else "tab:orange")
+        tagged = [(r, "") for r in rows] + [(r, " [MuJoCo]") for r in rows_m]
+        labels = [rid + tag for (rid, _, _, _), tag in tagged]
+        colours = ["tab:blue" if ours else "tab:orange" for (_, _, ours, _), _ in tagged]
+        val, err = rate_percent([b for (_, _, _, b), _ in tagged], "collision_rate")
         y = range(len(labels))
-        ax.barh(y, val, xerr=[lo, hi], color=colours, capsize=3)
+        ax.barh(y, val, xerr=err, color=colours, capsize=3)
         ax.set_yticks(list(y))
         ax.set_yticklabels(labels, fontsize=8)
         ax.invert_yaxis()
@@ -208,14 +202,11 @@ def main():
                 continue
             bs = [ks[(std, k)][0] for k in K_VALUES if (std, k) in ks]
             rs = [ks[(std, k)][1] for k in K_VALUES if (std, k) in ks]
-            axs[0].errorbar(kk, [100 * b["unsafe_rate"] for b in bs],
-                            yerr=[[100 * (b["unsafe_rate"] - b["unsafe_rate_ci95"][0]) for b in bs],
-                                  [100 * (b["unsafe_rate_ci95"][1] - b["unsafe_rate"]) for b in bs]],
-                            marker=marker, capsize=3, label=f"runs with h_true < 0, noise {std} m")
-            axs[0].errorbar(kk, [100 * b["collision_rate"] for b in bs],
-                            yerr=[[100 * (b["collision_rate"] - b["collision_rate_ci95"][0]) for b in bs],
-                                  [100 * (b["collision_rate_ci95"][1] - b["collision_rate"]) for b in bs]],
-                            marker=marker, capsize=3, linestyle="--", label=f"collisions, noise {std} m")
+            val, err = rate_percent(bs, "unsafe_rate")
+            axs[0].errorbar(kk, val, yerr=err, marker=marker, capsize=3, label=f"runs with h_true < 0, noise {std} m")
+            val, err = rate_percent(bs, "collision_rate")
+            axs[0].errorbar(kk, val, yerr=err, marker=marker, capsize=3, linestyle="--",
+                            label=f"collisions, noise {std} m")
             axs[1].plot(kk, [mean([r["max_abs_y"] for r in runs]) for runs in rs], marker=marker,
                         label=f"noise {std} m")
         kf = [i / 20 for i in range(61)]
@@ -265,10 +256,8 @@ def main():
                 continue
             bs = [bsw[(rho, v)][0] for v in B_VALUES if (rho, v) in bsw]
             rs = [bsw[(rho, v)][1] for v in B_VALUES if (rho, v) in bsw]
-            axs[0].errorbar(bb, [100 * b["collision_rate"] for b in bs],
-                            yerr=[[100 * (b["collision_rate"] - b["collision_rate_ci95"][0]) for b in bs],
-                                  [100 * (b["collision_rate_ci95"][1] - b["collision_rate"]) for b in bs]],
-                            marker=marker, capsize=3, label=f"rho = {rho}")
+            val, err = rate_percent(bs, "collision_rate")
+            axs[0].errorbar(bb, val, yerr=err, marker=marker, capsize=3, label=f"rho = {rho}")
             axs[1].plot(bb, [mean([r["max_abs_y"] for r in runs]) for runs in rs], marker=marker,
                         label=f"max |dy|, rho = {rho}")
         axs[0].set_xlabel("b")
