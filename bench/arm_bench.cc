@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/arm_sim.h"
 
 #ifndef TVCBF_SOURCE_DIR
@@ -19,7 +19,7 @@ namespace {
 
 void BM_ArmTick(benchmark::State& state, const char* scenario_name) {
   const std::string file = std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + scenario_name + ".yaml";
-  const tvcbf::sim::Scenario scenario = tvcbf::tool::LoadScenario(file, {});
+  const tvcbf::sim::Scenario scenario = tvcbf::io::LoadScenario(file, {});
   tvcbf::sim::RunOptions options;
   options.record_inputs = true;
   const tvcbf::sim::RunResult run = tvcbf::sim::RunScenario(scenario, options);
@@ -27,7 +27,7 @@ void BM_ArmTick(benchmark::State& state, const char* scenario_name) {
   size_t i = 0;
   long relaxed = 0;
   for (auto _ : state) {
-    const tvcbf::FilterOutput& out = controller->Step(*run.arm_inputs[i]);
+    const tvcbf::FilterOutput& out = controller->Step(run.arm_inputs[i]);
     relaxed += out.status == tvcbf::FilterStatus::kRelaxed;
     benchmark::DoNotOptimize(out.u.data());
     if (++i == run.arm_inputs.size()) {

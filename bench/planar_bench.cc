@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/planar_sim.h"
 
 #ifndef TVCBF_SOURCE_DIR
@@ -19,7 +19,7 @@ namespace {
 
 void BM_ControlStep(benchmark::State& state, const char* scenario_name) {
   const std::string file = std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + scenario_name + ".yaml";
-  const tvcbf::sim::Scenario scenario = tvcbf::tool::LoadScenario(file, {});
+  const tvcbf::sim::Scenario scenario = tvcbf::io::LoadScenario(file, {});
   tvcbf::sim::RunOptions options;
   options.record_inputs = true;
   const tvcbf::sim::RunResult run = tvcbf::sim::RunScenario(scenario, options);

@@ -33,7 +33,7 @@
 #include "alloc_hooks.h"
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/estimation/cv_kalman.h"
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/arm_sim.h"
 #include "tvcbf/sim/planar_sim.h"
 #include "tvcbf/sim/sensor_faults.h"
@@ -85,7 +85,7 @@ bool Within(const Eigen::MatrixBase<U>& u, const Eigen::VectorXd& lo, const Eige
 Result Planar(const std::string& source, long ticks) {
   // The moving-circle robot (R = 0.5) holding (0, -0.5) under a P reference,
   // an obstacle circle (R = 1.5) sweeping x in [-6, 6] through it every 5 s.
-  const sim::Scenario s = tool::LoadScenario(
+  const sim::Scenario s = io::LoadScenario(
       source + "/scenarios/circles_noise_aware.yaml",
       {"robot.u_min=[-3, -3]", "robot.u_max=[3, 3]", "reference={type: goal, goal: [0, -0.5, 0], kp: 1.0}",
        "obstacles.0.motion={type: sinusoid, position: [0, 0, 0], amplitude: [6, 0, 0], frequency: 0.1,"
@@ -181,7 +181,7 @@ Result Planar(const std::string& source, long ticks) {
 Result Arm(const std::string& source, long ticks) {
   // The FR3 holding qbar under the board of fr3_board_top, which now bobs
   // between 0.75 m (its closest stop in the experiment) and 1.35 m at 0.2 Hz.
-  const sim::Scenario s = tool::LoadScenario(
+  const sim::Scenario s = io::LoadScenario(
       source + "/scenarios/fr3_board_top.yaml",
       {"obstacles.0.motion={type: sinusoid, position: [0.35, 0.0, 1.05], amplitude: [0, 0, 0.3], frequency: 0.2,"
        " phase: 1.5707963267948966}",

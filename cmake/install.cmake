@@ -2,8 +2,8 @@
 #
 #   cmake --install build --prefix P
 #
-# installs the libraries (as tvcbf::tvcbf, tvcbf::robot, tvcbf::sim,
-# tvcbf::tool), their headers, the package files under
+# installs the libraries (tvcbf::tvcbf, the whole core, and one target
+# per module: tvcbf::geometry ... tvcbf::sim, tvcbf::io, tvcbf::tool), their headers, the package files under
 # P/<libdir>/cmake/tvcbf, the `tvcbf` command, the scenarios and models
 # (P/share/tvcbf), the docs (P/share/doc/tvcbf) and, when the Python module
 # is built, the Python package. Included at the end of the root
@@ -22,35 +22,28 @@ set(TVCBF_INSTALL_PYTHONDIR "lib/python3/dist-packages" CACHE STRING
     "Where the Python package tvcbf goes (relative to the prefix)")
 
 # ---------------------------------------------------------------- make the targets exportable
-# Two link/include settings of the root CMakeLists.txt only make sense in the
-# build tree; they are given an install-tree form here (a no-op if the root
-# file already spells them with BUILD_INTERFACE / INSTALL_INTERFACE).
+# tvcbf_tool's headers ("tvcbf/run_command.h", ...) live in tools/; the
+# installed ones sit next to the library's in <prefix>/include (the target
+# already spells its include directory with BUILD_/INSTALL_INTERFACE).
 #
-# tvcbf_tool's headers ("tvcbf/scenario_file.h", ...) live in tools/; the
-# installed ones sit next to the library's in <prefix>/include.
-get_target_property(_tvcbf_tool_inc tvcbf_tool INTERFACE_INCLUDE_DIRECTORIES)
-set(_tvcbf_tool_inc_install "")
-foreach(_tvcbf_item IN LISTS _tvcbf_tool_inc)
-  if(_tvcbf_item STREQUAL "${PROJECT_SOURCE_DIR}/tools")
-    set(_tvcbf_item "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/tools>$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
-  endif()
-  list(APPEND _tvcbf_tool_inc_install "${_tvcbf_item}")
-endforeach()
-set_property(TARGET tvcbf_tool PROPERTY INTERFACE_INCLUDE_DIRECTORIES "${_tvcbf_tool_inc_install}")
 # tvcbf_sim links MuJoCo by path (find_library). A static library hands its
 # private link dependencies to its consumers; an installed package must not
 # carry this machine's absolute path, so the install tree names the imported
 # target tvcbf::mujoco instead, which tvcbfConfig.cmake creates with its own
 # find_library (TVCBF_MUJOCO_LIBRARY; a consumer may set it).
-get_target_property(_tvcbf_sim_link tvcbf_sim INTERFACE_LINK_LIBRARIES)
-set(_tvcbf_sim_link_install "")
-foreach(_tvcbf_item IN LISTS _tvcbf_sim_link)
-  if(_tvcbf_item STREQUAL TVCBF_MUJOCO_LIBRARY OR _tvcbf_item STREQUAL "$<LINK_ONLY:${TVCBF_MUJOCO_LIBRARY}>")
-    set(_tvcbf_item "$<LINK_ONLY:$<BUILD_INTERFACE:${TVCBF_MUJOCO_LIBRARY}>$<INSTALL_INTERFACE:tvcbf::mujoco>>")
-  endif()
-  list(APPEND _tvcbf_sim_link_install "${_tvcbf_item}")
-endforeach()
-set_property(TARGET tvcbf_sim PROPERTY INTERFACE_LINK_LIBRARIES "${_tvcbf_sim_link_install}")
+if(TVCBF_WITH_MUJOCO)
+  get_target_property(_tvcbf_sim_link tvcbf_sim INTERFACE_LINK_LIBRARIES)
+  set(_tvcbf_sim_link_install "")
+  foreach(_tvcbf_item IN LISTS _tvcbf_sim_link)
+    if(_tvcbf_item STREQUAL TVCBF_MUJOCO_LIBRARY OR _tvcbf_item STREQUAL "$<LINK_ONLY:${TVCBF_MUJOCO_LIBRARY}>")
+      set(_tvcbf_item "$<LINK_ONLY:$<BUILD_INTERFACE:${TVCBF_MUJOCO_LIBRARY}>$<INSTALL_INTERFACE:tvcbf::mujoco>>")
+    endif()
+    list(APPEND _tvcbf_sim_link_install "${_tvcbf_item}")
+  endforeach()
+  set_property(TARGET tvcbf_sim PROPERTY INTERFACE_LINK_LIBRARIES "${_tvcbf_sim_link_install}")
+  get_filename_component(_tvcbf_mujoco_libdir "${TVCBF_MUJOCO_LIBRARY}" DIRECTORY)
+endif()
+set(TVCBF_PACKAGE_WITH_MUJOCO ${TVCBF_WITH_MUJOCO})
 # The libraries are compiled with the sanitizers in a TVCBF_SANITIZE build:
 # whatever links the installed (static) libraries needs their runtimes, and
 # must be compiled with them too: Eigen's heap allocation differs under
@@ -58,27 +51,34 @@ set_property(TARGET tvcbf_sim PROPERTY INTERFACE_LINK_LIBRARIES "${_tvcbf_sim_li
 # __SANITIZE_ADDRESS__), so an uninstrumented consumer would free the
 # library's Eigen buffers with the wrong function.
 if(TVCBF_SANITIZE)
-  target_compile_options(tvcbf INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
-  target_link_options(tvcbf INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
+  target_compile_options(tvcbf_common INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
+  target_link_options(tvcbf_common INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
 endif()
-get_filename_component(_tvcbf_mujoco_libdir "${TVCBF_MUJOCO_LIBRARY}" DIRECTORY)
-
-set_target_properties(tvcbf PROPERTIES EXPORT_NAME tvcbf)
-set_target_properties(tvcbf_robot PROPERTIES EXPORT_NAME robot)
-set_target_properties(tvcbf_sim PROPERTIES EXPORT_NAME sim)
-set_target_properties(tvcbf_tool PROPERTIES EXPORT_NAME tool)
 if(BUILD_SHARED_LIBS)
   set_target_properties(tvcbf_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 endif()
 
 # ---------------------------------------------------------------- libraries, one export set per package component
-# core: tvcbf (Eigen); robot: tvcbf_robot (urdfdom); sim: tvcbf_sim (FCL,
-# MuJoCo); tool: tvcbf_tool (nlohmann_json, CLI11, yaml-cpp). A consumer
-# asking for some components needs only their dependencies installed.
-foreach(_pair "tvcbf;core" "tvcbf_robot;robot" "tvcbf_sim;sim" "tvcbf_tool;tool")
-  list(GET _pair 0 _target)
-  list(GET _pair 1 _component)
-  install(TARGETS ${_target} EXPORT tvcbf-${_component}-targets
+# core: the core modules and tvcbf::tvcbf (Eigen); sim: fcl, baselines, sim
+# (FCL, MuJoCo); io: io (nlohmann_json, yaml-cpp, urdfdom); tool: tvcbf_tool
+# (CLI11). A consumer asking for some components needs only their
+# dependencies installed.
+set(_tvcbf_component_core common geometry collision barrier qp filter estimation kinematics)
+set(_tvcbf_component_sim fcl baselines sim)
+set(_tvcbf_component_io io)
+foreach(_component core sim io tool)
+  if(_component STREQUAL "tool")
+    set(_targets tvcbf_tool)
+  else()
+    set(_targets "")
+    foreach(_m IN LISTS _tvcbf_component_${_component})
+      list(APPEND _targets tvcbf_${_m})
+    endforeach()
+    if(_component STREQUAL "core")
+      list(APPEND _targets tvcbf)
+    endif()
+  endif()
+  install(TARGETS ${_targets} EXPORT tvcbf-${_component}-targets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT dev)

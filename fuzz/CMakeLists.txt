@@ -25,7 +25,9 @@ set(_tvcbf_fuzz_compile -fsanitize=fuzzer-no-link,${TVCBF_FUZZ_SANITIZERS} -fno-
 
 # The libraries the targets link: instrumented, and anything linking them gets
 # the sanitizer runtimes (so the rest of the project still links in this tree).
-foreach(_lib tvcbf tvcbf_robot tvcbf_sim tvcbf_tool)
+get_property(_tvcbf_fuzz_libs GLOBAL PROPERTY TVCBF_MODULES)
+list(TRANSFORM _tvcbf_fuzz_libs PREPEND tvcbf_)
+foreach(_lib ${_tvcbf_fuzz_libs} tvcbf_tool)
   target_compile_options(${_lib} PRIVATE ${_tvcbf_fuzz_compile})
   target_link_options(${_lib} INTERFACE -fsanitize=${TVCBF_FUZZ_SANITIZERS})
 endforeach()

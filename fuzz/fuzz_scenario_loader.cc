@@ -1,9 +1,9 @@
 // libFuzzer target: the scenario loader (issue 7).
 //
-//   bytes -> YAML text -> tool::ParseYamlText -> tool::ParseScenario -> sim::Validate
+//   bytes -> YAML text -> io::ParseYamlText -> io::ParseScenario -> sim::Validate
 //
-// The loader's documented failures are tool::ScenarioError (YAML syntax,
-// nesting, duplicate keys), tool::JsonInputError (a bad field) and
+// The loader's documented failures are io::ScenarioError (YAML syntax,
+// nesting, duplicate keys), io::JsonInputError (a bad field) and
 // std::invalid_argument (sim::Validate, library validation). They are
 // caught and ignored; any other exception, a crash or a sanitizer report is
 // a finding. The simulation is not run.
@@ -31,8 +31,8 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
-#include "tvcbf/scenario_file.h"
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/scenario_file.h"
+#include "tvcbf/io/shape_json.h"
 #include "tvcbf/sim/scenario.h"
 
 namespace {
@@ -81,12 +81,12 @@ bool ModelInsideRepository(const nlohmann::json& doc) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const nlohmann::json doc = tvcbf::tool::ParseYamlText(text, "fuzz");
+    const nlohmann::json doc = tvcbf::io::ParseYamlText(text, "fuzz");
     if (!ModelInsideRepository(doc)) return -1;
-    const tvcbf::sim::Scenario scenario = tvcbf::tool::ParseScenario(doc, kScenarioDir);
+    const tvcbf::sim::Scenario scenario = tvcbf::io::ParseScenario(doc, kScenarioDir);
     tvcbf::sim::Validate(scenario);
-  } catch (const tvcbf::tool::ScenarioError&) {
-  } catch (const tvcbf::tool::JsonInputError&) {
+  } catch (const tvcbf::io::ScenarioError&) {
+  } catch (const tvcbf::io::JsonInputError&) {
   } catch (const std::invalid_argument&) {
   } catch (const std::exception& e) {
     Finding("unexpected exception", &e);

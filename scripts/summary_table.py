@@ -5,8 +5,18 @@ Usage:
 
   scripts/summary_table.py --out out/summary.md DIR [DIR ...]
 
-One row per DIR (in the order given). The table is also printed to stdout.
-Exits non-zero, naming the file, if a DIR/summary.json is missing or malformed.
+One row per DIR (in the order given). The table is also printed to stdout. Besides DIR/summary.json,
+DIR/scenario.yaml and DIR/geometry.json (also written by `tvcbf run`) are read if present:
+
+- plant: the top-level `plant:` of DIR/scenario.yaml, quotes stripped; "kinematic" if the key or the
+  file is missing (planar scenarios have no plant key).
+- max_abs_y [m]: empty for arm runs (geometry.json robot.type "arm"; without geometry.json or its
+  robot.type, a summary.json with `max_joint_deviation`, which only arm summaries carry).
+- goal_reached: empty for runs without a goal (geometry.json `goal` null: arm runs and constant-reference
+  planar runs); yes/no otherwise, also when geometry.json or its `goal` is missing.
+
+Exits non-zero, naming the file, if a DIR/summary.json is missing or malformed, or a DIR/scenario.yaml
+or DIR/geometry.json is malformed.
 Standard library only.
 """
 
@@ -15,16 +25,17 @@ import datetime
 import json
 import math
 import os
+import re
 import shlex
 import sys
 
 REQUIRED = ("scenario", "controller", "seed", "collided", "min_distance", "min_h_true", "goal_reached",
             "max_abs_y", "step_time_us", "qp_status_counts")
 
-HEADER = ("scenario", "controller", "seed", "collided", "min_distance [m]", "min_h_true", "goal_reached",
+HEADER = ("scenario", "controller", "plant", "seed", "collided", "min_distance [m]", "min_h_true", "goal_reached",
           "max_abs_y [m]", "step median [us]", "step p99 [us]", "step max [us]", "QP status counts",
           "filter status counts")
-ALIGN = ("---", "---", "--:", ":-:", "--:", "--:", ":-:", "--:", "--:", "--:", "--:", "---", "---")
+ALIGN = ("---", "---", "---", "--:", ":-:", "--:", "--:", ":-:", "--:", "--:", "--:", "--:", "---", "---")
 
 
 class InputError(Exception):
@@ -50,6 +61,90 @@ def load_summary(d):
     return s
 
 
+PLANT_LINE = re.compile(r"plant[ \t]*:(.*)$")
+
+
+def load_plant(d):
+    """The top-level `plant:` of DIR/scenario.yaml, unquoted; "kinematic" if the key or the file is missing."""
+    path = os.path.join(d, "scenario.yaml")
+    if not os.path.exists(path):
+        return "kinematic"
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError("%s: cannot read: %s" % (path, e))
+    values = []
+    for n, line in enumerate(lines, 1):
+        m = PLANT_LINE.match(line)  # top level only: no indentation; not plant_substeps
+        if m:
+            values.append((n, m.group(1)))
+    if not values:
+        return "kinematic"
+    if len(values) > 1:
+        raise InputError("%s: top-level key plant given %d times (lines %s)"
+                         % (path, len(values), ", ".join(str(n) for n, _ in values)))
+    n, raw = values[0]
+    v = raw.strip()
+    bad = InputError("%s:%d: plant must be a string (kinematic or mujoco), got %r" % (path, n, v))
+    if v.startswith('"'):
+        m = re.fullmatch(r'("(?:[^"\\]|\\.)*")\s*(#.*)?', v)
+        try:
+            v = json.loads(m.group(1)) if m else None  # the escapes a plant name can hold are JSON's
+        except ValueError:
+            v = None
+        if not isinstance(v, str):
+            raise bad
+    elif v.startswith("'"):
+        m = re.fullmatch(r"'((?:[^']|'')*)'\s*(#.*)?", v)
+        if not m:
+            raise bad
+        v = m.group(1).replace("''", "'")
+    else:
+        v = re.sub(r"\s+#.*$", "", v).strip()
+        if v in ("", "~", "null", "Null", "NULL") or v[0] in "[{&*!|>#%@`":
+            raise bad
+    if not v.strip():
+        raise bad
+    return v
+
+
+def load_geometry(d):
+    """DIR/geometry.json as a dict, or None if the file is missing."""
+    path = os.path.join(d, "geometry.json")
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path) as f:
+            g = json.load(f)
+    except (OSError, ValueError) as e:
+        raise InputError("%s: cannot parse JSON: %s" % (path, e))
+    if not isinstance(g, dict):
+        raise InputError("%s: expected a JSON object" % path)
+    robot = g.get("robot")
+    if robot is not None and not isinstance(robot, dict):
+        raise InputError("%s: robot must be an object" % path)
+    if isinstance(robot, dict) and "type" in robot and not isinstance(robot["type"], str):
+        raise InputError("%s: robot.type must be a string" % path)
+    if g.get("goal") is not None and not isinstance(g["goal"], list):
+        raise InputError("%s: goal must be an array or null" % path)
+    return g
+
+
+def load_run(d):
+    """DIR's summary and the row's context: {"summary", "plant", "is_arm", "has_goal" (None: not known)}."""
+    s = load_summary(d)
+    plant = load_plant(d)
+    g = load_geometry(d)
+    robot = g.get("robot") if g is not None else None
+    if isinstance(robot, dict) and "type" in robot:
+        is_arm = robot["type"] == "arm"
+    else:
+        is_arm = "max_joint_deviation" in s  # only arm summaries carry it
+    has_goal = g["goal"] is not None if g is not None and "goal" in g else None
+    return {"summary": s, "plant": plant, "is_arm": is_arm, "has_goal": has_goal}
+
+
 def num(v, digits):
     if v is None:
         return "-"
@@ -73,17 +168,18 @@ def counts(c):
     return ", ".join("%s: %s" % (k, v) for k, v in items) or "-"
 
 
-def row(s):
-    st = s["step_time_us"]
-    return [s["scenario"], s["controller"], s["seed"], yes_no(s["collided"]), num(s["min_distance"], 3),
-            num(s["min_h_true"], 3), yes_no(s["goal_reached"]), num(s["max_abs_y"], 3),
+def row(r):
+    s, st = r["summary"], r["summary"]["step_time_us"]
+    return [s["scenario"], s["controller"], r["plant"], s["seed"], yes_no(s["collided"]), num(s["min_distance"], 3),
+            num(s["min_h_true"], 3), "" if r["has_goal"] is False else yes_no(s["goal_reached"]),
+            "" if r["is_arm"] else num(s["max_abs_y"], 3),
             num(st.get("median"), 1), num(st.get("p99"), 1), num(st.get("max"), 1), counts(s["qp_status_counts"]),
             counts(s["status_counts"]) if isinstance(s.get("status_counts"), dict) else "-"]
 
 
-def table(summaries):
+def table(runs):
     lines = ["| " + " | ".join(HEADER) + " |", "|" + "|".join(ALIGN) + "|"]
-    lines += ["| " + " | ".join(cell(c) for c in row(s)) + " |" for s in summaries]
+    lines += ["| " + " | ".join(cell(c) for c in row(r)) + " |" for r in runs]
     return "\n".join(lines)
 
 
@@ -93,11 +189,11 @@ def main():
     p.add_argument("dirs", nargs="+", metavar="DIR", help="run directories written by `tvcbf run`")
     args = p.parse_args()
     try:
-        summaries = [load_summary(d) for d in args.dirs]
+        runs = [load_run(d) for d in args.dirs]
     except InputError as e:
         print("summary_table.py: error: %s" % e, file=sys.stderr)
         return 1
-    tab = table(summaries)
+    tab = table(runs)
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     command = shlex.join(["scripts/summary_table.py"] + sys.argv[1:])
     text = ("# Run summary\n\n"

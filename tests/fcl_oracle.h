@@ -23,7 +23,7 @@
 // separation of overlapping shapes); ReferenceScaling detects these and uses
 // the certificate instead.
 //
-// Shape -> FCL conventions: tvcbf/sim/fcl_geometry.h.
+// Shape -> FCL conventions: tvcbf/fcl/fcl_geometry.h.
 //
 // The oracle (see FclOracleScaling) relies on d(alpha) = dist(q, alpha M)
 // (q = r_B - r_A, M = R_A A - R_B B) being convex and decreasing on
@@ -71,17 +71,17 @@
 
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
-#include "tvcbf/sim/fcl_geometry.h"
+#include "tvcbf/fcl/fcl_geometry.h"
 
 namespace tvcbf::fcl_oracle {
 
-// Shape -> FCL conversion lives in the library's simulation module.
-using sim::FclRepresentable;
-using sim::FclShape;
-using sim::FclTransform;
-using sim::MakeFclShape;
-using sim::PolytopeFaces;
-using sim::ToFcl;
+// Shape -> FCL conversion lives in the library's fcl module (tvcbf/fcl).
+using tvcbf::FclRepresentable;
+using tvcbf::FclShape;
+using tvcbf::FclTransform;
+using tvcbf::MakeFclShape;
+using tvcbf::PolytopeFaces;
+using tvcbf::ToFcl;
 
 /// alpha * shape at X_WB as an FCL collision object.
 inline fcl::CollisionObjectd MakeFclObject(const Shape& s, const Pose& X_WB, double alpha = 1.0) {

@@ -36,8 +36,10 @@ done
 [ -n "$libdir" ] || fail "no <libdir>/cmake/tvcbf/tvcbfConfig.cmake under $prefix"
 for f in \
     include/tvcbf/collision/scaling.h include/tvcbf/filter/safety_filter.h include/tvcbf/sim/arm_sim.h \
-    include/tvcbf/kinematics/urdf_loader.h include/tvcbf/scenario_file.h include/tvcbf/command.h \
-    "$libdir"/libtvcbf.a "$libdir"/libtvcbf_robot.a "$libdir"/libtvcbf_sim.a "$libdir"/libtvcbf_tool.a \
+    include/tvcbf/io/urdf_loader.h include/tvcbf/io/scenario_file.h include/tvcbf/command.h \
+    include/tvcbf/sim/run.h include/tvcbf/common/check.h \
+    "$libdir"/libtvcbf_geometry.a "$libdir"/libtvcbf_filter.a "$libdir"/libtvcbf_io.a "$libdir"/libtvcbf_sim.a \
+    "$libdir"/libtvcbf_tool.a "$libdir"/cmake/tvcbf/tvcbf-io-targets.cmake \
     "$libdir"/cmake/tvcbf/tvcbfConfigVersion.cmake "$libdir"/cmake/tvcbf/tvcbf-core-targets.cmake \
     "$libdir"/cmake/tvcbf/tvcbf-tool-targets.cmake \
     bin/tvcbf share/tvcbf/scenarios/circles_tvcbf.yaml share/tvcbf/scenarios/fr3_board_top.yaml \

@@ -10,8 +10,8 @@ foreach(_example collision_query planar_filter_loop fr3_loop)
   set_target_properties(example_${_example} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
   add_test(NAME example_${_example} COMMAND example_${_example})
 endforeach()
-# The FR3 loop reads the robot file (tools/tvcbf/robot_file.h).
-target_link_libraries(example_fr3_loop PRIVATE tvcbf_tool)
+# The FR3 loop reads the robot file (tvcbf/io/robot_file.h).
+target_link_libraries(example_fr3_loop PRIVATE tvcbf_io)
 target_compile_definitions(example_fr3_loop PRIVATE TVCBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(TARGET tvcbf_python AND TVCBF_PYTHON_EXECUTABLE)

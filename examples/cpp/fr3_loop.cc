@@ -19,7 +19,7 @@
 #include "tvcbf/estimation/pose_ekf.h"
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/kinematics/serial_chain.h"
-#include "tvcbf/robot_file.h"
+#include "tvcbf/io/robot_file.h"
 
 #ifndef TVCBF_SOURCE_DIR
 #define TVCBF_SOURCE_DIR "."
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double pi = std::numbers::pi;
   const std::string file = argc > 1 ? argv[1] : TVCBF_SOURCE_DIR "/models/fr3/collision.yaml";
-  const RobotModel model = tool::LoadRobotFile(file);
+  const RobotModel model = io::LoadRobotFile(file);
   RobotData data(model);
   const int n = model.chain.nq(), P = model.num_primitives();
 

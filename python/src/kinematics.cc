@@ -1,11 +1,11 @@
 // Serial-arm kinematics (tvcbf/kinematics/serial_chain.h) and robot files
-// (tools/tvcbf/robot_file.h).
+// (src/tvcbf/io/robot_file.h).
 
 #include <variant>
 
 #include "common.h"
 #include "tvcbf/kinematics/serial_chain.h"
-#include "tvcbf/robot_file.h"
+#include "tvcbf/io/robot_file.h"
 
 namespace tvcbf::python {
 namespace {
@@ -110,7 +110,7 @@ base, placed in the world at base_pose.
   });
   Copyable(model);
 
-  m.def("load_robot_file", &tool::LoadRobotFile, py::arg("path"), R"doc(
+  m.def("load_robot_file", &io::LoadRobotFile, py::arg("path"), R"doc(
 Reads a robot file (YAML: URDF chain + collision primitives, e.g.
 models/fr3/collision.yaml) into a RobotModel. Problems raise RobotFileError
 (a ValueError) whose message starts with the file and names the field.

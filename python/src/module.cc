@@ -4,9 +4,9 @@
 #include <stdexcept>
 
 #include "common.h"
-#include "tvcbf/robot_file.h"
-#include "tvcbf/scenario_file.h"
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/robot_file.h"
+#include "tvcbf/io/scenario_file.h"
+#include "tvcbf/io/shape_json.h"
 
 #ifndef TVCBF_VERSION
 #define TVCBF_VERSION "unknown"
@@ -22,11 +22,11 @@ PYBIND11_MODULE(_tvcbf, m) {
 
   // std::invalid_argument -> ValueError is pybind11's default translation;
   // the tool layer's input errors become ValueError subclasses.
-  py::register_exception<tool::ScenarioError>(m, "ScenarioError", PyExc_ValueError).doc() =
+  py::register_exception<io::ScenarioError>(m, "ScenarioError", PyExc_ValueError).doc() =
       "A problem with a scenario file or an override (a ValueError); the message names the file and field.";
-  py::register_exception<tool::RobotFileError>(m, "RobotFileError", PyExc_ValueError).doc() =
+  py::register_exception<io::RobotFileError>(m, "RobotFileError", PyExc_ValueError).doc() =
       "A problem with a robot file or its URDF (a ValueError); the message names the file and field.";
-  py::register_exception<tool::JsonInputError>(m, "InputError", PyExc_ValueError).doc() =
+  py::register_exception<io::JsonInputError>(m, "InputError", PyExc_ValueError).doc() =
       "An invalid field of a JSON/YAML document (a ValueError); the message names the field.";
 
   python::BindGeometry(m);

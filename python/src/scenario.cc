@@ -1,13 +1,13 @@
-// Scenario files and the simulation runner (tools/tvcbf/scenario_file.h,
+// Scenario files and the simulation runner (src/tvcbf/io/scenario_file.h,
 // tvcbf/sim/planar_sim.h, tvcbf/sim/arm_sim.h; summary as tools/tvcbf/run_command.cc).
 
 #include <algorithm>
 #include <stdexcept>
 
 #include "common.h"
-#include "tvcbf/run_command.h"
-#include "tvcbf/scenario_file.h"
-#include "tvcbf/sim/planar_sim.h"
+#include "tvcbf/io/run_output.h"
+#include "tvcbf/io/scenario_file.h"
+#include "tvcbf/sim/run.h"
 
 namespace tvcbf::python {
 namespace {
@@ -105,7 +105,7 @@ change it with overrides (load_scenario(file, ["controller.k=2"])).
       [](const std::string& file, const std::vector<std::string>& overrides) {
         PyScenario s;
         s.file = file;
-        s.scenario = tool::LoadScenario(file, overrides, &s.resolved);
+        s.scenario = io::LoadScenario(file, overrides, &s.resolved);
         return s;
       },
       py::arg("file"), py::arg("overrides") = std::vector<std::string>{}, R"doc(
@@ -157,7 +157,7 @@ summary.json (non-finite numbers as None).
         if (rows * cols > 0) std::copy(log.data.begin(), log.data.begin() + rows * cols, out.data.mutable_data());
         out.qp_status = log.qp_status;
         out.status = log.status;
-        out.summary = JsonToPython(tool::SummaryToJson(result.summary, s.scenario.description));
+        out.summary = JsonToPython(io::SummaryToJson(result.summary, s.scenario.description));
         return out;
       },
       py::arg("scenario"), R"doc(

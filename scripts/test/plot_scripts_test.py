@@ -4,7 +4,10 @@
 Run as: /usr/bin/python3 scripts/test/plot_scripts_test.py
 
 Writes run directories in the `tvcbf run` format (a sphere robot passing a moving,
-slowly turning box) into a temporary directory and runs both scripts on them.
+slowly turning box) into a temporary directory and runs both scripts on them; the
+summary table also on arm runs (kinematic and MuJoCo plant, no goal), a constant-reference
+planar run and runs without geometry.json / scenario.yaml (summary.json, geometry.json and
+scenario.yaml only).
 """
 
 import json
@@ -109,6 +112,46 @@ def write_run(d, scenario, controller, ticks=300, dodge=0.0, seed=0):
     return summary
 
 
+def write_table_run(d, scenario, controller="tvcbf", arm=False, goal=True, plant=None, geometry=True,
+                    scenario_yaml=None):
+    """Writes what summary_table.py reads: summary.json, and geometry.json and scenario.yaml (`plant`,
+    double-quoted as `tvcbf run` writes it, if given; `scenario_yaml` replaces the whole file)."""
+    os.makedirs(d, exist_ok=True)
+    summary = {
+        "scenario": scenario, "description": "", "controller": controller, "seed": 1, "collided": False,
+        "first_collision_time": None, "min_distance": 0.25, "min_h_true": 0.5, "goal_reached": False,
+        "time_to_goal": None, "max_abs_y": 0.125, "final_position": [0.0, 0.0, 0.0],
+        "step_time_us": {"median": 10.0, "p99": 20.0, "max": 30.0}, "qp_status_counts": {"solved": 5},
+        "status_counts": {"ok": 5}, "max_slack": 0.0, "ticks": 5,
+    }
+    if arm:
+        summary["max_joint_deviation"] = 0.5
+        summary["min_h_true_per_primitive"] = {"hand": 0.5}
+    with open(os.path.join(d, "summary.json"), "w") as f:
+        json.dump(summary, f)
+    if geometry:
+        geo = {"scenario": scenario, "controller": controller, "dt": 0.01,
+               "goal": [4.0, 0.0, 0.0] if goal and not arm else None,
+               "robot": {"type": "arm" if arm else "planar", "primitives": []},
+               "obstacles": [], "pairs": [], "h_ctrl": []}
+        with open(os.path.join(d, "geometry.json"), "w") as f:
+            json.dump(geo, f)
+    if scenario_yaml is None and plant is not None:
+        scenario_yaml = 'dt: 0.01\nname: "%s"\nplant: "%s"\nplant_substeps: 10\nrobot:\n  type: "%s"\n' % (
+            scenario, plant, "arm" if arm else "planar")
+    if scenario_yaml is not None:
+        with open(os.path.join(d, "scenario.yaml"), "w") as f:
+            f.write(scenario_yaml)
+
+
+def table_rows(text):
+    """The Markdown table in text as a list of {column: cell} (header and separator dropped)."""
+    lines = [l for l in text.splitlines() if l.startswith("|")]
+    split = lambda l: [c.strip() for c in l.strip().strip("|").split("|")]  # noqa: E731
+    header = split(lines[0])
+    return [dict(zip(header, split(l))) for l in lines[2:]]
+
+
 def run(*args):
     return subprocess.run([sys.executable] + list(args), capture_output=True, text=True, timeout=120)
 
@@ -171,6 +214,85 @@ class PlotScriptsTest(unittest.TestCase):
         r = run(TABLE, "--out", os.path.join(self.tmp, "s.md"), *self.dirs)
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("summary.json", r.stderr)
+
+
+    def test_summary_table_plant_and_empty_cells(self):
+        t = lambda name: os.path.join(self.tmp, name)  # noqa: E731
+        write_table_run(t("arm"), "fr3_board", arm=True, plant="kinematic")
+        write_table_run(t("arm_mujoco"), "fr3_board", arm=True, plant="mujoco")
+        write_table_run(t("arm_nogeo"), "fr3_two_boxes", arm=True, geometry=False,
+                        scenario_yaml="plant: 'mujoco'  # quoted by hand\n")
+        write_table_run(t("constant"), "circles_tvcbf", goal=False,
+                        scenario_yaml='name: "circles_tvcbf"\nplant_substeps: 10\nrobot:\n  plant: "x"\n')
+        write_table_run(t("nogeo"), "rectangle_tvcbf", geometry=False)
+        dirs = self.dirs + [t("arm"), t("arm_mujoco"), t("arm_nogeo"), t("constant"), t("nogeo")]
+        out = t("summary.md")
+        r = run(TABLE, "--out", out, *dirs)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out) as f:
+            text = f.read()
+        self.assertIn("| scenario | controller | plant | seed | collided | min_distance [m] | min_h_true "
+                      "| goal_reached | max_abs_y [m] | step median [us] |", text)
+        self.assertIn("|---|---|---|--:|:-:|--:|--:|:-:|--:|--:|--:|--:|---|---|\n", text)
+        rows = table_rows(text)
+        self.assertEqual(len(rows), 7)
+        got = [(x["scenario"], x["plant"], x["goal_reached"], x["max_abs_y [m]"]) for x in rows]
+        y0, y1 = ("%.3f" % self.runs[k]["max_abs_y"] for k in ("moving_box_tvcbf", "moving_box_mpc"))
+        self.assertEqual(got, [
+            ("moving_box_tvcbf", "kinematic", "no", y0),  # no scenario.yaml: kinematic; a goal, not reached
+            ("moving_box_mpc", "kinematic", "no", y1),
+            ("fr3_board", "kinematic", "", ""),  # arm: no goal, no planar max_abs_y
+            ("fr3_board", "mujoco", "", ""),
+            ("fr3_two_boxes", "mujoco", "no", ""),  # no geometry.json: arm by max_joint_deviation, goal unknown
+            ("circles_tvcbf", "kinematic", "", "0.125"),  # constant reference: no goal; only top-level plant
+            ("rectangle_tvcbf", "kinematic", "no", "0.125"),  # no geometry.json: today's yes/no
+        ])
+        self.assertEqual(rows[2]["seed"], "1")  # the other columns as before
+        self.assertEqual(rows[2]["min_distance [m]"], "0.250")
+        self.assertEqual(rows[2]["step median [us]"], "10.0")
+        self.assertEqual(rows[2]["QP status counts"], "solved: 5")
+        self.assertIn("| fr3_board | tvcbf | mujoco | 1 | no | 0.250 | 0.500 |  |  | 10.0 | 20.0 | 30.0 | solved: 5 "
+                      "| ok: 5 |", r.stdout)
+
+    def test_summary_table_goal_reached(self):
+        d = os.path.join(self.tmp, "goal")
+        write_table_run(d, "rectangle_tvcbf", plant="kinematic")
+        with open(os.path.join(d, "summary.json")) as f:
+            summary = json.load(f)
+        summary.update(goal_reached=True, time_to_goal=3.5)
+        with open(os.path.join(d, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        r = run(TABLE, "--out", os.path.join(self.tmp, "s.md"), d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(table_rows(r.stdout)[0]["goal_reached"], "yes")
+
+    def test_malformed_scenario_yaml_fails(self):
+        d = os.path.join(self.tmp, "arm")
+        bad = ['plant: "mujoco\n', "plant:\n  type: mujoco\n", "plant: ~\n", 'plant: "a" b\n',
+               'plant: "kinematic"\nplant: "mujoco"\n', "plant: [mujoco]\n", b"plant: \xff\n"]
+        for text in bad:
+            with self.subTest(text=text):
+                write_table_run(d, "fr3_board", arm=True)
+                with open(os.path.join(d, "scenario.yaml"), "wb") as f:
+                    f.write(text if isinstance(text, bytes) else text.encode())
+                r = run(TABLE, "--out", os.path.join(self.tmp, "s.md"), d)
+                self.assertEqual(r.returncode, 1, r.stderr)
+                self.assertIn("summary_table.py: error: %s" % os.path.join(d, "scenario.yaml"), r.stderr)
+                self.assertNotIn("Traceback", r.stderr)
+
+    def test_malformed_geometry_fails(self):
+        d = os.path.join(self.tmp, "arm")
+        bad = ["{", "[]", '{"goal": null, "robot": []}', '{"goal": null, "robot": {"type": 1}}',
+               '{"goal": 3, "robot": {"type": "planar"}}']
+        for text in bad:
+            with self.subTest(text=text):
+                write_table_run(d, "fr3_board", arm=True, plant="mujoco")
+                with open(os.path.join(d, "geometry.json"), "w") as f:
+                    f.write(text)
+                r = run(TABLE, "--out", os.path.join(self.tmp, "s.md"), d)
+                self.assertEqual(r.returncode, 1, r.stderr)
+                self.assertIn("summary_table.py: error: %s" % os.path.join(d, "geometry.json"), r.stderr)
+                self.assertNotIn("Traceback", r.stderr)
 
 
 if __name__ == "__main__":

@@ -11,11 +11,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 # Only the core: a configure check that a core-only consumer needs none of the
 # other components' dependencies (no tvcbf::sim etc. are defined).
 option(CONSUMER_CORE_ONLY "find_package(tvcbf COMPONENTS core) and build only consumer_core" OFF)
-option(CONSUMER_SIM_ROBOT "Also build the executables using tvcbf::sim, tvcbf::robot and tvcbf::tool" ON)
+option(CONSUMER_SIM_ROBOT "Also build the executables using tvcbf::fcl, tvcbf::io and tvcbf::tool" ON)
 
 if(CONSUMER_CORE_ONLY)
   find_package(tvcbf 0.1 REQUIRED COMPONENTS core)
-  foreach(t tvcbf::robot tvcbf::sim tvcbf::tool tvcbf::mujoco)
+  foreach(t tvcbf::io tvcbf::sim tvcbf::tool tvcbf::mujoco)
     if(TARGET ${t})
       message(FATAL_ERROR "COMPONENTS core defined ${t}")
     endif()
@@ -31,9 +31,9 @@ target_link_libraries(consumer_core PRIVATE tvcbf::tvcbf)
 target_compile_options(consumer_core PRIVATE -Wall -Wextra -Werror)
 
 if(CONSUMER_SIM_ROBOT AND NOT CONSUMER_CORE_ONLY)
-  # URDF kinematics and the FCL ground truth: tvcbf::robot + tvcbf::sim.
+  # URDF kinematics and the FCL ground truth: tvcbf::io + tvcbf::fcl.
   add_executable(consumer_sim_robot sim_robot.cc)
-  target_link_libraries(consumer_sim_robot PRIVATE tvcbf::sim tvcbf::robot)
+  target_link_libraries(consumer_sim_robot PRIVATE tvcbf::fcl tvcbf::io)
   target_compile_definitions(consumer_sim_robot PRIVATE TVCBF_DATA_DIR="${tvcbf_DATA_DIR}")
   target_compile_options(consumer_sim_robot PRIVATE -Wall -Wextra -Werror)
   # An installed scenario through the tool layer, and the MuJoCo model it builds.

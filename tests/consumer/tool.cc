@@ -5,14 +5,14 @@
 #include <string>
 #include <vector>
 
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/arm_sim.h"
 
 using namespace tvcbf;
 
 int main() {
   const std::string file = std::string(TVCBF_DATA_DIR) + "/scenarios/fr3_board_top.yaml";
-  const sim::Scenario s = tool::LoadScenario(file, {"duration=0.5"});
+  const sim::Scenario s = io::LoadScenario(file, {"duration=0.5"});
   if (s.robot_type != sim::RobotType::kArm || !s.arm.model) return 1;
   RobotData d(*s.arm.model);
   ForwardKinematics(*s.arm.model, d, s.arm.qbar);

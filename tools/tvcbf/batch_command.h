@@ -14,13 +14,16 @@
 // `tvcbf batch merge DIR... [--out DIR]` merges batch directories of the same
 // scenario (e.g. the shards of one batch) into one, with batch.json computed
 // exactly as for a single batch. Formats: docs/cli.md ("tvcbf batch").
+//
+// This file: the options and their parsing. The pieces: batch_runner.h (the
+// runs on threads), batch_merge.h, batch_files.h (batch.json, runs.jsonl),
+// batch_statistics.h, batch_progress.h, atomic_file.h.
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tvcbf/command.h"
 
@@ -49,34 +52,15 @@ Command AddBatchCommand(CLI::App& app);
 int RunBatchCommand(const BatchOptions& options);
 int RunBatchMergeCommand(const BatchMergeOptions& options);
 
-// ---- The pieces, exposed for tests.
-
-struct Interval {
-  double lo = 0, hi = 0;
+/// A bad command line or unusable input of either command: the entry points
+/// print what() and return kExitUsage.
+class BatchUsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
-/// Wilson score interval of a binomial proportion k / n (n >= 1, k <= n),
-/// clamped to [0, 1]; exactly 0 at k = 0 and 1 at k = n.
-Interval WilsonInterval(std::uint64_t k, std::uint64_t n, double z = 1.96);
-
-/// The q-quantile (q in [0, 1]) of sorted values by linear interpolation
-/// between order statistics (R type 7, numpy's default). Empty: NaN.
-double Quantile(const std::vector<double>& sorted, double q);
 
 /// "i/n" with integers 0 <= i < n. Returns false (and leaves the outputs
-/// alone) if the text is not of that form.
+/// alone) if the text is not of that form. (Exposed for tests.)
 bool ParseShard(const std::string& text, std::uint64_t* index, std::uint64_t* count);
-
-/// Checks one runs.jsonl record for the fields the statistics use; returns
-/// an empty string or the problem ("min_distance must be a number or null,
-/// got \"x\"").
-std::string CheckRunRecord(const nlohmann::ordered_json& run);
-
-/// The statistics of batch.json over run records (summary.json objects),
-/// which must be sorted by seed, distinct and valid (CheckRunRecord): runs,
-/// collisions, collision_rate, collision_rate_ci95, goal_reached_rate,
-/// relaxed_tick_fraction_mean, quantiles, collided_seeds. Non-finite and
-/// null values are left out of quantiles and means; a statistic without
-/// values is null.
-nlohmann::ordered_json BatchStatistics(const std::vector<nlohmann::ordered_json>& runs);
 
 }  // namespace tvcbf::tool

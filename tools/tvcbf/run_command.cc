@@ -6,79 +6,21 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <numbers>
 #include <optional>
 #include <string_view>
 
 #include <CLI/CLI.hpp>
 
-#include <yaml-cpp/yaml.h>
-
-#include "tvcbf/scenario_file.h"
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/scenario_file.h"
+#include "tvcbf/io/run_output.h"
 #include "tvcbf/view_command.h"
 
 namespace tvcbf::tool {
+
+using namespace tvcbf::io;  // the tool reads and writes through the io module
 namespace {
 
 using nlohmann::ordered_json;
-
-// A number for JSON: nlohmann writes non-finite values as null.
-ordered_json Num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
-
-ordered_json Vec(const Eigen::Vector3d& v) { return ordered_json::array({Num(v.x()), Num(v.y()), Num(v.z())}); }
-
-// The xy silhouette of a primitive placed at (p, R) in its parent frame.
-ordered_json Outline(const Shape& shape, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
-  ordered_json pts = ordered_json::array();
-  constexpr int kN = 96;
-  for (int i = 0; i < kN; ++i) {
-    const double a = 2 * std::numbers::pi * i / kN;
-    const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
-    const Eigen::Vector3d x = p + R * shape.Support(R.transpose() * n);
-    pts.push_back(ordered_json::array({Num(x.x()), Num(x.y())}));
-  }
-  return pts;
-}
-
-// A JSON tree as YAML that LoadScenario reads back to the same tree:
-// strings double-quoted (so "2" stays a string), +-inf as .inf / -.inf,
-// numbers with 17 significant digits.
-void EmitYaml(YAML::Emitter& e, const nlohmann::json& j) {
-  if (j.is_object()) {
-    e << YAML::BeginMap;
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      e << YAML::Key << it.key() << YAML::Value;
-      EmitYaml(e, it.value());
-    }
-    e << YAML::EndMap;
-  } else if (j.is_array()) {
-    bool flat = true;
-    for (const auto& x : j) flat = flat && !x.is_structured();
-    e << (flat ? YAML::Flow : YAML::Block) << YAML::BeginSeq;
-    for (const auto& x : j) EmitYaml(e, x);
-    e << YAML::EndSeq;
-  } else if (j.is_string()) {
-    e << YAML::DoubleQuoted << j.get<std::string>();
-  } else if (j.is_boolean()) {
-    e << (j.get<bool>() ? "true" : "false");
-  } else if (j.is_number_unsigned()) {
-    e << j.get<std::uint64_t>();
-  } else if (j.is_number_integer()) {
-    e << j.get<std::int64_t>();
-  } else if (j.is_number()) {
-    const double v = j.get<double>();
-    if (std::isnan(v)) {
-      e << ".nan";
-    } else if (std::isinf(v)) {
-      e << (v > 0 ? ".inf" : "-.inf");
-    } else {
-      e << v;
-    }
-  } else {
-    e << YAML::Null;
-  }
-}
 
 // A seed on the command line: decimal digits only, within 2^64 - 1 (a sign,
 // spaces, a fraction or an out-of-range value are rejected, never wrapped or
@@ -91,183 +33,7 @@ std::optional<std::uint64_t> ParseSeed(std::string_view s) {
   return v;
 }
 
-void WriteJson(const ordered_json& j, const std::filesystem::path& file) {
-  std::ofstream out(file);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write " + file.string());
-}
-
 }  // namespace
-
-std::string ToYaml(const nlohmann::json& doc) {
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  EmitYaml(e, doc);
-  return e.c_str();
-}
-
-ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& description) {
-  ordered_json j;
-  j["scenario"] = s.scenario;
-  j["description"] = description;
-  j["controller"] = s.controller;
-  j["seed"] = s.seed;
-  j["collided"] = s.collided;
-  j["first_collision_time"] = s.first_collision_time >= 0 ? Num(s.first_collision_time) : ordered_json(nullptr);
-  j["min_distance"] = Num(s.min_distance);
-  j["min_h_true"] = Num(s.min_h_true);
-  j["min_h_true_time"] = Num(s.min_h_true_time);
-  j["goal_reached"] = s.goal_reached;
-  j["time_to_goal"] = s.time_to_goal >= 0 ? Num(s.time_to_goal) : ordered_json(nullptr);
-  j["max_abs_y"] = Num(s.max_abs_y);
-  j["final_position"] = Vec(s.final_position);
-  j["step_time_us"] = {{"median", Num(s.step_time_us.median)}, {"p99", Num(s.step_time_us.p99)},
-                       {"max", Num(s.step_time_us.max)}};
-  j["qp_status_counts"] = ordered_json::object();
-  for (const auto& [k, v] : s.qp_status_counts) j["qp_status_counts"][k] = v;
-  j["status_counts"] = ordered_json::object();
-  for (const auto& [k, v] : s.status_counts) j["status_counts"][k] = v;
-  j["max_slack"] = Num(s.max_slack);
-  j["ticks"] = s.ticks;
-  j["unsafe_tick_fraction"] = Num(s.unsafe_tick_fraction);
-  j["measurement_counts"] = ordered_json::object();
-  for (const auto& [k, v] : s.measurement_counts) j["measurement_counts"][k] = v;
-  j["max_position_error"] = Num(s.max_position_error);
-  j["mahalanobis_coverage"] = s.mahalanobis_coverage >= 0 ? Num(s.mahalanobis_coverage) : ordered_json(nullptr);
-  if (!s.min_h_true_per_primitive.empty()) {
-    j["max_joint_deviation"] = Num(s.max_joint_deviation);
-    j["min_h_true_per_primitive"] = ordered_json::object();
-    for (const auto& [k, v] : s.min_h_true_per_primitive) j["min_h_true_per_primitive"][k] = Num(v);
-    j["min_distance_per_obstacle"] = ordered_json::object();
-    for (const auto& [k, v] : s.min_distance_per_obstacle) j["min_distance_per_obstacle"][k] = Num(v);
-  }
-  return j;
-}
-
-// A primitive's parameters for 3D drawing (shape_json keys).
-ordered_json ShapeParams(const Shape& sh) {
-  ordered_json p;
-  p["type"] = std::string(sh.type_name());
-  switch (sh.type()) {
-    case ShapeType::kSphere: p["radius"] = sh.radius(); break;
-    case ShapeType::kCapsule:
-    case ShapeType::kCylinder:
-      p["radius"] = sh.radius();
-      p["length"] = sh.length();
-      break;
-    case ShapeType::kBox: p["size"] = Vec(2.0 * sh.half_size()); break;
-    default: break;
-  }
-  // Every shape: its vertices-free description by the support function in
-  // 26 directions (for a rough hull of any primitive).
-  ordered_json hull = ordered_json::array();
-  for (int a = -1; a <= 1; ++a) {
-    for (int b = -1; b <= 1; ++b) {
-      for (int c = -1; c <= 1; ++c) {
-        if (a == 0 && b == 0 && c == 0) continue;
-        hull.push_back(Vec(sh.Support(Eigen::Vector3d(a, b, c).normalized())));
-      }
-    }
-  }
-  p["support_points"] = hull;
-  return p;
-}
-
-ordered_json ArmGeometry(const sim::Scenario& s, const sim::RunLog& log) {
-  ordered_json g;
-  g["scenario"] = s.name;
-  g["controller"] = sim::ControllerName(s.controller);
-  g["dt"] = s.dt;
-  g["goal"] = nullptr;
-  ordered_json robot;
-  robot["type"] = "arm";
-  robot["model"] = s.arm.model_file;
-  robot["primitives"] = ordered_json::array();
-  const RobotModel& m = *s.arm.model;
-  for (int i = 0; i < m.num_primitives(); ++i) {
-    ordered_json p = ShapeParams(m.shapes[i]);
-    p["name"] = m.attachments[i].name.empty() ? "r" + std::to_string(i) : m.attachments[i].name;
-    p["link"] = m.chain.frame(m.attachments[i].frame).name;
-    robot["primitives"].push_back(p);
-  }
-  g["robot"] = robot;
-  g["obstacles"] = ordered_json::array();
-  for (const sim::ObstacleSpec& o : s.obstacles) {
-    ordered_json prims = ordered_json::array();
-    for (size_t l = 0; l < o.shapes.size(); ++l) {
-      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
-      ordered_json p = ShapeParams(o.shapes[l]);
-      const Eigen::Quaterniond q(X.R_WB);
-      p["position"] = Vec(X.p_WB);
-      p["quaternion"] = ordered_json::array({q.w(), q.x(), q.y(), q.z()});
-      prims.push_back(p);
-    }
-    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
-  }
-  g["pairs"] = sim::PairNames(s);
-  ordered_json hc = ordered_json::array();
-  for (const auto& c : log.columns) {
-    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
-  }
-  g["h_ctrl"] = hc;
-  return g;
-}
-
-ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
-  if (s.robot_type == sim::RobotType::kArm) return ArmGeometry(s, log);
-  ordered_json g;
-  g["scenario"] = s.name;
-  g["controller"] = sim::ControllerName(s.controller);
-  g["dt"] = s.dt;
-  g["goal"] = s.reference.type == sim::ReferenceType::kGoal ? Vec(s.reference.goal) : ordered_json(nullptr);
-  ordered_json robot;
-  robot["type"] = "planar";
-  robot["start"] = Vec(s.robot.start);
-  robot["primitives"] = ordered_json::array();
-  for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
-    const Eigen::Vector3d off = s.robot.offsets.empty() ? Eigen::Vector3d::Zero() : s.robot.offsets[i];
-    robot["primitives"].push_back({{"type", std::string(s.robot.shapes[i].type_name())},
-                                   {"outline_xy", Outline(s.robot.shapes[i], off, Eigen::Matrix3d::Identity())}});
-  }
-  g["robot"] = robot;
-  g["obstacles"] = ordered_json::array();
-  for (const sim::ObstacleSpec& o : s.obstacles) {
-    ordered_json prims = ordered_json::array();
-    for (size_t l = 0; l < o.shapes.size(); ++l) {
-      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
-      prims.push_back({{"type", std::string(o.shapes[l].type_name())}, {"outline_xy", Outline(o.shapes[l], X.p_WB, X.R_WB)}});
-    }
-    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
-  }
-  g["pairs"] = sim::PairNames(s);
-  ordered_json hc = ordered_json::array();
-  for (const auto& c : log.columns) {
-    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
-  }
-  g["h_ctrl"] = hc;
-  return g;
-}
-
-void WriteLogCsv(const sim::RunLog& log, const std::string& file) {
-  std::FILE* f = std::fopen(file.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + file);
-  for (const auto& c : log.columns) std::fprintf(f, "%s,", c.c_str());
-  std::fprintf(f, "qp_status,status\n");
-  const size_t nc = log.columns.size();
-  for (int r = 0; r < log.rows(); ++r) {
-    for (size_t c = 0; c < nc; ++c) {
-      const double v = log.data[r * nc + c];
-      if (std::isnan(v)) {
-        std::fputs("nan,", f);
-      } else {
-        std::fprintf(f, "%.9g,", v);
-      }
-    }
-    std::fprintf(f, "%s,%s\n", log.qp_status[r].c_str(), log.status[r].c_str());
-  }
-  const bool ok = std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + file);
-}
 
 int RunRunCommand(const RunOptions& o) {
   sim::Scenario scenario;
@@ -275,8 +41,8 @@ int RunRunCommand(const RunOptions& o) {
   try {
     std::vector<std::string> overrides = o.overrides;
     if (o.seed) overrides.push_back("seed=" + std::to_string(*o.seed));
-    scenario = LoadScenario(o.file, overrides, &resolved);
-  } catch (const ScenarioError& e) {
+    scenario = io::LoadScenario(o.file, overrides, &resolved);
+  } catch (const io::ScenarioError& e) {
     std::cerr << "tvcbf run: " << e.what() << "\n";
     return kExitUsage;
   }
@@ -297,12 +63,7 @@ int RunRunCommand(const RunOptions& o) {
   }
   const fs::path dir(o.out_dir);
   try {
-    WriteLogCsv(result.log, (dir / "log.csv").string());
-    WriteJson(SummaryToJson(result.summary, scenario.description), dir / "summary.json");
-    WriteJson(GeometryToJson(scenario, result.log), dir / "geometry.json");
-    std::ofstream sy(dir / "scenario.yaml");
-    sy << ToYaml(resolved) << "\n";
-    if (!sy) throw std::runtime_error("cannot write " + (dir / "scenario.yaml").string());
+    io::WriteRunOutputs(dir, scenario, result, resolved);
   } catch (const std::exception& e) {
     std::cerr << "tvcbf run: " << e.what() << "\n";
     return kExitFailure;

@@ -10,10 +10,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "tvcbf/command.h"
-#include "tvcbf/sim/planar_sim.h"
+#include "tvcbf/sim/run.h"
 
 namespace tvcbf::tool {
 
@@ -29,14 +27,5 @@ Command AddRunCommand(CLI::App& app);
 
 /// Runs the command; returns the exit code (kExitUsage for a bad scenario).
 int RunRunCommand(const RunOptions& options);
-
-/// summary.json of a run.
-nlohmann::ordered_json SummaryToJson(const sim::RunSummary& summary, const std::string& description);
-/// geometry.json: the primitives' outlines for plotting.
-nlohmann::ordered_json GeometryToJson(const sim::Scenario& scenario, const sim::RunLog& log);
-/// A scenario tree as YAML that LoadScenario reads back to the same tree.
-std::string ToYaml(const nlohmann::json& doc);
-/// Writes log.csv.
-void WriteLogCsv(const sim::RunLog& log, const std::string& file);
 
 }  // namespace tvcbf::tool

@@ -14,9 +14,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/shape_json.h"
 
 namespace tvcbf::tool {
+
+using namespace tvcbf::io;  // the tool reads and writes through the io module
 namespace {
 
 using nlohmann::json;

@@ -29,6 +29,7 @@ extern const std::string_view kThreeVersion;
 }  // namespace tvcbf::tool::viewer_assets
 
 namespace tvcbf::tool {
+
 namespace {
 
 namespace fs = std::filesystem;

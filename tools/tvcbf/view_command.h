@@ -11,6 +11,7 @@
 #include <string>
 
 #include "tvcbf/command.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::tool {
 
@@ -18,9 +19,9 @@ namespace tvcbf::tool {
 inline constexpr int kReplayMaxFrames = 2000;
 
 /// An unusable run directory (missing or malformed inputs): exit code kExitUsage.
-class ReplayInputError : public std::runtime_error {
+class ReplayInputError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 struct ReplayStats {

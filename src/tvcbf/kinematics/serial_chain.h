@@ -81,7 +81,7 @@ struct ChainFrame {
 };
 
 /// The constant description of a serial chain. Build it with AddJointFrame /
-/// AddFixedFrame (or the URDF loader, tvcbf/kinematics/urdf_loader.h); every
+/// AddFixedFrame (or the URDF loader, tvcbf/io/urdf_loader.h); every
 /// insertion is validated.
 class ChainModel {
  public:

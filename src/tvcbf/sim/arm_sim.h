@@ -12,32 +12,17 @@
 
 #include "tvcbf/estimation/pose_ekf.h"
 #include "tvcbf/filter/safety_filter.h"
-#include "tvcbf/sim/planar_sim.h"
+#include "tvcbf/sim/run.h"
 #include "tvcbf/sim/sensor_faults.h"
 
 namespace tvcbf::sim {
-
-/// One motion-capture measurement of an obstacle's pose.
-struct PoseMeasurement {
-  int obstacle = 0;
-  double t = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Vector4d q = Eigen::Vector4d(1, 0, 0, 0);  ///< [w, x, y, z]
-};
-
-/// What the arm's controller receives at one tick.
-struct ArmTickInput {
-  double t = 0;
-  Eigen::VectorXd q, qdot;
-  std::vector<PoseMeasurement> measurements;  ///< taken since the previous tick, in time order
-  std::vector<MotionState> truth;             ///< the true obstacle states (used by the `truth` estimator only)
-};
 
 /// The controller side of the arm loop: estimators, kinematics, safety filter.
 /// Allocation-free per tick after construction (with at most
 /// kMaxMeasurementsPerTick measurements per tick).
 class ArmController {
  public:
+  /// The scenario's arm defaults are completed (CompleteDefaults) in a copy it keeps.
   explicit ArmController(const Scenario& scenario);
 
   /// One control tick: feeds the measurements to the estimators, predicts
@@ -60,7 +45,7 @@ class ArmController {
   const internal::MeasurementCounts& measurement_counts() const { return counts_; }
 
  private:
-  const Scenario* s_;
+  Scenario s_;
   std::shared_ptr<const RobotModel> model_;
   RobotData data_;
   SafetyFilter filter_;
@@ -73,8 +58,8 @@ class ArmController {
   internal::MeasurementCounts counts_;
 };
 
-/// Runs an arm scenario (RunScenario dispatches here for robot type arm).
-RunResult RunArmScenario(const Scenario& scenario, const RunOptions& options);
+/// Runs a validated arm scenario (RunScenario dispatches here).
+RunResult RunArmScenario(const Scenario& scenario, const RunOptions& options = {});
 
 /// The arm's plant: integrates the commanded joint velocity.
 class ArmPlant {
@@ -91,13 +76,16 @@ class ArmPlant {
 /// qddot = clamp((u - qdot) / lag, +-qddot_max), semi-implicit Euler, joint
 /// positions clamped to their limits (the velocity into a limit is zeroed).
 std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& scenario);
+/// True when tvcbf was built with MuJoCo (TVCBF_WITH_MUJOCO).
+bool HaveMujoco();
 /// MuJoCo 2.2 plant (mujoco_plant.cc); throws std::runtime_error when tvcbf
 /// was built without MuJoCo.
 std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& scenario);
 /// The MJCF the MuJoCo plant builds for a scenario (for inspection).
 std::string MujocoModelXml(const Scenario& scenario);
 /// World pose of every chain frame in the generated MuJoCo model at q (a
-/// cross-check of the MJCF against ForwardKinematics).
+/// cross-check of the MJCF against ForwardKinematics); throws
+/// std::runtime_error without MuJoCo.
 std::vector<Pose> MujocoFramePoses(const Scenario& scenario, const Eigen::VectorXd& q);
 
 }  // namespace tvcbf::sim

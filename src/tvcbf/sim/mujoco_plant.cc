@@ -183,6 +183,8 @@ class MujocoArmPlant final : public ArmPlant {
 
 }  // namespace
 
+bool HaveMujoco() { return true; }
+
 std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& s) { return std::make_unique<MujocoArmPlant>(s); }
 
 std::string MujocoModelXml(const Scenario& s) { return Mjcf(s); }

@@ -13,9 +13,7 @@
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/estimation/cv_kalman.h"
 #include "tvcbf/filter/safety_filter.h"
-#include "tvcbf/sim/arm_sim.h"
-#include "tvcbf/sim/fcl_geometry.h"
-#include "tvcbf/sim/run_util.h"
+#include "tvcbf/sim/run_loop.h"
 #include "tvcbf/sim/sensor_faults.h"
 
 namespace tvcbf::sim {
@@ -35,7 +33,10 @@ CbfQpSettings QpSettingsFor(const Scenario& s) {
 
 class TvcbfController final : public Controller {
  public:
-  explicit TvcbfController(const Scenario& s) : filter_(Config(s), s.robot.shapes, internal::ObstacleModels(s)), offsets_(Offsets(s)) {
+  explicit TvcbfController(const Scenario& s)
+      : filter_(internal::FilterConfigFor(s, 2, ToX(s.robot.u_min), ToX(s.robot.u_max)), s.robot.shapes,
+                internal::ObstacleModels(s)),
+        offsets_(Offsets(s)) {
     robot_.resize(s.robot.shapes.size());
     for (auto& r : robot_) {
       r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
@@ -59,18 +60,6 @@ class TvcbfController final : public Controller {
   }
 
  private:
-  static SafetyFilterConfig Config(const Scenario& s) {
-    SafetyFilterConfig c;
-    c.num_inputs = 2;
-    c.params = s.controller.params;
-    c.u_min = ToX(s.robot.u_min);
-    c.u_max = ToX(s.robot.u_max);
-    c.dhdt = s.controller.dhdt;
-    c.danger = s.controller.danger;
-    c.inflation = s.controller.inflation;
-    c.relaxation_weight = s.controller.relaxation_weight;
-    return c;
-  }
   static std::vector<Eigen::Vector3d> Offsets(const Scenario& s) {
     std::vector<Eigen::Vector3d> o = s.robot.offsets;
     o.resize(s.robot.shapes.size(), Eigen::Vector3d::Zero());
@@ -227,15 +216,6 @@ class ObstacleTracker {
   double last_accepted_ = -1;
 };
 
-// ------------------------------------------------------------------ ground truth
-
-struct TruthPair {
-  int robot = 0, obstacle = 0, primitive = 0;
-  FclShape fa, fb;
-};
-
-using internal::PrimitivePose;
-
 }  // namespace
 
 std::unique_ptr<Controller> MakeController(const Scenario& s) {
@@ -248,253 +228,138 @@ std::unique_ptr<Controller> MakeController(const Scenario& s) {
   throw std::invalid_argument("controller.type: unknown");
 }
 
-int RunLog::column(const std::string& name) const {
-  for (size_t i = 0; i < columns.size(); ++i) {
-    if (columns[i] == name) return static_cast<int>(i);
-  }
-  return -1;
-}
+namespace {
 
-std::vector<std::string> PairNames(const Scenario& s) {
-  std::vector<std::string> names;
-  for (size_t i = 0; i < RobotShapes(s).size(); ++i) {
+// The planar robot's half of the run loop (run_loop.h).
+class PlanarHarness final : public internal::RobotHarness {
+ public:
+  explicit PlanarHarness(const Scenario& s)
+      : s_(s),
+        controller_(MakeController(s)),
+        rng_(s.seed),
+        offsets_(s.robot.offsets),
+        meas_(s.obstacles.size(), Eigen::Vector3d::Constant(std::nan(""))),
+        faults_(s.sensor, s.dt, s.seed),
+        estimated_(s.estimator.type != EstimatorType::kTruth),
+        has_goal_(s.reference.type == ReferenceType::kGoal),
+        p_(s.robot.start) {
+    for (size_t j = 0; j < s.obstacles.size(); ++j) trackers_.emplace_back(s, s.dt);
+    offsets_.resize(s.robot.shapes.size(), Eigen::Vector3d::Zero());
+    X_WR_.resize(s.robot.shapes.size());
+    in_.obstacles.resize(s.obstacles.size());
+    in_.goal = s.reference.goal;
+    in_.u_ref = Eigen::VectorXd::Zero(2);
+    out_.values = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(controller_->value_names().size()));
+  }
+
+  const std::vector<Shape>& robot_shapes() const override { return s_.robot.shapes; }
+  std::vector<std::string> LeadingColumns() const override {
+    return {"t", "robot_x", "robot_y", "robot_z", "uref_x", "uref_y", "u_x", "u_y"};
+  }
+  std::vector<std::string> ValueNames() const override { return controller_->value_names(); }
+  const std::vector<Pose>& RobotPoses() override {
+    for (size_t i = 0; i < X_WR_.size(); ++i) X_WR_[i] = Pose(p_ + offsets_[i], Eigen::Matrix3d::Identity());
+    return X_WR_;
+  }
+
+  void Sense(double t, const std::vector<MotionState>& truth, RunResult* result, const RunOptions& options) override {
+    const Scenario& s = s_;
+    const bool robot_frame = s.sensor.frame == SensorFrame::kRobot;
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
-      for (size_t l = 0; l < s.obstacles[j].shapes.size(); ++l) {
-        names.push_back("r" + std::to_string(i) + "_o" + std::to_string(j) + "_p" + std::to_string(l));
+      const Eigen::Vector3d noise(s.sensor.noise_std * normal_(rng_), s.sensor.noise_std * normal_(rng_), 0);
+      const Eigen::Vector3d p_o = truth[j].X_WO.p_WB;
+      const Eigen::Vector3d z = robot_frame ? Eigen::Vector3d(p_o - p_ + noise) : Eigen::Vector3d(p_o + noise);
+      const Eigen::Vector3d outlier = faults_.Outlier(true);
+      if (!estimated_) {
+        meas_[j] = robot_frame ? Eigen::Vector3d(z + p_) : z;
+        continue;
       }
+      ++counts_.taken;
+      if (faults_.Dropped(t)) {
+        ++counts_.dropped;
+        continue;
+      }
+      if (faults_.any_outliers() && outlier.squaredNorm() > 0) ++counts_.outliers;
+      const Eigen::Vector3d zf = z + outlier;
+      in_flight_.Push(faults_.DeliveryTime(t), InFlight{j, t, zf, robot_frame ? Eigen::Vector3d(zf + p_) : zf});
+    }
+    in_flight_.PopDue(t, [&](const InFlight& m) {
+      counts_.Count(trackers_[m.obstacle].Measure(m.t, m.z));
+      meas_[m.obstacle] = m.z_world;
+    });
+    for (size_t j = 0; j < s.obstacles.size(); ++j) in_.obstacles[j] = trackers_[j].Estimate(t, truth[j], p_, v_);
+    // Reference.
+    if (has_goal_) {
+      in_.u_ref = (s.reference.kp * (s.reference.goal - p_)).head<2>();
+    } else {
+      in_.u_ref = s.reference.u;
+    }
+    in_.p_robot = p_;
+    in_.v_robot = v_;
+    if (options.record_inputs) result->inputs.push_back(in_);
+  }
+  void Control() override { controller_->Step(in_, &out_); }
+  internal::TickStatus AfterControl(double) override {
+    u_ = out_.u;
+    if (!u_.allFinite()) u_.setZero();  // never integrate a non-finite command
+    return {out_.status, out_.qp_status, out_.max_slack};
+  }
+
+  const ObstacleState& estimate(size_t j) const override { return in_.obstacles[j]; }
+  bool has_estimate(size_t j) const override { return trackers_[j].has_covariance(); }
+  double last_accepted(size_t j) const override { return trackers_[j].last_accepted(); }
+  const Eigen::Vector3d& last_measurement(size_t j) const override { return meas_[j]; }
+
+  void AppendLeading(double t, std::vector<double>* d) const override {
+    // The controller's command as it came out (the plant gets zero if it is not finite).
+    d->insert(d->end(), {t, p_.x(), p_.y(), p_.z(), in_.u_ref[0], in_.u_ref[1], out_.u.x(), out_.u.y()});
+  }
+  void AppendValues(std::vector<double>* d) const override {
+    for (Eigen::Index k = 0; k < out_.values.size(); ++k) d->push_back(out_.values[k]);
+  }
+  void UpdateSummary(double t, RunSummary* sum) override {
+    sum->max_abs_y = std::max(sum->max_abs_y, std::abs(p_.y() - s_.robot.start.y()));
+    if (has_goal_ && !sum->goal_reached && (p_ - s_.reference.goal).norm() <= s_.reference.goal_tolerance) {
+      sum->goal_reached = true;
+      sum->time_to_goal = t;
     }
   }
-  return names;
-}
+  // Exact integration of p_dot = [u; 0] over the period.
+  void StartPeriod(double) override { v_ = Eigen::Vector3d(u_.x(), u_.y(), 0); }
+  void Substep(double, double h) override { p_ += h * v_; }
+  internal::MeasurementCounts Counts() const override { return counts_; }
+  void Finish(const internal::TruthMonitor&, RunSummary* sum) override { sum->final_position = p_; }
 
-RunResult RunScenario(const Scenario& s, const RunOptions& options) {
-  Validate(s);
-  if (s.robot_type == RobotType::kArm) return RunArmScenario(s, options);
-  RunResult result;
-  RunLog& log = result.log;
-  RunSummary& sum = result.summary;
-  sum.scenario = s.name;
-  sum.controller = ControllerName(s.controller);
-  sum.seed = s.seed;
-
-  std::unique_ptr<Controller> controller = MakeController(s);
-  std::vector<ObstacleTracker> trackers;
-  for (size_t j = 0; j < s.obstacles.size(); ++j) trackers.emplace_back(s, s.dt);
-  std::mt19937_64 rng(s.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-
-  std::vector<Eigen::Vector3d> offsets = s.robot.offsets;
-  offsets.resize(s.robot.shapes.size(), Eigen::Vector3d::Zero());
-  std::vector<std::vector<Pose>> X_OP(s.obstacles.size());
-  std::vector<TruthPair> pairs;
-  for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
-    for (size_t j = 0; j < s.obstacles.size(); ++j) {
-      X_OP[j] = s.obstacles[j].X_OP;
-      X_OP[j].resize(s.obstacles[j].shapes.size());
-      for (size_t l = 0; l < s.obstacles[j].shapes.size(); ++l) {
-        pairs.push_back({static_cast<int>(i), static_cast<int>(j), static_cast<int>(l),
-                         MakeFclShape(s.robot.shapes[i]), MakeFclShape(s.obstacles[j].shapes[l])});
-      }
-    }
-  }
-  const std::vector<std::string> pair_names = PairNames(s);
-  const std::vector<std::string>& value_names = controller->value_names();
-
-  // Columns.
-  auto& cols = log.columns;
-  cols = {"t", "robot_x", "robot_y", "robot_z", "uref_x", "uref_y", "u_x", "u_y"};
-  const char* pose_fields[] = {"x", "y", "z", "qw", "qx", "qy", "qz"};
-  for (size_t j = 0; j < s.obstacles.size(); ++j) {
-    const std::string o = "obs" + std::to_string(j) + "_";
-    for (const char* f : pose_fields) cols.push_back(o + f);
-    for (const char* f : pose_fields) cols.push_back(o + "est_" + f);
-    for (const char* f : {"vx", "vy", "vz"}) cols.push_back(o + "est_" + f);
-    for (const char* f : {"x", "y", "z"}) cols.push_back(o + "meas_" + f);
-    cols.push_back(o + "est_std");
-    cols.push_back(o + "meas_age");
-  }
-  for (const auto& n : value_names) cols.push_back("h_ctrl_" + n);
-  for (const auto& n : pair_names) cols.push_back("h_true_" + n);
-  for (const auto& n : pair_names) cols.push_back("dist_" + n);
-  cols.push_back("step_us");
-  cols.push_back("max_slack");
-
-  const int ticks = static_cast<int>(std::floor(s.duration / s.dt + 1e-9)) + 1;
-  log.data.reserve(static_cast<size_t>(ticks) * cols.size());
-  log.qp_status.reserve(ticks);
-  log.status.reserve(ticks);
-
-  Eigen::Vector3d p = s.robot.start, v = Eigen::Vector3d::Zero();
-  const bool has_goal = s.reference.type == ReferenceType::kGoal;
-  ControllerInput in;
-  in.obstacles.resize(s.obstacles.size());
-  std::vector<ObstacleState>& estimates = in.obstacles;
-  std::vector<MotionState> truth(s.obstacles.size());
-  std::vector<Eigen::Vector3d> meas(s.obstacles.size(), Eigen::Vector3d::Constant(std::nan("")));
-  internal::SensorFaults faults(s.sensor, s.dt, s.seed);
-  internal::MeasurementCounts counts;
+ private:
   struct InFlight {
     size_t obstacle;
     double t;
     Eigen::Vector3d z, z_world;
   };
-  internal::DelayLine<InFlight> in_flight;
-  const bool estimated = s.estimator.type != EstimatorType::kTruth;
-  const double ahead = s.estimator.predict_steps * s.dt;
-  internal::EstimateQuality quality(s.controller.params.k);
-  int unsafe_ticks = 0;
-  bool h_true_nan = false;
-  in.goal = s.reference.goal;
-  in.u_ref = Eigen::VectorXd::Zero(2);
-  ControllerOutput out;
-  out.values = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(value_names.size()));
-  std::vector<double> step_us;
-  step_us.reserve(ticks);
-  std::vector<double> h_true(pairs.size()), dist(pairs.size());
-  sum.min_distance = std::numeric_limits<double>::infinity();
-  sum.min_h_true = std::numeric_limits<double>::infinity();
-  ScalingSettings scaling;
-  const double beta = s.controller.params.beta;
+  const Scenario& s_;
+  std::unique_ptr<Controller> controller_;
+  std::vector<ObstacleTracker> trackers_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::vector<Eigen::Vector3d> offsets_;
+  std::vector<Pose> X_WR_;
+  std::vector<Eigen::Vector3d> meas_;
+  internal::SensorFaults faults_;
+  internal::MeasurementCounts counts_;
+  internal::DelayLine<InFlight> in_flight_;
+  bool estimated_, has_goal_;
+  Eigen::Vector3d p_, v_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d u_ = Eigen::Vector2d::Zero();
+  ControllerInput in_;
+  ControllerOutput out_;
+};
 
-  auto truth_at = [&](double t, bool full, double* min_dist) {
-    for (size_t j = 0; j < s.obstacles.size(); ++j) truth[j] = Evaluate(s.obstacles[j].motion, t);
-    double md = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const TruthPair& tp = pairs[k];
-      const Pose X_WA(p + offsets[tp.robot], Eigen::Matrix3d::Identity());
-      const Pose X_WB = PrimitivePose(truth[tp.obstacle].X_WO, X_OP[tp.obstacle][tp.primitive]);
-      const double d = FclSignedDistance(tp.fa, X_WA, tp.fb, X_WB);
-      md = std::min(md, d);
-      if (full) {
-        dist[k] = d;
-        const ScalingResult r = ComputeScaling(s.robot.shapes[tp.robot], X_WA,
-                                               s.obstacles[tp.obstacle].shapes[tp.primitive], X_WB, scaling);
-        h_true[k] = r.ok() ? r.alpha - beta : std::numeric_limits<double>::quiet_NaN();
-      }
-    }
-    *min_dist = md;
-  };
+}  // namespace
 
-  for (int i = 0; i < ticks; ++i) {
-    const double t = i * s.dt;
-    double md = 0;
-    truth_at(t, true, &md);
-    sum.min_distance = std::min(sum.min_distance, md);
-    bool unsafe = false;
-    for (double h : h_true) {
-      if (h < sum.min_h_true) {
-        sum.min_h_true = h;
-        sum.min_h_true_time = t;
-      }
-      if (!(h >= 0)) unsafe = true;
-      if (std::isnan(h)) h_true_nan = true;
-    }
-    unsafe_ticks += unsafe;
-    if (md <= 0 && !sum.collided) {
-      sum.collided = true;
-      sum.first_collision_time = t;
-    }
-    // Sense and estimate.
-    for (size_t j = 0; j < s.obstacles.size(); ++j) {
-      const Eigen::Vector3d noise(s.sensor.noise_std * normal(rng), s.sensor.noise_std * normal(rng), 0);
-      const Eigen::Vector3d p_o = truth[j].X_WO.p_WB;
-      const Eigen::Vector3d z = s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(p_o - p + noise)
-                                                                      : Eigen::Vector3d(p_o + noise);
-      const Eigen::Vector3d outlier = faults.Outlier(true);
-      if (!estimated) {
-        meas[j] = s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(z + p) : z;
-        continue;
-      }
-      ++counts.taken;
-      if (faults.Dropped(t)) {
-        ++counts.dropped;
-        continue;
-      }
-      if (faults.any_outliers() && outlier.squaredNorm() > 0) ++counts.outliers;
-      const Eigen::Vector3d zf = z + outlier;
-      in_flight.Push(faults.DeliveryTime(t),
-                     InFlight{j, t, zf, s.sensor.frame == SensorFrame::kRobot ? Eigen::Vector3d(zf + p) : zf});
-    }
-    in_flight.PopDue(t, [&](const InFlight& m) {
-      counts.Count(trackers[m.obstacle].Measure(m.t, m.z));
-      meas[m.obstacle] = m.z_world;
-    });
-    for (size_t j = 0; j < s.obstacles.size(); ++j) {
-      estimates[j] = trackers[j].Estimate(t, truth[j], p, v);
-      if (!estimated || !trackers[j].has_estimate()) continue;
-      quality.Add(estimates[j].X_WO.p_WB, estimates[j].Sigma_p, Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB);
-    }
-    // Reference and command.
-    if (has_goal) {
-      in.u_ref = (s.reference.kp * (s.reference.goal - p)).head<2>();
-    } else {
-      in.u_ref = s.reference.u;
-    }
-    in.p_robot = p;
-    in.v_robot = v;
-    if (options.record_inputs) result.inputs.push_back(in);
-    const auto t0 = std::chrono::steady_clock::now();
-    controller->Step(in, &out);
-    const auto t1 = std::chrono::steady_clock::now();
-    const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-    step_us.push_back(us);
-    Eigen::Vector2d u = out.u;
-    if (!u.allFinite()) u.setZero();  // never integrate a non-finite command
-    // Log.
-    auto& d = log.data;
-    // The controller's command as it came out (the plant gets zero if it is not finite).
-    d.insert(d.end(), {t, p.x(), p.y(), p.z(), in.u_ref[0], in.u_ref[1], out.u.x(), out.u.y()});
-    for (size_t j = 0; j < s.obstacles.size(); ++j) {
-      for (const Pose* X : {&truth[j].X_WO, &estimates[j].X_WO}) {
-        const Eigen::Quaterniond q(X->R_WB);
-        d.insert(d.end(), {X->p_WB.x(), X->p_WB.y(), X->p_WB.z(), q.w(), q.x(), q.y(), q.z()});
-      }
-      d.insert(d.end(), {estimates[j].v_WO.x(), estimates[j].v_WO.y(), estimates[j].v_WO.z()});
-      d.insert(d.end(), {meas[j].x(), meas[j].y(), meas[j].z()});
-      d.push_back(trackers[j].has_covariance() ? internal::LargestStd(estimates[j].Sigma_p) : 0.0);
-      d.push_back(trackers[j].last_accepted() >= 0 ? t - trackers[j].last_accepted() : -1.0);
-    }
-    for (Eigen::Index k = 0; k < out.values.size(); ++k) d.push_back(out.values[k]);
-    d.insert(d.end(), h_true.begin(), h_true.end());
-    d.insert(d.end(), dist.begin(), dist.end());
-    d.push_back(us);
-    d.push_back(out.max_slack);
-    log.qp_status.emplace_back(out.qp_status);
-    log.status.emplace_back(out.status);
-    ++sum.qp_status_counts[std::string(out.qp_status)];
-    ++sum.status_counts[std::string(out.status)];
-    sum.max_slack = std::max(sum.max_slack, out.max_slack);
-    sum.max_abs_y = std::max(sum.max_abs_y, std::abs(p.y() - s.robot.start.y()));
-    if (has_goal && !sum.goal_reached && (p - s.reference.goal).norm() <= s.reference.goal_tolerance) {
-      sum.goal_reached = true;
-      sum.time_to_goal = t;
-    }
-    if (i + 1 == ticks) break;
-    // Plant: exact integration over the period, checked at every substep.
-    v = Eigen::Vector3d(u.x(), u.y(), 0);
-    const double h = s.dt / s.plant_substeps;
-    for (int k = 1; k <= s.plant_substeps; ++k) {
-      p += h * v;
-      if (k < s.plant_substeps) {
-        double mds = 0;
-        truth_at(t + k * h, false, &mds);
-        sum.min_distance = std::min(sum.min_distance, mds);
-        if (mds <= 0 && !sum.collided) {
-          sum.collided = true;
-          sum.first_collision_time = t + k * h;
-        }
-      }
-    }
-  }
-  sum.ticks = ticks;
-  sum.final_position = p;
-  sum.unsafe_tick_fraction = static_cast<double>(unsafe_ticks) / ticks;
-  if (estimated) sum.measurement_counts = counts.ToMap();
-  sum.max_position_error = quality.max_error();
-  sum.mahalanobis_coverage = quality.coverage();
-  sum.step_time_us = internal::SummarizeStepTimes(step_us);
-  if (h_true_nan) sum.min_h_true = std::nan("");  // a failed solve at the true poses: not known to be safe
-  if (pairs.empty()) sum.min_distance = sum.min_h_true = 0;
+RunResult RunPlanarScenario(const Scenario& s, const RunOptions& options) {
+  RunResult result;
+  PlanarHarness harness(s);
+  internal::RunLoop(s, harness, options, &result);
   return result;
 }
 

@@ -120,6 +120,22 @@ const std::vector<Shape>& RobotShapes(const Scenario& s) {
   return s.robot.shapes;
 }
 
+void CompleteDefaults(Scenario* s) {
+  ArmSpec& a = s->arm;
+  if (s->robot_type != RobotType::kArm || !a.model) return;
+  const Eigen::Index n = a.model->chain.nq();
+  auto fill = [n](Eigen::VectorXd& v, double value) {
+    if (v.size() == 0) v = Eigen::VectorXd::Constant(n, value);
+  };
+  if (a.q0.size() == 0) a.q0 = a.qbar;
+  fill(a.kp, ArmSpec::kDefaultKp);
+  fill(a.kd, ArmSpec::kDefaultKd);
+  if (a.qdot_max.size() == 0) a.qdot_max = a.model->chain.VelocityLimits();
+  fill(a.qddot_max, ArmSpec::kDefaultQddotMax);
+  fill(a.servo_kp, ArmSpec::kDefaultServoKp);
+  fill(a.servo_kd, ArmSpec::kDefaultServoKd);
+}
+
 void Validate(const Scenario& s) {
   Positive(s.dt, "dt");
   Positive(s.duration, "duration");

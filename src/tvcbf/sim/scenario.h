@@ -1,8 +1,8 @@
 #pragma once
 // A planar experiment, as data: the robot, the obstacles and their motion,
 // the sensor, the estimator, the controller, the clock. Scenario files
-// (YAML, docs/scenarios.md) are parsed into this struct by the tool layer;
-// the library itself reads no files.
+// (YAML, docs/scenarios.md) are parsed into this struct by the io module;
+// the rest of the library reads no files.
 //
 // The robot is either the paper's planar single integrator
 // (eq:circle_robot_dyn): p_dot = [u_x, u_y, 0], u in U = [u_min, u_max]
@@ -37,22 +37,30 @@ struct RobotSpec {
 
 enum class RobotType { kPlanar, kArm };
 
-/// A serial arm under joint-velocity control (the paper's FR3 loop).
+/// A serial arm under joint-velocity control (the paper's FR3 loop). The
+/// per-joint vectors left empty take their defaults (CompleteDefaults, which
+/// RunScenario and the scenario loader call): one value for every joint.
 struct ArmSpec {
+  static constexpr double kDefaultKp = 1.0;          ///< 1/s
+  static constexpr double kDefaultKd = 0.0;
+  static constexpr double kDefaultQddotMax = 10.0;   ///< rad/s^2
+  static constexpr double kDefaultServoKp = 400.0;   ///< N m / rad
+  static constexpr double kDefaultServoKd = 40.0;    ///< N m s / rad
+
   std::string model_file;                    ///< the robot file it was loaded from (for the record)
-  std::shared_ptr<const RobotModel> model;   ///< loaded by the tool layer
-  Eigen::VectorXd q0;                        ///< initial configuration (default: qbar)
-  Eigen::VectorXd qbar;                      ///< nominal configuration of the PD reference
-  Eigen::VectorXd kp, kd;                    ///< u_ref = kp (qbar - q) - kd qdot (diagonal gains)
-  Eigen::VectorXd qdot_max;                  ///< U = [-qdot_max, qdot_max] (default: the model's velocity limits)
-  Eigen::VectorXd qddot_max;                 ///< plant acceleration limit (default 10 rad/s^2)
+  std::shared_ptr<const RobotModel> model;   ///< loaded by the io module
+  Eigen::VectorXd q0;                        ///< initial configuration (empty: qbar)
+  Eigen::VectorXd qbar;                      ///< nominal configuration of the PD reference (required)
+  Eigen::VectorXd kp, kd;                    ///< u_ref = kp (qbar - q) - kd qdot (diagonal gains; empty: kDefaultKp, kDefaultKd)
+  Eigen::VectorXd qdot_max;                  ///< U = [-qdot_max, qdot_max] (empty: the model's velocity limits)
+  Eigen::VectorXd qddot_max;                 ///< plant acceleration limit (empty: kDefaultQddotMax)
   double lag = 0.03;                         ///< kinematic plant: first-order lag time constant (s)
   /// Joint-position limits enter U as velocity bounds
   /// g (q_min - q) <= u <= g (q_max - q) (a CBF on each limit), g in 1/s.
   double joint_limit_gain = 5.0;
   /// MuJoCo plant: the joint-velocity servo tau = servo_kp (q_target - q) +
   /// servo_kd (qdot_cmd - qdot) + gravity/Coriolis compensation, clamped to
-  /// the effort limits; q_target integrates qdot_cmd.
+  /// the effort limits; q_target integrates qdot_cmd (empty: kDefaultServoKp, kDefaultServoKd).
   Eigen::VectorXd servo_kp, servo_kd;
 };
 
@@ -163,6 +171,10 @@ struct Scenario {
   EstimatorSpec estimator;
   ControllerSpec controller;
 };
+
+/// Fills what a scenario leaves to its defaults: an arm's empty per-joint
+/// vectors (ArmSpec) once its model is set. Idempotent.
+void CompleteDefaults(Scenario* scenario);
 
 /// Throws std::invalid_argument naming the field and value.
 void Validate(const Scenario& scenario);

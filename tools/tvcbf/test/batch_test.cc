@@ -1,7 +1,8 @@
-// `tvcbf batch` pieces: the Wilson interval, quantiles, --shard parsing, the
+// `tvcbf batch` pieces: the Wilson interval and quantiles its statistics use
+// (the library's, tvcbf/common/statistics.h), --shard parsing, the
 // runs.jsonl record check and the batch statistics (null handling, order).
 // The command itself is exercised end to end by batch_cli_test.py.
-#include "tvcbf/batch_command.h"
+#include <algorithm>
 
 #include <cmath>
 #include <limits>
@@ -11,13 +12,21 @@
 
 #include <gtest/gtest.h>
 
-#include "tvcbf/run_command.h"
-#include "tvcbf/sim/planar_sim.h"
+#include "tvcbf/batch_command.h"
+#include "tvcbf/batch_statistics.h"
+#include "tvcbf/common/statistics.h"
+#include "tvcbf/io/run_output.h"
+#include "tvcbf/sim/run.h"
 
 namespace tvcbf::tool {
 namespace {
 
 using nlohmann::ordered_json;
+using io::SummaryToJson;
+using tvcbf::Interval;
+using tvcbf::Quantile;
+using tvcbf::QuantileOfSorted;
+using tvcbf::WilsonInterval;
 
 constexpr double kZ2 = 1.96 * 1.96;
 
@@ -75,7 +84,7 @@ TEST(Quantile, OrderedEvenWithRounding) {
     std::sort(v.begin(), v.end());
     double last = -std::numeric_limits<double>::infinity();
     for (int i = 0; i <= 1000; ++i) {
-      const double q = Quantile(v, i / 1000.0);
+      const double q = QuantileOfSorted(v, i / 1000.0);  // what BatchStatistics uses
       ASSERT_GE(q, last);
       ASSERT_GE(q, v.front());
       ASSERT_LE(q, v.back());

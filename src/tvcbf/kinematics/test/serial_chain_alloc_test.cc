@@ -9,14 +9,14 @@
 #include <gtest/gtest.h>
 
 #include "tvcbf/kinematics/serial_chain.h"
-#include "tvcbf/kinematics/urdf_loader.h"
+#include "tvcbf/io/urdf_loader.h"
 #include "alloc_counter.h"
 
 namespace tvcbf {
 namespace {
 
 RobotModel Fr3Robot() {
-  RobotModel robot(ChainFromUrdfFile(std::string(TVCBF_SOURCE_DIR) + "/models/fr3/fr3.urdf", "fr3_link0", "fr3_hand_tcp"));
+  RobotModel robot(io::ChainFromUrdfFile(std::string(TVCBF_SOURCE_DIR) + "/models/fr3/fr3.urdf", "fr3_link0", "fr3_hand_tcp"));
   const Eigen::Matrix3d x_to_z = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const char* links[6] = {"fr3_link3", "fr3_link4", "fr3_link5", "fr3_link5", "fr3_link6", "fr3_link7"};
   const double z[6] = {-0.145, 0, -0.26, -0.13, -0.03, 0.01};

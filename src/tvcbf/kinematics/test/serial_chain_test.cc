@@ -20,7 +20,7 @@
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 
-#include "tvcbf/kinematics/urdf_loader.h"
+#include "tvcbf/io/urdf_loader.h"
 
 namespace tvcbf {
 namespace {
@@ -105,7 +105,7 @@ Eigen::VectorXd RandomQ(const ChainModel& m, std::mt19937& rng, double margin = 
 // The authors' primitives (facts.md section 3), built here independently of
 // the robot-file loader: capsule segments along link z.
 RobotModel Fr3Robot() {
-  RobotModel robot(ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp"));
+  RobotModel robot(io::ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp"));
   const Eigen::Matrix3d x_to_z = Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   struct Cap {
     const char* link;
@@ -132,7 +132,7 @@ Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R) {
 // ------------------------------------------------------------------ the loaded model
 
 TEST(Fr3Urdf, LoadsTheChain) {
-  const ChainModel m = ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp");
+  const ChainModel m = io::ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp");
   ASSERT_EQ(m.nq(), 7);
   ASSERT_EQ(m.num_frames(), 11);
   for (int k = 0; k < 11; ++k) EXPECT_EQ(m.frame(k).name, kFrameNames[k]);
@@ -162,7 +162,7 @@ TEST(Fr3Urdf, LoadsTheChain) {
 }
 
 TEST(Fr3Urdf, ForwardKinematicsMatchesTheDhProduct) {
-  const ChainModel m = ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp");
+  const ChainModel m = io::ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp");
   ChainData d(m);
   std::mt19937 rng(1);
   double worst = 0;
@@ -181,7 +181,7 @@ TEST(Fr3Urdf, ForwardKinematicsMatchesTheDhProduct) {
 }
 
 TEST(Fr3Urdf, BasePosePlacesTheChain) {
-  ChainModel m = ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand");
+  ChainModel m = io::ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand");
   const Pose X_WB(Eigen::Vector3d(0.3, -0.2, 0.8), Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix());
   ChainData d0(m);
   ForwardKinematics(m, d0, Qbar());
@@ -194,7 +194,7 @@ TEST(Fr3Urdf, BasePosePlacesTheChain) {
 }
 
 TEST(Fr3Urdf, NominalPose) {
-  const ChainModel m = ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp");
+  const ChainModel m = io::ChainFromUrdfFile(kUrdf, "fr3_link0", "fr3_hand_tcp");
   ChainData d(m);
   ForwardKinematics(m, d, Qbar());
   const Pose& hand = d.X_WF[m.FrameIndex("fr3_hand")];
@@ -463,21 +463,21 @@ std::string EditedUrdf(const std::string& from, const std::string& to) {
 
 TEST(UrdfLoader, Errors) {
   const std::string urdf = ReadFile(kUrdf);
-  EXPECT_NE(ErrorOf([&] { ChainFromUrdfString(urdf, "fr3_link0", "fr3_link9", "fr3.urdf"); })
+  EXPECT_NE(ErrorOf([&] { io::ChainFromUrdfString(urdf, "fr3_link0", "fr3_link9", "fr3.urdf"); })
                 .find("fr3.urdf: tip_link \"fr3_link9\" is not a link of robot \"fr3\" (links: fr3_hand, "),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ChainFromUrdfString(urdf, "base", "fr3_hand", "fr3.urdf"); })
+  EXPECT_NE(ErrorOf([&] { io::ChainFromUrdfString(urdf, "base", "fr3_hand", "fr3.urdf"); })
                 .find("fr3.urdf: base_link \"base\" is not a link"),
             std::string::npos);
-  EXPECT_EQ(ErrorOf([&] { ChainFromUrdfString(urdf, "fr3_link5", "fr3_link3", "fr3.urdf"); }),
+  EXPECT_EQ(ErrorOf([&] { io::ChainFromUrdfString(urdf, "fr3_link5", "fr3_link3", "fr3.urdf"); }),
             "fr3.urdf: tip_link \"fr3_link3\" is not below base_link \"fr3_link5\" (walking up from the tip reached the "
             "root \"fr3_link0\")");
-  EXPECT_EQ(ErrorOf([&] { ChainFromUrdfFile("/nonexistent/robot.urdf", "a", "b"); }),
+  EXPECT_EQ(ErrorOf([&] { io::ChainFromUrdfFile("/nonexistent/robot.urdf", "a", "b"); }),
             "/nonexistent/robot.urdf: cannot open the file");
-  const std::string bad_xml = ErrorOf([&] { ChainFromUrdfString("<robot name=\"r\"><link name=\"a\">", "a", "", "bad.urdf"); });
+  const std::string bad_xml = ErrorOf([&] { io::ChainFromUrdfString("<robot name=\"r\"><link name=\"a\">", "a", "", "bad.urdf"); });
   EXPECT_EQ(bad_xml.rfind("bad.urdf: not a valid URDF: ", 0), 0u) << bad_xml;
   const std::string dangling =
-      ErrorOf([&] { ChainFromUrdfString(EditedUrdf("<parent link=\"fr3_link3\"/>", "<parent link=\"fr3_link33\"/>"),
+      ErrorOf([&] { io::ChainFromUrdfString(EditedUrdf("<parent link=\"fr3_link3\"/>", "<parent link=\"fr3_link33\"/>"),
                                         "fr3_link0", "fr3_hand", "e.urdf"); });
   EXPECT_NE(dangling.find("e.urdf: not a valid URDF: "), std::string::npos) << dangling;
   EXPECT_NE(dangling.find("fr3_link33"), std::string::npos) << dangling;
@@ -488,38 +488,38 @@ TEST(UrdfLoader, Errors) {
                                           "<link name=\"fr3_link8\"/>\n<joint name=\"camera_joint\" type=\"fixed\">"
                                           "<parent link=\"fr3_link4\"/><child link=\"camera\"/></joint>"
                                           "<link name=\"camera\"/>");
-  EXPECT_EQ(ChainFromUrdfString(branched, "fr3_link0", "fr3_hand").nq(), 7);
-  EXPECT_EQ(ErrorOf([&] { ChainFromUrdfString(branched, "fr3_link0", "", "b.urdf"); }),
+  EXPECT_EQ(io::ChainFromUrdfString(branched, "fr3_link0", "fr3_hand").nq(), 7);
+  EXPECT_EQ(ErrorOf([&] { io::ChainFromUrdfString(branched, "fr3_link0", "", "b.urdf"); }),
             "b.urdf: link \"fr3_link4\" has 2 child joints (camera_joint, fr3_joint5): not a serial chain from "
             "base_link \"fr3_link0\"; name a tip_link");
   // Without a tip the unbranched FR3 is followed to its leaf.
-  EXPECT_EQ(ChainFromUrdfString(urdf, "fr3_link0", "").frames().back().name, "fr3_hand_tcp");
+  EXPECT_EQ(io::ChainFromUrdfString(urdf, "fr3_link0", "").frames().back().name, "fr3_hand_tcp");
   // A sub-chain from an inner link.
-  const ChainModel wrist = ChainFromUrdfString(urdf, "fr3_link4", "fr3_link8");
+  const ChainModel wrist = io::ChainFromUrdfString(urdf, "fr3_link4", "fr3_link8");
   EXPECT_EQ(wrist.nq(), 3);
   EXPECT_EQ(wrist.joint(0).name, "fr3_joint5");
 
   EXPECT_EQ(ErrorOf([&] {
-              ChainFromUrdfString(EditedUrdf("<joint name=\"fr3_joint3\" type=\"revolute\">",
+              io::ChainFromUrdfString(EditedUrdf("<joint name=\"fr3_joint3\" type=\"revolute\">",
                                              "<joint name=\"fr3_joint3\" type=\"floating\">"),
                                   "fr3_link0", "fr3_hand", "f.urdf");
             }),
             "f.urdf: joint \"fr3_joint3\" is of type floating; a chain joint must be revolute, continuous, prismatic or "
             "fixed");
   EXPECT_EQ(ErrorOf([&] {
-              ChainFromUrdfString(EditedUrdf("<limit lower=\"-2.4937\" upper=\"2.4937\" velocity=\"1.5\" effort=\"87\"/>",
+              io::ChainFromUrdfString(EditedUrdf("<limit lower=\"-2.4937\" upper=\"2.4937\" velocity=\"1.5\" effort=\"87\"/>",
                                              "<limit lower=\"-2.4937\" upper=\"2.4937\" velocity=\"1.5\" effort=\"87\"/>"
                                              "<mimic joint=\"fr3_joint2\"/>"),
                                   "fr3_link0", "fr3_hand", "m.urdf");
             }),
             "m.urdf: joint \"fr3_joint3\" is a mimic joint (not supported on the chain)");
   EXPECT_EQ(ErrorOf([&] {
-              ChainFromUrdfString(EditedUrdf("velocity=\"1.5\" effort=\"87\"", "velocity=\"0\" effort=\"87\""),
+              io::ChainFromUrdfString(EditedUrdf("velocity=\"1.5\" effort=\"87\"", "velocity=\"0\" effort=\"87\""),
                                   "fr3_link0", "fr3_hand", "v.urdf");
             }),
             "v.urdf: joint \"fr3_joint3\" (frame \"fr3_link3\"): limits.v_max must be > 0, got 0");
   // Continuous joints are revolute without position limits.
-  const ChainModel cont = ChainFromUrdfString(
+  const ChainModel cont = io::ChainFromUrdfString(
       EditedUrdf("<joint name=\"fr3_joint7\" type=\"revolute\">", "<joint name=\"fr3_joint7\" type=\"continuous\">"),
       "fr3_link0", "fr3_hand");
   EXPECT_EQ(cont.joint(6).type, JointType::kRevolute);

@@ -3,23 +3,23 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/arm_sim.h"
 
 namespace tvcbf::sim {
 namespace {
 
 TEST(ArmControllerAlloc, StepAllocatesNothing) {
-  const Scenario s = tool::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/fr3_two_boxes.yaml", {});
+  const Scenario s = io::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/fr3_two_boxes.yaml", {});
   RunOptions o;
   o.record_inputs = true;
   const RunResult run = RunScenario(s, o);
   ArmController c(s);
-  c.Step(*run.arm_inputs[0]);  // warm-up: first-use paths
+  c.Step(run.arm_inputs[0]);  // warm-up: first-use paths
   g_allocations = 0;
   g_counting = true;
   int relaxed = 0;
-  for (size_t i = 1; i < run.arm_inputs.size(); ++i) relaxed += c.Step(*run.arm_inputs[i]).status == FilterStatus::kRelaxed;
+  for (size_t i = 1; i < run.arm_inputs.size(); ++i) relaxed += c.Step(run.arm_inputs[i]).status == FilterStatus::kRelaxed;
   g_counting = false;
   EXPECT_EQ(g_allocations, 0) << "over " << run.arm_inputs.size() - 1 << " ticks";
   EXPECT_GT(relaxed, 0);  // the relaxed path was exercised too

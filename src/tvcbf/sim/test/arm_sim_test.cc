@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "tvcbf/collision/scaling.h"
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 
 namespace tvcbf::sim {
 namespace {
@@ -19,7 +19,7 @@ namespace {
 std::string ScenarioFile(const std::string& name) { return std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + name + ".yaml"; }
 
 Scenario Load(const std::string& name, const std::vector<std::string>& sets = {}) {
-  return tool::LoadScenario(ScenarioFile(name), sets);
+  return io::LoadScenario(ScenarioFile(name), sets);
 }
 
 TEST(ArmPlant, KinematicLagAndAccelerationLimit) {
@@ -134,7 +134,7 @@ TEST(ArmScenarioDesign, BoardsLeaveAnEscapeNearQbar) {
     int side;     // -1: every primitive centre below the board (coordinate less); +1: in front (greater)
   };
   for (const Case& c : {Case{"fr3_board_top", 2.0, 2, -1}, Case{"fr3_board_behind", 2.0, 0, +1}}) {
-    const Scenario s = tool::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + c.name + ".yaml", {});
+    const Scenario s = io::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + c.name + ".yaml", {});
     const MotionState board = Evaluate(s.obstacles[0].motion, c.t_stop);
     RobotData d(*s.arm.model);
     const Eigen::VectorXd lo = s.arm.model->chain.PositionLowerLimits(), hi = s.arm.model->chain.PositionUpperLimits();

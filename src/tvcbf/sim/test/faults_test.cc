@@ -10,7 +10,7 @@
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/sim/motion.h"
 #include "tvcbf/sim/planar_sim.h"
@@ -19,7 +19,7 @@ namespace tvcbf::sim {
 namespace {
 
 Scenario Load(const std::string& name, const std::vector<std::string>& sets = {}) {
-  return tool::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + name + ".yaml", sets);
+  return io::LoadScenario(std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + name + ".yaml", sets);
 }
 
 int Row(const RunLog& log, double t) { return static_cast<int>(std::lround(t / (log.at(1, 0) - log.at(0, 0)))); }

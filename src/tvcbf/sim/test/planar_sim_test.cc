@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tvcbf/sim/fcl_geometry.h"
+#include "tvcbf/fcl/fcl_geometry.h"
 
 namespace tvcbf::sim {
 namespace {

@@ -1,6 +1,6 @@
 // Robot files: the shipped FR3 collision model loads as the authors' table
 // says, and bad files fail with messages naming the file, field and value.
-#include "tvcbf/robot_file.h"
+#include "tvcbf/io/robot_file.h"
 
 #include <cmath>
 #include <filesystem>
@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 namespace {
 
 const std::string kModels = std::string(TVCBF_SOURCE_DIR) + "/models/fr3";
@@ -103,4 +103,4 @@ TEST(RobotFile, ErrorsNameFileFieldAndValue) {
 }
 
 }  // namespace
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

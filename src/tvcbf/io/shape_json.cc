@@ -1,11 +1,11 @@
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/shape_json.h"
 
 #include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 namespace {
 
 using nlohmann::json;
@@ -232,6 +232,8 @@ Shape ParseShape(const json& j, const std::string& path, std::span<const std::st
         return Shape::PaddedPolygon(C, d, number("radius"));
       }
     }
+  } catch (const JsonInputError&) {
+    throw;
   } catch (const std::invalid_argument& e) {
     Rethrow(e, path, type_name + ".");
   }
@@ -265,4 +267,4 @@ Body ParseBody(const json& j, const std::string& path) {
   return Body{std::move(shape), ParsePose(j, path)};
 }
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

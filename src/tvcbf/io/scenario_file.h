@@ -12,21 +12,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tvcbf/io/errors.h"
+#include "tvcbf/io/yaml.h"
 #include "tvcbf/sim/scenario.h"
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 
-/// A problem with a scenario file or an override; what() is the full message.
-class ScenarioError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Reads a YAML file into a JSON tree. Numbers, booleans and null are typed
-/// (a quoted scalar stays a string); .inf / -.inf are numbers.
-nlohmann::json LoadYamlFile(const std::string& file);
-/// The same for YAML text (`what` names it in messages).
-nlohmann::json ParseYamlText(const std::string& text, const std::string& what);
 
 /// Applies `path=value` (value in YAML syntax: 2, -6.5, [-6, 0, 0], tvcbf,
 /// {type: sphere, radius: 1}). Path segments are object keys or array
@@ -45,4 +36,4 @@ sim::Scenario ParseScenario(const nlohmann::json& doc, const std::string& base_d
 sim::Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides,
                            nlohmann::json* resolved = nullptr);
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

@@ -1,14 +1,14 @@
-#include "tvcbf/robot_file.h"
+#include "tvcbf/io/robot_file.h"
 
 #include <array>
 #include <filesystem>
 #include <string_view>
 
-#include "tvcbf/kinematics/urdf_loader.h"
-#include "tvcbf/scenario_file.h"
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/urdf_loader.h"
+#include "tvcbf/io/scenario_file.h"
+#include "tvcbf/io/shape_json.h"
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 namespace {
 
 using nlohmann::json;
@@ -85,6 +85,8 @@ RobotModel ParseRobotFile(const json& doc, const std::string& file) {
       robot.AddPrimitive(shape, robot.chain.FrameIndex(link), X_LP, OptionalString(e, p, "name"));
     }
     return robot;
+  } catch (const RobotFileError&) {
+    throw;
   } catch (const JsonInputError& e) {
     throw RobotFileError(file + ": " + e.what());
   } catch (const std::invalid_argument& e) {
@@ -102,4 +104,4 @@ RobotModel LoadRobotFile(const std::string& file) {
   return ParseRobotFile(doc, file);
 }
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

@@ -27,14 +27,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tvcbf/io/errors.h"
 #include "tvcbf/kinematics/serial_chain.h"
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 
-class RobotFileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Reads a robot file (and the URDF it names).
 RobotModel LoadRobotFile(const std::string& file);
@@ -44,4 +41,4 @@ RobotModel LoadRobotFile(const std::string& file);
 /// URDF path.
 RobotModel ParseRobotFile(const nlohmann::json& doc, const std::string& file);
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

@@ -29,7 +29,7 @@
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
 
-namespace tvcbf::sim {
+namespace tvcbf {
 
 /// Whether FCL can represent the primitive (everything but padded polygons).
 inline bool FclRepresentable(ShapeType type) { return type != ShapeType::kPaddedPolygon; }
@@ -64,4 +64,4 @@ inline fcl::Transform3d FclTransform(const Pose& X_WB, const FclShape& f) { retu
 /// penetration depth (GST_LIBCCD contact), or 0 if FCL gives none.
 double FclSignedDistance(const FclShape& a, const Pose& X_WA, const FclShape& b, const Pose& X_WB);
 
-}  // namespace tvcbf::sim
+}  // namespace tvcbf

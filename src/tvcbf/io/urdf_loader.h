@@ -22,14 +22,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "tvcbf/io/errors.h"
 #include "tvcbf/kinematics/serial_chain.h"
 
-namespace tvcbf {
-
-class UrdfError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace tvcbf::io {
 
 /// Parses URDF text; `source` names it in messages.
 ChainModel ChainFromUrdfString(const std::string& urdf_xml, const std::string& base_link, const std::string& tip_link,
@@ -38,4 +34,4 @@ ChainModel ChainFromUrdfString(const std::string& urdf_xml, const std::string& b
 /// Reads and parses a URDF file.
 ChainModel ChainFromUrdfFile(const std::string& file, const std::string& base_link, const std::string& tip_link);
 
-}  // namespace tvcbf
+}  // namespace tvcbf::io

@@ -26,14 +26,10 @@
 
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/io/errors.h"
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 
-/// An invalid field in JSON input; what() is the complete, path-prefixed message.
-class JsonInputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// A shape placed in the world.
 struct Body {
@@ -99,4 +95,4 @@ nlohmann::ordered_json VectorToJson(const Eigen::MatrixBase<Derived>& v) {
   return a;
 }
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

@@ -1,6 +1,6 @@
 // Scenario files: YAML typing, --set overrides, strict parsing with errors
 // that name the file, the field and the value; every shipped scenario loads.
-#include "tvcbf/scenario_file.h"
+#include "tvcbf/io/scenario_file.h"
 
 #include <filesystem>
 #include <fstream>
@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "tvcbf/shape_json.h"
+#include "tvcbf/io/shape_json.h"
 #include "tvcbf/sim/motion.h"
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 namespace {
 
 constexpr const char* kMinimal = R"(
@@ -256,4 +256,4 @@ TEST(ScenarioFile, EveryShippedScenarioLoads) {
 }
 
 }  // namespace
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

@@ -1,4 +1,4 @@
-#include "tvcbf/sim/fcl_geometry.h"
+#include "tvcbf/fcl/fcl_geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
-namespace tvcbf::sim {
+namespace tvcbf {
 
 std::vector<int> PolytopeFaces(const Shape& shape, int* num_faces) {
   const auto& verts = shape.vertices();
@@ -125,4 +125,4 @@ double FclSignedDistance(const FclShape& a, const Pose& X_WA, const FclShape& b,
   return 0.0;
 }
 
-}  // namespace tvcbf::sim
+}  // namespace tvcbf

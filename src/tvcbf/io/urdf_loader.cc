@@ -1,4 +1,4 @@
-#include "tvcbf/kinematics/urdf_loader.h"
+#include "tvcbf/io/urdf_loader.h"
 
 #include <cmath>
 #include <fstream>
@@ -10,7 +10,7 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
-namespace tvcbf {
+namespace tvcbf::io {
 namespace {
 
 std::string Quoted(const std::string& s) { return "\"" + s + "\""; }
@@ -183,6 +183,8 @@ ChainModel ChainFromUrdfString(const std::string& urdf_xml, const std::string& b
                           "; a chain joint must be revolute, continuous, prismatic or fixed");
         }
       }
+    } catch (const UrdfError&) {
+      throw;
     } catch (const std::invalid_argument& e) {
       throw UrdfError(source + ": " + e.what());
     }
@@ -199,4 +201,4 @@ ChainModel ChainFromUrdfFile(const std::string& file, const std::string& base_li
   return ChainFromUrdfString(ss.str(), base_link, tip_link, file);
 }
 
-}  // namespace tvcbf
+}  // namespace tvcbf::io

@@ -1,0 +1,219 @@
+#include "tvcbf/io/run_output.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+
+#include "tvcbf/io/yaml.h"
+
+namespace tvcbf::io {
+namespace {
+
+using nlohmann::ordered_json;
+
+// A number for JSON: nlohmann writes non-finite values as null.
+ordered_json Num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+
+ordered_json Vec(const Eigen::Vector3d& v) { return ordered_json::array({Num(v.x()), Num(v.y()), Num(v.z())}); }
+
+// The xy silhouette of a primitive placed at (p, R) in its parent frame.
+ordered_json Outline(const Shape& shape, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
+  ordered_json pts = ordered_json::array();
+  constexpr int kN = 96;
+  for (int i = 0; i < kN; ++i) {
+    const double a = 2 * std::numbers::pi * i / kN;
+    const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
+    const Eigen::Vector3d x = p + R * shape.Support(R.transpose() * n);
+    pts.push_back(ordered_json::array({Num(x.x()), Num(x.y())}));
+  }
+  return pts;
+}
+
+}  // namespace
+
+void WriteJson(const ordered_json& j, const std::filesystem::path& file) {
+  std::ofstream out(file);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+}
+
+ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& description) {
+  ordered_json j;
+  j["scenario"] = s.scenario;
+  j["description"] = description;
+  j["controller"] = s.controller;
+  j["seed"] = s.seed;
+  j["collided"] = s.collided;
+  j["first_collision_time"] = s.first_collision_time >= 0 ? Num(s.first_collision_time) : ordered_json(nullptr);
+  j["min_distance"] = Num(s.min_distance);
+  j["min_h_true"] = Num(s.min_h_true);
+  j["min_h_true_time"] = Num(s.min_h_true_time);
+  j["goal_reached"] = s.goal_reached;
+  j["time_to_goal"] = s.time_to_goal >= 0 ? Num(s.time_to_goal) : ordered_json(nullptr);
+  j["max_abs_y"] = Num(s.max_abs_y);
+  j["final_position"] = Vec(s.final_position);
+  j["step_time_us"] = {{"median", Num(s.step_time_us.median)}, {"p99", Num(s.step_time_us.p99)},
+                       {"max", Num(s.step_time_us.max)}};
+  j["qp_status_counts"] = ordered_json::object();
+  for (const auto& [k, v] : s.qp_status_counts) j["qp_status_counts"][k] = v;
+  j["status_counts"] = ordered_json::object();
+  for (const auto& [k, v] : s.status_counts) j["status_counts"][k] = v;
+  j["max_slack"] = Num(s.max_slack);
+  j["ticks"] = s.ticks;
+  j["unsafe_tick_fraction"] = Num(s.unsafe_tick_fraction);
+  j["measurement_counts"] = ordered_json::object();
+  for (const auto& [k, v] : s.measurement_counts) j["measurement_counts"][k] = v;
+  j["max_position_error"] = Num(s.max_position_error);
+  j["mahalanobis_coverage"] = s.mahalanobis_coverage >= 0 ? Num(s.mahalanobis_coverage) : ordered_json(nullptr);
+  if (s.arm) {
+    j["max_joint_deviation"] = Num(s.arm->max_joint_deviation);
+    j["min_h_true_per_primitive"] = ordered_json::object();
+    for (const auto& [k, v] : s.arm->min_h_true_per_primitive) j["min_h_true_per_primitive"][k] = Num(v);
+    j["min_distance_per_obstacle"] = ordered_json::object();
+    for (const auto& [k, v] : s.arm->min_distance_per_obstacle) j["min_distance_per_obstacle"][k] = Num(v);
+  }
+  return j;
+}
+
+namespace {
+
+// A primitive's parameters for 3D drawing (shape_json keys).
+ordered_json ShapeParams(const Shape& sh) {
+  ordered_json p;
+  p["type"] = std::string(sh.type_name());
+  switch (sh.type()) {
+    case ShapeType::kSphere: p["radius"] = sh.radius(); break;
+    case ShapeType::kCapsule:
+    case ShapeType::kCylinder:
+      p["radius"] = sh.radius();
+      p["length"] = sh.length();
+      break;
+    case ShapeType::kBox: p["size"] = Vec(2.0 * sh.half_size()); break;
+    default: break;
+  }
+  // Every shape: its vertices-free description by the support function in
+  // 26 directions (for a rough hull of any primitive).
+  ordered_json hull = ordered_json::array();
+  for (int a = -1; a <= 1; ++a) {
+    for (int b = -1; b <= 1; ++b) {
+      for (int c = -1; c <= 1; ++c) {
+        if (a == 0 && b == 0 && c == 0) continue;
+        hull.push_back(Vec(sh.Support(Eigen::Vector3d(a, b, c).normalized())));
+      }
+    }
+  }
+  p["support_points"] = hull;
+  return p;
+}
+
+ordered_json ArmGeometry(const sim::Scenario& s, const sim::RunLog& log) {
+  ordered_json g;
+  g["scenario"] = s.name;
+  g["controller"] = sim::ControllerName(s.controller);
+  g["dt"] = s.dt;
+  g["goal"] = nullptr;
+  ordered_json robot;
+  robot["type"] = "arm";
+  robot["model"] = s.arm.model_file;
+  robot["primitives"] = ordered_json::array();
+  const RobotModel& m = *s.arm.model;
+  for (int i = 0; i < m.num_primitives(); ++i) {
+    ordered_json p = ShapeParams(m.shapes[i]);
+    p["name"] = m.attachments[i].name.empty() ? "r" + std::to_string(i) : m.attachments[i].name;
+    p["link"] = m.chain.frame(m.attachments[i].frame).name;
+    robot["primitives"].push_back(p);
+  }
+  g["robot"] = robot;
+  g["obstacles"] = ordered_json::array();
+  for (const sim::ObstacleSpec& o : s.obstacles) {
+    ordered_json prims = ordered_json::array();
+    for (size_t l = 0; l < o.shapes.size(); ++l) {
+      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
+      ordered_json p = ShapeParams(o.shapes[l]);
+      const Eigen::Quaterniond q(X.R_WB);
+      p["position"] = Vec(X.p_WB);
+      p["quaternion"] = ordered_json::array({q.w(), q.x(), q.y(), q.z()});
+      prims.push_back(p);
+    }
+    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
+  }
+  g["pairs"] = sim::PairNames(s);
+  ordered_json hc = ordered_json::array();
+  for (const auto& c : log.columns) {
+    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
+  }
+  g["h_ctrl"] = hc;
+  return g;
+}
+
+}  // namespace
+
+ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
+  if (s.robot_type == sim::RobotType::kArm) return ArmGeometry(s, log);
+  ordered_json g;
+  g["scenario"] = s.name;
+  g["controller"] = sim::ControllerName(s.controller);
+  g["dt"] = s.dt;
+  g["goal"] = s.reference.type == sim::ReferenceType::kGoal ? Vec(s.reference.goal) : ordered_json(nullptr);
+  ordered_json robot;
+  robot["type"] = "planar";
+  robot["start"] = Vec(s.robot.start);
+  robot["primitives"] = ordered_json::array();
+  for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
+    const Eigen::Vector3d off = s.robot.offsets.empty() ? Eigen::Vector3d::Zero() : s.robot.offsets[i];
+    robot["primitives"].push_back({{"type", std::string(s.robot.shapes[i].type_name())},
+                                   {"outline_xy", Outline(s.robot.shapes[i], off, Eigen::Matrix3d::Identity())}});
+  }
+  g["robot"] = robot;
+  g["obstacles"] = ordered_json::array();
+  for (const sim::ObstacleSpec& o : s.obstacles) {
+    ordered_json prims = ordered_json::array();
+    for (size_t l = 0; l < o.shapes.size(); ++l) {
+      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
+      prims.push_back({{"type", std::string(o.shapes[l].type_name())}, {"outline_xy", Outline(o.shapes[l], X.p_WB, X.R_WB)}});
+    }
+    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
+  }
+  g["pairs"] = sim::PairNames(s);
+  ordered_json hc = ordered_json::array();
+  for (const auto& c : log.columns) {
+    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
+  }
+  g["h_ctrl"] = hc;
+  return g;
+}
+
+void WriteLogCsv(const sim::RunLog& log, const std::string& file) {
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + file);
+  for (const auto& c : log.columns) std::fprintf(f, "%s,", c.c_str());
+  std::fprintf(f, "qp_status,status\n");
+  const size_t nc = log.columns.size();
+  for (int r = 0; r < log.rows(); ++r) {
+    for (size_t c = 0; c < nc; ++c) {
+      const double v = log.data[r * nc + c];
+      if (std::isnan(v)) {
+        std::fputs("nan,", f);
+      } else {
+        std::fprintf(f, "%.9g,", v);
+      }
+    }
+    std::fprintf(f, "%s,%s\n", log.qp_status[r].c_str(), log.status[r].c_str());
+  }
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + file);
+}
+
+void WriteRunOutputs(const std::filesystem::path& dir, const sim::Scenario& scenario, const sim::RunResult& result,
+                     const nlohmann::json& resolved) {
+  WriteLogCsv(result.log, (dir / "log.csv").string());
+  WriteJson(SummaryToJson(result.summary, scenario.description), dir / "summary.json");
+  WriteJson(GeometryToJson(scenario, result.log), dir / "geometry.json");
+  std::ofstream sy(dir / "scenario.yaml");
+  sy << ToYaml(resolved) << "\n";
+  if (!sy) throw std::runtime_error("cannot write " + (dir / "scenario.yaml").string());
+}
+
+}  // namespace tvcbf::io
