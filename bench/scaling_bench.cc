@@ -111,14 +111,14 @@ std::vector<Config> MakeConfigs(const Shape& A, const Shape& B, std::uint64_t se
     if (++attempts > 100 * kConfigs) throw std::runtime_error("MakeConfigs: IPM failed too often");
     Config c;
     c.X_WA = Pose(Eigen::Vector3d(2 * U(rng) - 1, 2 * U(rng) - 1, 2 * U(rng) - 1), RandomRotation(rng));
-    c.X_WB.R_WB = RandomRotation(rng);
+    c.X_WB.rotation() = RandomRotation(rng);
     const Eigen::Vector3d u = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-    c.X_WB.p_WB = c.X_WA.p_WB + u;
+    c.X_WB.translation() = c.X_WA.translation() + u;
     const ScalingResult r = ComputeScaling(A, c.X_WA, B, c.X_WB, reference);
     if (!r.ok() || !(r.alpha > 0)) continue;
     const bool separated = static_cast<int>(configs.size()) < kSeparated;
     c.alpha = separated ? 1.1 + 1.4 * U(rng) : 0.3 + 0.6 * U(rng);
-    c.X_WB.p_WB = c.X_WA.p_WB + (c.alpha / r.alpha) * u;
+    c.X_WB.translation() = c.X_WA.translation() + (c.alpha / r.alpha) * u;
     configs.push_back(c);
   }
   return configs;

@@ -135,7 +135,7 @@ Result Planar(const std::string& source, long ticks) {
     r.min_h_true = std::min(r.min_h_true, h_true);
     // Sensor with faults; a 0.5 s dropout every 100 s.
     const Eigen::Vector3d outlier = faults.Outlier(true);
-    const Eigen::Vector3d z = truth.X_WO.p_WB + Eigen::Vector3d(sig * normal(rng), sig * normal(rng), 0) + outlier;
+    const Eigen::Vector3d z = truth.X_WO.translation() + Eigen::Vector3d(sig * normal(rng), sig * normal(rng), 0) + outlier;
     ++r.measurements.taken;
     if (std::fmod(t, 100.0) >= 50.0 && std::fmod(t, 100.0) < 50.5) {
       ++r.measurements.dropped;
@@ -152,7 +152,7 @@ Result Planar(const std::string& source, long ticks) {
       o.Sigma_p = e->position_covariance();
     }
     o.fd_dt = s.dt;
-    o.X_WO_next = Pose(o.X_WO.p_WB + s.dt * o.v_WO, Eigen::Matrix3d::Identity());
+    o.X_WO_next = Pose(o.X_WO.translation() + s.dt * o.v_WO, Eigen::Matrix3d::Identity());
     in.p_robot = p;
     in.v_robot = v;
     in.u_ref = (s.reference.kp * (s.reference.goal - p)).head<2>();
@@ -235,10 +235,10 @@ Result Arm(const std::string& source, long ticks) {
       sim::PoseMeasurement z;
       z.t = tm;
       const Eigen::Vector3d outlier = faults.Outlier(false);
-      z.p = ms.X_WO.p_WB + s.sensor.noise_std * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) + outlier;
+      z.p = ms.X_WO.translation() + s.sensor.noise_std * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) + outlier;
       const Eigen::Vector3d dth =
           s.sensor.rotation_noise_std * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-      const Eigen::Quaterniond qz(ExpSO3(dth) * ms.X_WO.R_WB);
+      const Eigen::Quaterniond qz(ExpSO3(dth) * ms.X_WO.rotation());
       z.q = Eigen::Vector4d(qz.w(), qz.x(), qz.y(), qz.z());
       ++r.measurements.taken;
       if (std::fmod(tm, 100.0) >= 50.0 && std::fmod(tm, 100.0) < 50.5) {

@@ -212,7 +212,7 @@ Pose MakePose(FuzzedDataProvider& in) {
   // non-finite quaternion leaves the identity.
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   try {
-    R = Pose::FromPositionQuaternion(Eigen::Vector3d::Zero(), q).R_WB;
+    R = Pose::FromPositionQuaternion(Eigen::Vector3d::Zero(), q).rotation();
   } catch (const std::invalid_argument&) {
   }
   return Pose(p, R);
@@ -237,9 +237,9 @@ void PrintShape(const char* name, const Shape& s, const Pose& X, double scale) {
                  P(0, 0), P(0, 1), P(0, 2), P(1, 0), P(1, 1), P(1, 2), P(2, 0), P(2, 1), P(2, 2), s.half_size().x(),
                  s.half_size().y(), s.half_size().z());
   }
-  const Eigen::Matrix3d& R = X.R_WB;
-  std::fprintf(stderr, "     at [%.17g %.17g %.17g] R [%.17g %.17g %.17g; %.17g %.17g %.17g; %.17g %.17g %.17g]\n", X.p_WB.x(),
-               X.p_WB.y(), X.p_WB.z(), R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+  const Eigen::Matrix3d& R = X.rotation();
+  std::fprintf(stderr, "     at [%.17g %.17g %.17g] R [%.17g %.17g %.17g; %.17g %.17g %.17g; %.17g %.17g %.17g]\n", X.translation().x(),
+               X.translation().y(), X.translation().z(), R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
 }
 
 struct Case {
@@ -311,7 +311,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // |r_B - r_A| <= 1e-15 max(s_A rho_A, s_B rho_B), rho the bounding radii),
     // with zero gradients.
     const double scale = std::max(scale_A * A->bounding_radius(), scale_B * B->bounding_radius());
-    const bool coincident = (X_WB.p_WB - X_WA.p_WB).norm() <= 1e-15 * scale;
+    const bool coincident = (X_WB.translation() - X_WA.translation()).norm() <= 1e-15 * scale;
     if (!coincident) Finding("solved with alpha = 0 at distinct origins", c, r);
     if (!r.grad_A.isZero(0) || !r.grad_B.isZero(0)) Finding("non-zero gradients at coincident origins", c, r);
   }

@@ -229,13 +229,13 @@ struct OracleResult {
 inline OracleResult FclOracleScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
                                      const OracleOptions& options = {}) {
   OracleResult out;
-  const Eigen::Vector3d q = X_WB.p_WB - X_WA.p_WB;
+  const Eigen::Vector3d q = X_WB.translation() - X_WA.translation();
   const double qn = q.norm();
   if (!(qn > 0)) {
     out.ok = true;
     out.alpha = 0;
     out.lower = out.upper = 0;
-    out.p_W = X_WA.p_WB;
+    out.p_W = X_WA.translation();
     return out;
   }
   fcl::detail::GJKSolver_indep<double> solver;  // no cached guess (see above)
@@ -265,14 +265,14 @@ inline OracleResult FclOracleScaling(const Shape& A, const Pose& X_WA, const Sha
   const FclShape fa = MakeFclShape(A), fb = MakeFclShape(B);
   const auto query = [&](double alpha, int path) {
     fcl::Transform3d XBs = XB;
-    XBs.translation() = X_WA.p_WB + q / alpha;
+    XBs.translation() = X_WA.translation() + q / alpha;
     fcl::Transform3d TA = XA * fa.X_BF, TB = XBs * fb.X_BF;
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // scene rotation about r_A
     if (path >= 2) {
       R = frames[path - 2];
       fcl::Transform3d T = fcl::Transform3d::Identity();
       T.linear() = R;
-      T.translation() = X_WA.p_WB - R * X_WA.p_WB;
+      T.translation() = X_WA.translation() - R * X_WA.translation();
       TA = T * TA;
       TB = T * TB;
     }
@@ -281,8 +281,8 @@ inline OracleResult FclOracleScaling(const Shape& A, const Pose& X_WA, const Sha
     if (swap) std::swap(r.p_A, r.p_B);
     Eval e;
     e.d = alpha * r.distance;
-    e.a = X_WA.p_WB + alpha * (R.transpose() * (r.p_A - X_WA.p_WB));
-    e.b = X_WA.p_WB + alpha * (R.transpose() * (r.p_B - X_WA.p_WB));
+    e.a = X_WA.translation() + alpha * (R.transpose() * (r.p_A - X_WA.translation()));
+    e.b = X_WA.translation() + alpha * (R.transpose() * (r.p_B - X_WA.translation()));
     const Eigen::Vector3d ab = e.b - e.a;
     const double len = ab.norm();
     if (!(r.separated && e.d > d_min && len > 0)) return e;
@@ -400,12 +400,12 @@ inline OracleResult FclOracleScaling(const Shape& A, const Pose& X_WA, const Sha
     out.n_W = (last.b - last.a).normalized();
     // Witness: the last nearest points rescaled to the final alpha about their body origins, averaged.
     const double k = out.alpha / last_alpha;
-    const Eigen::Vector3d pa = X_WA.p_WB + k * (last.a - X_WA.p_WB);
-    const Eigen::Vector3d pb = X_WB.p_WB + k * (last.b - X_WB.p_WB);
+    const Eigen::Vector3d pa = X_WA.translation() + k * (last.a - X_WA.translation());
+    const Eigen::Vector3d pb = X_WB.translation() + k * (last.b - X_WB.translation());
     out.p_W = 0.5 * (pa + pb);
   } else {
     out.n_W = q / qn;
-    out.p_W = X_WA.p_WB + q * (A.bounding_radius() / (A.bounding_radius() + B.bounding_radius()));
+    out.p_W = X_WA.translation() + q * (A.bounding_radius() / (A.bounding_radius() + B.bounding_radius()));
   }
   return out;
 }
@@ -423,12 +423,12 @@ struct ScalingBounds {
 inline ScalingBounds CertifyScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
                                     const Eigen::Vector3d& n_W, const Eigen::Vector3d& p_W) {
   ScalingBounds out;
-  const Eigen::Vector3d q = X_WB.p_WB - X_WA.p_WB;
-  const Eigen::Vector3d nA = X_WA.R_WB.transpose() * n_W, nB = -(X_WB.R_WB.transpose() * n_W);
+  const Eigen::Vector3d q = X_WB.translation() - X_WA.translation();
+  const Eigen::Vector3d nA = X_WA.rotation().transpose() * n_W, nB = -(X_WB.rotation().transpose() * n_W);
   const double h = nA.dot(A.Support(nA)) + nB.dot(B.Support(nB));
   if (n_W.dot(q) > 0 && h > 0) out.lower = n_W.dot(q) / h;
-  out.upper = std::max(A.Gauge(X_WA.R_WB.transpose() * (p_W - X_WA.p_WB)),
-                       B.Gauge(X_WB.R_WB.transpose() * (p_W - X_WB.p_WB)));
+  out.upper = std::max(A.Gauge(X_WA.rotation().transpose() * (p_W - X_WA.translation())),
+                       B.Gauge(X_WB.rotation().transpose() * (p_W - X_WB.translation())));
   return out;
 }
 
@@ -452,12 +452,12 @@ inline RefinedBounds RefineScalingBounds(const Shape& A, const Pose& X_WA, const
                                          const Eigen::Vector3d& n0_W, const Eigen::Vector3d& p0_W,
                                          int max_evaluations = 20000) {
   RefinedBounds out;
-  const Eigen::Vector3d q = X_WB.p_WB - X_WA.p_WB;
+  const Eigen::Vector3d q = X_WB.translation() - X_WA.translation();
   const double scale = A.bounding_radius() + B.bounding_radius();
   const auto upper = [&](const Eigen::Vector3d& p) {
     ++out.evaluations;
-    return std::max(A.Gauge(X_WA.R_WB.transpose() * (p - X_WA.p_WB)),
-                    B.Gauge(X_WB.R_WB.transpose() * (p - X_WB.p_WB)));
+    return std::max(A.Gauge(X_WA.rotation().transpose() * (p - X_WA.translation())),
+                    B.Gauge(X_WB.rotation().transpose() * (p - X_WB.translation())));
   };
   // Lower bound: alpha* = max_n n.q / h_M(n) = |q| / min { h_M(n) : n.q^ = 1 },
   // a 2-D convex problem in n = q^ + E u, solved by the ellipsoid method with
@@ -468,9 +468,9 @@ inline RefinedBounds RefineScalingBounds(const Shape& A, const Pose& X_WA, const
     const Eigen::Vector3d e1 = qh.unitOrthogonal(), e2 = qh.cross(e1);
     const auto h = [&](const Eigen::Vector3d& n, Eigen::Vector3d* s) {
       ++out.evaluations;
-      const Eigen::Vector3d nA = X_WA.R_WB.transpose() * n, nB = -(X_WB.R_WB.transpose() * n);
+      const Eigen::Vector3d nA = X_WA.rotation().transpose() * n, nB = -(X_WB.rotation().transpose() * n);
       const Eigen::Vector3d sA = A.Support(nA), sB = B.Support(nB);
-      if (s) *s = X_WA.R_WB * sA - X_WB.R_WB * sB;  // support point of M = R_A A - R_B B
+      if (s) *s = X_WA.rotation() * sA - X_WB.rotation() * sB;  // support point of M = R_A A - R_B B
       return nA.dot(sA) + nB.dot(sB);
     };
     Eigen::Vector2d u = Eigen::Vector2d::Zero();
@@ -507,12 +507,12 @@ inline RefinedBounds RefineScalingBounds(const Shape& A, const Pose& X_WA, const
   // gauges form a ridge that a pattern search follows badly), then in 3D.
   {
     const Eigen::Vector3d n = out.n_W;
-    const Eigen::Vector3d nA = X_WA.R_WB.transpose() * n;
-    const Eigen::Vector3d c = X_WA.p_WB + out.lower * (X_WA.R_WB * A.Support(nA));  // on the plane
+    const Eigen::Vector3d nA = X_WA.rotation().transpose() * n;
+    const Eigen::Vector3d c = X_WA.translation() + out.lower * (X_WA.rotation() * A.Support(nA));  // on the plane
     const auto project = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(x - n.dot(x - c) * n); };
     // The support point of B along -n (unique where B is strictly convex there).
-    const Eigen::Vector3d nB = -(X_WB.R_WB.transpose() * n);
-    const Eigen::Vector3d cb = X_WB.p_WB + out.lower * (X_WB.R_WB * B.Support(nB));
+    const Eigen::Vector3d nB = -(X_WB.rotation().transpose() * n);
+    const Eigen::Vector3d cb = X_WB.translation() + out.lower * (X_WB.rotation() * B.Support(nB));
     Eigen::Vector3d p = project(p0_W);
     double best = upper(p);
     for (const Eigen::Vector3d& cand : {c, cb, Eigen::Vector3d(0.5 * (c + cb)), p0_W}) {
@@ -605,7 +605,7 @@ inline ReferenceResult ReferenceScaling(const Shape& A, const Pose& X_WA, const 
                                         double agree = 1e-7, double tight = 1e-9) {
   ReferenceResult out;
   out.fcl = FclOracleScaling(A, X_WA, B, X_WB);
-  if ((X_WB.p_WB - X_WA.p_WB).norm() == 0) {
+  if ((X_WB.translation() - X_WA.translation()).norm() == 0) {
     out.alpha = 0;
     out.source = ReferenceSource::kFcl;
     out.bounds.lower = out.bounds.upper = 0;
@@ -684,7 +684,7 @@ inline std::string ShapeToCpp(const Shape& s) {
 
 /// A C++ expression constructing the same tvcbf::Pose (rotation matrix verbatim).
 inline std::string PoseToCpp(const Pose& X) {
-  return "Pose(" + Vec3ToCpp(X.p_WB) + ", " + Mat3ToCpp(X.R_WB) + ")";
+  return "Pose(" + Vec3ToCpp(X.translation()) + ", " + Mat3ToCpp(X.rotation()) + ")";
 }
 
 }  // namespace tvcbf::fcl_oracle

@@ -39,7 +39,7 @@ struct FilterCase {
       }
       const auto pred = kf.PredictAt(t + dt);
       const CvKalmanEstimate& e = pred ? *pred : kf.estimate();
-      obstacles[j].X_WO.p_WB = e.position();
+      obstacles[j].X_WO.translation() = e.position();
       obstacles[j].v_WO = e.velocity();
       obstacles[j].Sigma_p = e.position_covariance();
     }

@@ -42,7 +42,7 @@ int main() {
   const Pose X1(Eigen::Vector3d(0, 0, 0), Eigen::Matrix3d::Identity());
   const Pose X2(Eigen::Vector3d(3, 4, 0), Eigen::Matrix3d::Identity());
   const ScalingResult s = ComputeScaling(Shape::Sphere(R1), X1, Shape::Sphere(R2), X2);
-  const double closed = (X2.p_WB - X1.p_WB).norm() / (R1 + R2);
+  const double closed = (X2.translation() - X1.translation()).norm() / (R1 + R2);
   std::printf("sphere vs sphere: alpha %.6f, closed form %.6f, %s\n", s.alpha, closed,
               s.alpha > 1 ? "separated" : "touching or overlapping");
   PrintVec("n_W", s.n_W);

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   Eigen::VectorXd qbar(n);
   qbar << 0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4;
   ForwardKinematics(model, data, qbar);
-  const Eigen::Vector3d hand0 = data.X_WP[P - 1].p_WB;
+  const Eigen::Vector3d hand0 = data.X_WP[P - 1].translation();
   std::printf("FR3: %d joints, %d primitives; %s at qbar: (%.4f, %.4f, %.4f)\n", n, P,
               model.attachments[P - 1].name.c_str(), hand0.x(), hand0.y(), hand0.z());
 
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     max_dev = std::max(max_dev, (q - qbar).cwiseAbs().maxCoeff());
   }
   ForwardKinematics(model, data, q);
-  const Eigen::Vector3d hand = data.X_WP[P - 1].p_WB;
+  const Eigen::Vector3d hand = data.X_WP[P - 1].translation();
   std::printf("board from z = 1.40 m down to 0.75 m at 0.60 m/s, %d ticks of %.0f ms\n", ticks, 1e3 * dt);
   std::printf("TVCBF: min h %.4f (%s), min alpha* at the true pose %.4f (%s), max |q - qbar| %.4f rad\n", min_h,
               model.attachments[min_h_primitive].name.c_str(), min_alpha_true,

@@ -13,10 +13,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <optional>
+#include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/collision/scaling.h"
+#include "tvcbf/common/enum_names.h"
 #include "tvcbf/geometry/pose.h"
 
 namespace tvcbf::python {
@@ -93,26 +97,33 @@ void Copyable(py::class_<C, Options...>& cls) {
 
 // ------------------------------------------------------------------ enums as strings
 
-template <class E, size_t N>
-using EnumTable = std::array<std::pair<std::string_view, E>, N>;
+// The core's tables (NamesOf, next to each enum: tvcbf/common/enum_names.h);
+// Python takes and returns the same names as the scenario files.
 
-inline constexpr EnumTable<DhDtMode, 3> kDhDtModes{{{"analytic", DhDtMode::kAnalytic},
-                                                    {"finite_difference", DhDtMode::kFiniteDifference},
-                                                    {"static", DhDtMode::kStatic}}};
-inline constexpr EnumTable<DangerMode, 2> kDangerModes{{{"paper", DangerMode::kPaper}, {"exact", DangerMode::kExact}}};
-inline constexpr EnumTable<InflationMode, 2> kInflationModes{
-    {{"right_hand_side", InflationMode::kRightHandSide}, {"whole_constraint", InflationMode::kWholeConstraint}}};
 /// Scaling methods: the short names first (what the getters return), then the
-/// C++ names (ScalingMethodName) as aliases.
-inline constexpr EnumTable<ScalingMethod, 4> kScalingMethods{{{"raycast", ScalingMethod::kSupportRaycast},
+/// C++ names (kScalingMethodNames) as aliases.
+template <class E, size_t N>
+using AliasTable = std::array<std::pair<std::string_view, E>, N>;
+inline constexpr AliasTable<ScalingMethod, 4> kScalingMethods{{{"raycast", ScalingMethod::kSupportRaycast},
                                                               {"ipm", ScalingMethod::kInteriorPoint},
                                                               {"support_raycast", ScalingMethod::kSupportRaycast},
                                                               {"interior_point", ScalingMethod::kInteriorPoint}}};
 
 std::string QuotedChoices(const std::string_view* names, size_t n);
 
+/// The value of the core enum E named `value`, or ValueError "<field> must be one of ...".
+template <class E>
+E ParseEnum(const std::string& value, const std::string& field) {
+  if (const std::optional<E> e = EnumFromName<E>(value)) return *e;
+  const auto& table = NamesOf(E{});
+  std::array<std::string_view, std::tuple_size_v<std::decay_t<decltype(table)>>> names;
+  for (size_t i = 0; i < names.size(); ++i) names[i] = table[i].name;
+  throw std::invalid_argument(field + " must be one of " + QuotedChoices(names.data(), names.size()) + ", got \"" +
+                              value + "\"");
+}
+
 template <class E, size_t N>
-E ParseEnum(const std::string& value, const EnumTable<E, N>& table, const std::string& field) {
+E ParseEnum(const std::string& value, const AliasTable<E, N>& table, const std::string& field) {
   for (const auto& [name, e] : table) {
     if (name == value) return e;
   }
@@ -122,7 +133,7 @@ E ParseEnum(const std::string& value, const EnumTable<E, N>& table, const std::s
 }
 
 template <class E, size_t N>
-std::string EnumName(E value, const EnumTable<E, N>& table) {
+std::string EnumName(E value, const AliasTable<E, N>& table) {
   for (const auto& [name, e] : table) {
     if (e == value) return std::string(name);
   }

@@ -134,9 +134,9 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
                        const std::string& inflation, int exact_iterations, std::optional<ScalingSettings> scaling) {
              PairOptions o;
              o.params = p;
-             o.dhdt = ParseEnum(dhdt, kDhDtModes, "dhdt");
-             o.danger = ParseEnum(danger, kDangerModes, "danger");
-             o.inflation = ParseEnum(inflation, kInflationModes, "inflation");
+             o.dhdt = ParseEnum<DhDtMode>(dhdt, "dhdt");
+             o.danger = ParseEnum<DangerMode>(danger, "danger");
+             o.inflation = ParseEnum<InflationMode>(inflation, "inflation");
              o.exact_iterations = exact_iterations;
              if (scaling) o.scaling = *scaling;
              return o;
@@ -147,16 +147,16 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
            "exact_iterations=8, scaling=ScalingSettings()).");
   opts.def_readwrite("params", &PairOptions::params, "BarrierParams.");
   opts.def_property(
-      "dhdt", [](const PairOptions& o) { return EnumName(o.dhdt, kDhDtModes); },
-      [](PairOptions& o, const std::string& v) { o.dhdt = ParseEnum(v, kDhDtModes, "dhdt"); },
+      "dhdt", [](const PairOptions& o) { return std::string(tvcbf::EnumName(o.dhdt)); },
+      [](PairOptions& o, const std::string& v) { o.dhdt = ParseEnum<DhDtMode>(v, "dhdt"); },
       "\"analytic\" (grad_B . twist), \"finite_difference\" (over pose_next) or \"static\" (0).");
   opts.def_property(
-      "danger", [](const PairOptions& o) { return EnumName(o.danger, kDangerModes); },
-      [](PairOptions& o, const std::string& v) { o.danger = ParseEnum(v, kDangerModes, "danger"); },
+      "danger", [](const PairOptions& o) { return std::string(tvcbf::EnumName(o.danger)); },
+      [](PairOptions& o, const std::string& v) { o.danger = ParseEnum<DangerMode>(v, "danger"); },
       "\"paper\" (eq:p_danger) or \"exact\" (iterative worst case over the k-ellipsoid).");
   opts.def_property(
-      "inflation", [](const PairOptions& o) { return EnumName(o.inflation, kInflationModes); },
-      [](PairOptions& o, const std::string& v) { o.inflation = ParseEnum(v, kInflationModes, "inflation"); },
+      "inflation", [](const PairOptions& o) { return std::string(tvcbf::EnumName(o.inflation)); },
+      [](PairOptions& o, const std::string& v) { o.inflation = ParseEnum<InflationMode>(v, "inflation"); },
       "\"right_hand_side\" (s_a only in -gamma h, the paper's wording) or \"whole_constraint\".");
   opts.def_readwrite("exact_iterations", &PairOptions::exact_iterations, "danger='exact': refinement iterations.");
   opts.def_readwrite("scaling", &PairOptions::scaling, "ScalingSettings of the alpha* solves.");
@@ -250,9 +250,9 @@ which raises ValueError naming the field ("safety_filter.u_min[0] ...").
             c.u_min = u_min.is_none() ? Eigen::VectorXd::Constant(n, -kInf) : ToVector(u_min, "u_min");
             c.u_max = u_max.is_none() ? Eigen::VectorXd::Constant(n, kInf) : ToVector(u_max, "u_max");
             if (!weights.is_none()) c.weights = ToVector(weights, "weights");
-            c.dhdt = ParseEnum(dhdt, kDhDtModes, "dhdt");
-            c.danger = ParseEnum(danger, kDangerModes, "danger");
-            c.inflation = ParseEnum(inflation, kInflationModes, "inflation");
+            c.dhdt = ParseEnum<DhDtMode>(dhdt, "dhdt");
+            c.danger = ParseEnum<DangerMode>(danger, "danger");
+            c.inflation = ParseEnum<InflationMode>(inflation, "inflation");
             if (scaling) c.scaling = *scaling;
             c.relaxation_weight = relaxation_weight;
             if (qps) c.qp = *qps;
@@ -271,16 +271,16 @@ which raises ValueError naming the field ("safety_filter.u_min[0] ...").
   EigenProperty(cfg, "u_max", &SafetyFilterConfig::u_max, "u_max", "Upper input bounds (num_inputs,).");
   EigenProperty(cfg, "weights", &SafetyFilterConfig::weights, "weights", "Diagonal of W (> 0); empty: all ones.");
   cfg.def_property(
-      "dhdt", [](const SafetyFilterConfig& c) { return EnumName(c.dhdt, kDhDtModes); },
-      [](SafetyFilterConfig& c, const std::string& v) { c.dhdt = ParseEnum(v, kDhDtModes, "dhdt"); },
+      "dhdt", [](const SafetyFilterConfig& c) { return std::string(tvcbf::EnumName(c.dhdt)); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.dhdt = ParseEnum<DhDtMode>(v, "dhdt"); },
       "\"analytic\", \"finite_difference\" or \"static\".");
   cfg.def_property(
-      "danger", [](const SafetyFilterConfig& c) { return EnumName(c.danger, kDangerModes); },
-      [](SafetyFilterConfig& c, const std::string& v) { c.danger = ParseEnum(v, kDangerModes, "danger"); },
+      "danger", [](const SafetyFilterConfig& c) { return std::string(tvcbf::EnumName(c.danger)); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.danger = ParseEnum<DangerMode>(v, "danger"); },
       "\"paper\" or \"exact\".");
   cfg.def_property(
-      "inflation", [](const SafetyFilterConfig& c) { return EnumName(c.inflation, kInflationModes); },
-      [](SafetyFilterConfig& c, const std::string& v) { c.inflation = ParseEnum(v, kInflationModes, "inflation"); },
+      "inflation", [](const SafetyFilterConfig& c) { return std::string(tvcbf::EnumName(c.inflation)); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.inflation = ParseEnum<InflationMode>(v, "inflation"); },
       "\"right_hand_side\" or \"whole_constraint\".");
   cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
   cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");

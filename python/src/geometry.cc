@@ -84,16 +84,21 @@ Array attributes return copies (numpy); assign the whole attribute to change it.
 )doc");
   pose.def(py::init([](ArrayLike position, ArrayLike rotation) {
              Pose X;
-             if (!position.is_none()) X.p_WB = ToVec3(position, "Pose.position");
-             if (!rotation.is_none()) X.R_WB = ToMat3(rotation, "Pose.rotation");
+             if (!position.is_none()) X.translation() = ToVec3(position, "Pose.position");
+             if (!rotation.is_none()) X.rotation() = ToMat3(rotation, "Pose.rotation");
              return X;
            }),
            py::arg("position") = py::none(), py::arg("rotation") = py::none(),
            "Pose(position=[0, 0, 0], rotation=identity). The rotation is taken as given (not re-orthonormalised).");
-  EigenProperty(pose, "position", &Pose::p_WB, "Pose.position", "Position p_WB (3,), metres, world frame.");
-  EigenProperty(pose, "rotation", &Pose::R_WB, "Pose.rotation", "Rotation matrix R_WB (3, 3).");
+  pose.def_property(
+      "position", [](const Pose& X) -> Eigen::Vector3d { return X.translation(); },
+      [](Pose& X, ArrayLike v) { X.translation() = ToVec3(v, "Pose.position"); },
+      "Position p_WB (3,), metres, world frame.");
+  pose.def_property(
+      "rotation", [](const Pose& X) -> Eigen::Matrix3d { return X.rotation(); },
+      [](Pose& X, ArrayLike v) { X.rotation() = ToMat3(v, "Pose.rotation"); }, "Rotation matrix R_WB (3, 3).");
   pose.def_property_readonly(
-      "quaternion", [](const Pose& X) { return QuaternionOf(X.R_WB); },
+      "quaternion", [](const Pose& X) { return QuaternionOf(X.rotation()); },
       "The rotation as a unit quaternion [w, x, y, z] with w >= 0 (a copy).");
   pose.def_static(
       "from_position_quaternion",
@@ -113,13 +118,13 @@ Array attributes return copies (numpy); assign the whole attribute to change it.
       "matrix",
       [](const Pose& X) {
         Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-        T.topLeftCorner<3, 3>() = X.R_WB;
-        T.topRightCorner<3, 1>() = X.p_WB;
+        T.topLeftCorner<3, 3>() = X.rotation();
+        T.topRightCorner<3, 1>() = X.translation();
         return T;
       },
       "The 4 x 4 homogeneous transform [[R, p], [0, 1]].");
   pose.def("__repr__", [](const Pose& X) {
-    return "Pose.from_position_quaternion(" + FmtVec(X.p_WB) + ", " + FmtVec(QuaternionOf(X.R_WB)) + ")";
+    return "Pose.from_position_quaternion(" + FmtVec(X.translation()) + ", " + FmtVec(QuaternionOf(X.rotation())) + ")";
   });
   Copyable(pose);
 

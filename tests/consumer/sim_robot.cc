@@ -14,7 +14,7 @@ int main() {
   const ChainModel chain = io::ChainFromUrdfFile(urdf, "fr3_link0", "fr3_hand_tcp");
   ChainData data(chain);
   ForwardKinematics(chain, data, Eigen::VectorXd::Zero(chain.nq()));
-  const Eigen::Vector3d tip = data.X_WF.back().p_WB;
+  const Eigen::Vector3d tip = data.X_WF.back().translation();
   std::printf("robot: %s nq=%d frames=%d tip at q=0: [%.4f, %.4f, %.4f]\n", urdf.c_str(), chain.nq(),
               chain.num_frames(), tip.x(), tip.y(), tip.z());
   if (chain.nq() != 7 || !(tip.z() > 0.5)) return 1;

@@ -19,7 +19,7 @@ int main() {
   const std::vector<Pose> mj = sim::MujocoFramePoses(s, s.arm.qbar);
   double err = 0;
   if (mj.size() != d.chain.X_WF.size()) return 1;
-  for (size_t f = 0; f < mj.size(); ++f) err = std::max(err, (mj[f].p_WB - d.chain.X_WF[f].p_WB).norm());
+  for (size_t f = 0; f < mj.size(); ++f) err = std::max(err, (mj[f].translation() - d.chain.X_WF[f].translation()).norm());
   std::printf("tool: %s: %d primitives, duration %.2f s; MuJoCo vs kinematics %zu frames, max error %.2e m\n",
               s.name.c_str(), s.arm.model->num_primitives(), s.duration, mj.size(), err);
   if (err > 1e-9) return 1;

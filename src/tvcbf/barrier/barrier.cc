@@ -20,7 +20,7 @@ void Require(bool ok, const char* where, const char* field, double value, const 
 // h at the obstacle position p (orientation of the mean), with inflation s.
 ScalingResult At(const Shape& robot, const Pose& X_WR, const Shape& obstacle, const Pose& X_WO,
                  const Eigen::Vector3d& p, double s, const ScalingSettings& settings) {
-  return ComputeScaling(robot, X_WR, 1.0, obstacle, Pose(p, X_WO.R_WB), s, settings);
+  return ComputeScaling(robot, X_WR, 1.0, obstacle, Pose(p, X_WO.rotation()), s, settings);
 }
 
 }  // namespace
@@ -56,8 +56,8 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
                          const ObstacleState& os, const PairOptions& opt) {
   PairBarrier out;
   const BarrierParams& prm = opt.params;
-  const Eigen::Vector3d& mu = os.X_WO.p_WB;
-  out.a_v = ApproachSpeed(rs.X_WR.p_WB, rs.v_WR, mu, os.v_WO);
+  const Eigen::Vector3d& mu = os.X_WO.translation();
+  out.a_v = ApproachSpeed(rs.X_WR.translation(), rs.v_WR, mu, os.v_WO);
   out.s_a = prm.b > 0 ? std::max(1.0, prm.b * out.a_v) : 1.0;
   if (!std::isfinite(out.s_a)) out.s_a = 1.0;
 
@@ -124,8 +124,8 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
     case DhDtMode::kFiniteDifference:
       if (os.fd_dt > 0 && std::isfinite(os.fd_dt)) {
         // The same danger offset applied to the predicted mean.
-        const Eigen::Vector3d p_next = os.X_WO_next.p_WB + (out.p_D - mu);
-        const ScalingResult rn = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(p_next, os.X_WO_next.R_WB),
+        const Eigen::Vector3d p_next = os.X_WO_next.translation() + (out.p_D - mu);
+        const ScalingResult rn = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(p_next, os.X_WO_next.rotation()),
                                                 s_lhs, opt.scaling);
         if (rn.ok()) {
           out.dhdt = (rn.alpha - r.alpha) / os.fd_dt;

@@ -23,6 +23,7 @@
 #include <cstdint>
 
 #include "tvcbf/collision/scaling.h"
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -43,6 +44,9 @@ enum class DhDtMode : std::uint8_t {
   kStatic,            ///< dh/dt = 0 (time-invariant CBF)
 };
 
+inline constexpr EnumNames<DhDtMode, 3> kDhDtModeNames{{{DhDtMode::kAnalytic, "analytic"}, {DhDtMode::kFiniteDifference, "finite_difference"}, {DhDtMode::kStatic, "static"}}};
+constexpr const auto& NamesOf(DhDtMode) { return kDhDtModeNames; }
+
 /// Where the actuation-aware inflation s_a enters the constraint.
 enum class InflationMode : std::uint8_t {
   /// The paper's wording (sec:method-actuation: "on the right-hand side of the
@@ -54,10 +58,16 @@ enum class InflationMode : std::uint8_t {
   kWholeConstraint,
 };
 
+inline constexpr EnumNames<InflationMode, 2> kInflationModeNames{{{InflationMode::kRightHandSide, "right_hand_side"}, {InflationMode::kWholeConstraint, "whole_constraint"}}};
+constexpr const auto& NamesOf(InflationMode) { return kInflationModeNames; }
+
 enum class DangerMode : std::uint8_t {
   kPaper,  ///< eq:p_danger along the descent direction of h
   kExact,  ///< iterative minimisation of h over the k-ellipsoid (Theorem 1), started from kPaper
 };
+
+inline constexpr EnumNames<DangerMode, 2> kDangerModeNames{{{DangerMode::kPaper, "paper"}, {DangerMode::kExact, "exact"}}};
+constexpr const auto& NamesOf(DangerMode) { return kDangerModeNames; }
 
 /// The obstacle as the estimator sees it at the current time.
 struct ObstacleState {

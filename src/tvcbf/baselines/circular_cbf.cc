@@ -53,8 +53,8 @@ FilterStatus CircularCbf::Step(const Eigen::Vector3d& p_r, const std::vector<Obs
     const ObstacleState& o = obstacles[j];
     const double R = robot_radius_ + obstacles_[j].radius;
     for (const Eigen::Vector3d& c_O : obstacles_[j].centres) {
-      const Eigen::Vector3d r = o.X_WO.R_WB * c_O;
-      const Eigen::Vector3d p_c = o.X_WO.p_WB + r;
+      const Eigen::Vector3d r = o.X_WO.rotation() * c_O;
+      const Eigen::Vector3d p_c = o.X_WO.translation() + r;
       const Eigen::Vector3d v_c = o.v_WO + o.w_WO.cross(r);
       const Eigen::Vector3d d = p_c - p_r;
       h_[k] = d.squaredNorm() - R * R;

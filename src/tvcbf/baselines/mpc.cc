@@ -69,14 +69,7 @@ double SphereSignedDistance(const fcl::Sphered& robot, const Eigen::Vector2d& pb
 
 }  // namespace
 
-std::string_view MpcStatusName(MpcStatus status) {
-  switch (status) {
-    case MpcStatus::kOk: return "ok";
-    case MpcStatus::kFallback: return "fallback";
-    case MpcStatus::kInvalidInput: return "invalid_input";
-  }
-  return "unknown";
-}
+std::string_view MpcStatusName(MpcStatus status) { return EnumName(status); }
 
 void Validate(const MpcSettings& s, const char* where) {
   RequirePositive(where, "horizon", s.horizon);

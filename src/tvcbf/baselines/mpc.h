@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "tvcbf/qp/dense_qp.h"
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf::baselines {
 
@@ -45,6 +46,9 @@ enum class MpcStatus : std::uint8_t {
   kInvalidInput,  ///< non-finite / mis-sized input; u is the fallback
 };
 std::string_view MpcStatusName(MpcStatus status);
+
+inline constexpr EnumNames<MpcStatus, 3> kMpcStatusNames{{{MpcStatus::kOk, "ok"}, {MpcStatus::kFallback, "fallback"}, {MpcStatus::kInvalidInput, "invalid_input"}}};
+constexpr const auto& NamesOf(MpcStatus) { return kMpcStatusNames; }
 
 struct MpcOutput {
   MpcStatus status = MpcStatus::kFallback;

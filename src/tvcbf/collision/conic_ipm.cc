@@ -617,7 +617,7 @@ void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, double sA, cons
   const double ell = std::max(sA * A.bounding_radius(), sB * B.bounding_radius());
   const double k = 1.0 / ell;
   Problem pr;
-  BuildProblem(A, X_WA.R_WB, k * X_WA.p_WB, sA, B, X_WB.R_WB, k * X_WB.p_WB, sB, k, pr);
+  BuildProblem(A, X_WA.rotation(), k * X_WA.translation(), sA, B, X_WB.rotation(), k * X_WB.translation(), sB, k, pr);
   switch (pr.n) {
     case 4: Finish(Ipm<4>(pr), pr, settings, ell, k, result); break;
     case 5: Finish(Ipm<5>(pr), pr, settings, ell, k, result); break;

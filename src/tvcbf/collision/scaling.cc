@@ -4,30 +4,16 @@
 
 namespace tvcbf {
 
-std::string_view ScalingStatusName(ScalingStatus status) {
-  switch (status) {
-    case ScalingStatus::kSolved: return "solved";
-    case ScalingStatus::kMaxIterations: return "max_iterations";
-    case ScalingStatus::kNumericalError: return "numerical_error";
-    case ScalingStatus::kInvalidInput: return "invalid_input";
-  }
-  return "unknown";
-}
+std::string_view ScalingStatusName(ScalingStatus status) { return EnumName(status); }
 
-std::string_view ScalingMethodName(ScalingMethod method) {
-  switch (method) {
-    case ScalingMethod::kInteriorPoint: return "interior_point";
-    case ScalingMethod::kSupportRaycast: return "support_raycast";
-  }
-  return "unknown";
-}
+std::string_view ScalingMethodName(ScalingMethod method) { return EnumName(method); }
 
 void FillScalingGradients(const Pose& X_WA, const Pose& X_WB, ScalingResult& r) {
   const Eigen::Vector3d& n = r.n_W;
   r.grad_A.head<3>() = -n;
-  r.grad_A.tail<3>() = n.cross(r.p_W - X_WA.p_WB);
+  r.grad_A.tail<3>() = n.cross(r.p_W - X_WA.translation());
   r.grad_B.head<3>() = n;
-  r.grad_B.tail<3>() = -n.cross(r.p_W - X_WB.p_WB);
+  r.grad_B.tail<3>() = -n.cross(r.p_W - X_WB.translation());
 }
 
 ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB,
@@ -38,20 +24,20 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, c
 ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const Shape& B, const Pose& X_WB,
                              double sB, const ScalingSettings& settings) {
   ScalingResult r;
-  if (!X_WA.p_WB.allFinite() || !X_WA.R_WB.allFinite() || !X_WB.p_WB.allFinite() || !X_WB.R_WB.allFinite() ||
+  if (!X_WA.translation().allFinite() || !X_WA.rotation().allFinite() || !X_WB.translation().allFinite() || !X_WB.rotation().allFinite() ||
       !std::isfinite(sA) || !(sA > 0) || !std::isfinite(sB) || !(sB > 0)) {
     r.status = ScalingStatus::kInvalidInput;
     return r;
   }
   // Work relative to r_A: coordinates far from the origin lose no precision.
-  const Pose X_A(Eigen::Vector3d::Zero(), X_WA.R_WB);
-  const Pose X_B(X_WB.p_WB - X_WA.p_WB, X_WB.R_WB);
+  const Pose X_A(Eigen::Vector3d::Zero(), X_WA.rotation());
+  const Pose X_B(X_WB.translation() - X_WA.translation(), X_WB.rotation());
   const double scale = std::max(sA * A.bounding_radius(), sB * B.bounding_radius());
-  if (X_B.p_WB.norm() <= 1e-15 * scale) {
+  if (X_B.translation().norm() <= 1e-15 * scale) {
     // Coincident origins: alpha* = 0, not differentiable there.
     r.status = ScalingStatus::kSolved;
     r.alpha = 0;
-    r.p_W = X_WA.p_WB;
+    r.p_W = X_WA.translation();
     return r;
   }
   if (settings.method == ScalingMethod::kSupportRaycast) {
@@ -65,14 +51,14 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const 
   } else {
     internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
   }
-  r.p_W += X_WA.p_WB;
+  r.p_W += X_WA.translation();
   if (settings.compute_gradients) FillScalingGradients(X_WA, X_WB, r);
   // The gradients can overflow on their own (p* - r_A near the largest double).
   if (!std::isfinite(r.alpha) || !r.p_W.allFinite() || !r.n_W.allFinite() || !r.grad_A.allFinite() ||
       !r.grad_B.allFinite()) {
     r.status = ScalingStatus::kNumericalError;
     r.alpha = 0;
-    r.p_W = X_WA.p_WB;
+    r.p_W = X_WA.translation();
     r.n_W.setZero();
     r.grad_A.setZero();
     r.grad_B.setZero();

@@ -20,6 +20,7 @@
 
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -31,11 +32,17 @@ enum class ScalingStatus : std::uint8_t {
 };
 std::string_view ScalingStatusName(ScalingStatus status);
 
+inline constexpr EnumNames<ScalingStatus, 4> kScalingStatusNames{{{ScalingStatus::kSolved, "solved"}, {ScalingStatus::kMaxIterations, "max_iterations"}, {ScalingStatus::kNumericalError, "numerical_error"}, {ScalingStatus::kInvalidInput, "invalid_input"}}};
+constexpr const auto& NamesOf(ScalingStatus) { return kScalingStatusNames; }
+
 enum class ScalingMethod : std::uint8_t {
   kInteriorPoint,   ///< primal-dual conic IPM (reference method)
   kSupportRaycast,  ///< ray cast on the support-mapped Minkowski difference (fast method)
 };
 std::string_view ScalingMethodName(ScalingMethod method);
+
+inline constexpr EnumNames<ScalingMethod, 2> kScalingMethodNames{{{ScalingMethod::kInteriorPoint, "interior_point"}, {ScalingMethod::kSupportRaycast, "support_raycast"}}};
+constexpr const auto& NamesOf(ScalingMethod) { return kScalingMethodNames; }
 
 struct ScalingSettings {
   /// Stopping tolerance: relative duality gap (IPM) or relative bracket

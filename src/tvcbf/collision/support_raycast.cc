@@ -818,7 +818,7 @@ void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, double scale_A
   result.p_W.setZero();
   result.alpha = 0;
   // r_A is taken as the origin (the caller passes relative positions).
-  const Vector3d z = X_WB.p_WB - X_WA.p_WB;
+  const Vector3d z = X_WB.translation() - X_WA.translation();
   Problem P;
   P.z_norm = z.norm();
   if (!(P.z_norm > 0) || !std::isfinite(P.z_norm)) {
@@ -836,8 +836,8 @@ void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, double scale_A
     P.E.col(0) = e1;
     P.E.col(1) = P.d.cross(e1);
   }
-  P.A.Init(A, scale_A, X_WA.R_WB, P.E);
-  P.B.Init(B, scale_B, X_WB.R_WB, P.E);
+  P.A.Init(A, scale_A, X_WA.rotation(), P.E);
+  P.B.Init(B, scale_B, X_WB.rotation(), P.E);
   P.tol = std::isfinite(settings.tolerance) && settings.tolerance > 0 ? settings.tolerance : 1e-10;
   const int cap = std::clamp(settings.max_iterations, 1, kInternalIterationCap);
   const bool curved = P.A.curved() || P.B.curved();
@@ -896,8 +896,8 @@ void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, double scale_A
     // No portal (iteration cap, or degeneracy): a feasible fallback. The
     // origin of B is in alpha A for alpha = gauge_A(z) (and symmetrically), so
     // min(gauge_A(z), gauge_B(-z)) >= alpha* with witness r_B (or r_A).
-    const double gA = A.Gauge(X_WA.R_WB.transpose() * z);
-    const double gB = B.Gauge(-(X_WB.R_WB.transpose() * z));
+    const double gA = A.Gauge(X_WA.rotation().transpose() * z);
+    const double gB = B.Gauge(-(X_WB.rotation().transpose() * z));
     Estimate e;
     const bool use_a = gA <= gB;
     const double g = use_a ? gA : gB;

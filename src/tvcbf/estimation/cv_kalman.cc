@@ -37,15 +37,7 @@ void Symmetrize(Matrix6d& P) { P = (0.5 * (P + P.transpose())).eval(); }
 
 }  // namespace
 
-std::string_view MeasurementStatusName(MeasurementStatus status) {
-  switch (status) {
-    case MeasurementStatus::kAccepted: return "accepted";
-    case MeasurementStatus::kRejectedOutlier: return "rejected_outlier";
-    case MeasurementStatus::kRejectedInvalid: return "rejected_invalid";
-    case MeasurementStatus::kRejectedOutOfOrder: return "rejected_out_of_order";
-  }
-  return "unknown";
-}
+std::string_view MeasurementStatusName(MeasurementStatus status) { return EnumName(status); }
 
 namespace internal {
 

@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "tvcbf/geometry/pose.h"  // Vector6d
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -42,6 +43,9 @@ enum class MeasurementStatus : std::uint8_t {
   kRejectedOutOfOrder,  ///< time stamp earlier than the filter's time; filter unchanged
 };
 std::string_view MeasurementStatusName(MeasurementStatus status);
+
+inline constexpr EnumNames<MeasurementStatus, 4> kMeasurementStatusNames{{{MeasurementStatus::kAccepted, "accepted"}, {MeasurementStatus::kRejectedOutlier, "rejected_outlier"}, {MeasurementStatus::kRejectedInvalid, "rejected_invalid"}, {MeasurementStatus::kRejectedOutOfOrder, "rejected_out_of_order"}}};
+constexpr const auto& NamesOf(MeasurementStatus) { return kMeasurementStatusNames; }
 
 struct CvKalmanSettings {
   /// R: covariance of a position measurement (m^2), symmetric positive definite.

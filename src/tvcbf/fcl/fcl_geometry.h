@@ -51,8 +51,8 @@ FclShape MakeFclShape(const Shape& s, double alpha = 1.0);
 
 inline fcl::Transform3d ToFcl(const Pose& X_WB) {
   fcl::Transform3d X = fcl::Transform3d::Identity();
-  X.linear() = X_WB.R_WB;
-  X.translation() = X_WB.p_WB;
+  X.linear() = X_WB.rotation();
+  X.translation() = X_WB.translation();
   return X;
 }
 

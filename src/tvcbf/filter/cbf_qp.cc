@@ -26,15 +26,7 @@ std::string Str(double v) {
 
 }  // namespace
 
-std::string_view FilterStatusName(FilterStatus s) {
-  switch (s) {
-    case FilterStatus::kOk: return "ok";
-    case FilterStatus::kRelaxed: return "relaxed";
-    case FilterStatus::kFallback: return "fallback";
-    case FilterStatus::kInvalidInput: return "invalid_input";
-  }
-  return "unknown";
-}
+std::string_view FilterStatusName(FilterStatus s) { return EnumName(s); }
 
 CbfQp::CbfQp(int n, int m, const CbfQpSettings& settings, const char* where)
     : n_(n),

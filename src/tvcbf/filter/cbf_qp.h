@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "tvcbf/qp/dense_qp.h"
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -30,6 +31,9 @@ enum class FilterStatus : std::uint8_t {
   kInvalidInput,  ///< non-finite or mis-sized input; u is the fallback command
 };
 std::string_view FilterStatusName(FilterStatus status);
+
+inline constexpr EnumNames<FilterStatus, 4> kFilterStatusNames{{{FilterStatus::kOk, "ok"}, {FilterStatus::kRelaxed, "relaxed"}, {FilterStatus::kFallback, "fallback"}, {FilterStatus::kInvalidInput, "invalid_input"}}};
+constexpr const auto& NamesOf(FilterStatus) { return kFilterStatusNames; }
 
 struct CbfQpSettings {
   Eigen::VectorXd u_min, u_max;  ///< size n; +-infinity allowed

@@ -19,7 +19,7 @@ int CountPairs(const std::vector<Shape>& robot, const std::vector<ObstacleModel>
   return n * static_cast<int>(robot.size());
 }
 
-bool Finite(const Pose& X) { return X.p_WB.allFinite() && X.R_WB.allFinite(); }
+bool Finite(const Pose& X) { return X.translation().allFinite() && X.rotation().allFinite(); }
 
 }  // namespace
 
@@ -112,10 +112,10 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
         // The primitive's pose and motion from the body's.
         ObstacleState prim = body;
         const Pose& X_OP = model.X_OP[l];
-        prim.X_WO = Pose(body.X_WO.ToWorld(X_OP.p_WB), body.X_WO.R_WB * X_OP.R_WB);
-        const Eigen::Vector3d r = prim.X_WO.p_WB - body.X_WO.p_WB;
+        prim.X_WO = body.X_WO * X_OP;
+        const Eigen::Vector3d r = prim.X_WO.translation() - body.X_WO.translation();
         prim.v_WO = body.v_WO + body.w_WO.cross(r);
-        prim.X_WO_next = Pose(body.X_WO_next.ToWorld(X_OP.p_WB), body.X_WO_next.R_WB * X_OP.R_WB);
+        prim.X_WO_next = body.X_WO_next * X_OP;
         PairBarrier& pb = out_.pairs[k];
         pb = EvaluatePair(robot_[i], rp.state, model.shapes[l], prim, opt);
         // grad_robot^T J u >= -gamma h - dh/dt

@@ -41,7 +41,7 @@ Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
 }
 
 Pose Pose::Perturbed(const Vector6d& delta) const {
-  return Pose(p_WB + delta.head<3>(), ExpSO3(delta.tail<3>()) * R_WB);
+  return Pose(p_ + delta.head<3>(), ExpSO3(delta.tail<3>()) * R_);
 }
 
 }  // namespace tvcbf

@@ -14,24 +14,41 @@ namespace tvcbf {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-/// Pose X_WB of a body B in the world W: p_WB (origin of B) and R_WB.
-struct Pose {
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
-
+/// A rigid transform X_AB: the pose of frame B in frame A, its translation
+/// p_AB (the origin of B in A) and rotation R_AB. The frames are named by the
+/// variables, never by the type: X_WB is a body in the world, X_OP a
+/// primitive in its obstacle's frame, and X_WP = X_WO * X_OP composes them.
+class Pose {
+ public:
   Pose() = default;
-  Pose(const Eigen::Vector3d& p, const Eigen::Matrix3d& R) : p_WB(p), R_WB(R) {}
+  Pose(const Eigen::Vector3d& p_AB, const Eigen::Matrix3d& R_AB) : p_(p_AB), R_(R_AB) {}
 
   /// From a position and a quaternion [w, x, y, z]. The quaternion is
   /// normalised; a zero or non-finite quaternion throws std::invalid_argument.
   static Pose FromPositionQuaternion(const Eigen::Vector3d& p, const Eigen::Vector4d& wxyz);
 
-  /// Applies a world-frame perturbation [dp; dtheta]: p <- p + dp,
+  const Eigen::Vector3d& translation() const { return p_; }
+  Eigen::Vector3d& translation() { return p_; }
+  const Eigen::Matrix3d& rotation() const { return R_; }
+  Eigen::Matrix3d& rotation() { return R_; }
+
+  /// X_AC = X_AB * X_BC.
+  Pose operator*(const Pose& X_BC) const { return Pose(p_ + R_ * X_BC.p_, R_ * X_BC.R_); }
+  /// p_AQ = X_AB * p_BQ: a point given in B, expressed in A.
+  Eigen::Vector3d operator*(const Eigen::Vector3d& p_BQ) const { return p_ + R_ * p_BQ; }
+  /// X_BA (R_AB must be a rotation).
+  Pose inverse() const { return Pose(-(R_.transpose() * p_), R_.transpose()); }
+
+  /// Applies a perturbation [dp; dtheta] in frame A: p <- p + dp,
   /// R <- exp([dtheta]x) R.
   Pose Perturbed(const Vector6d& delta) const;
 
-  /// The point of body frame coordinates p_B expressed in the world.
-  Eigen::Vector3d ToWorld(const Eigen::Vector3d& p_B) const { return p_WB + R_WB * p_B; }
+  /// The point of body-frame coordinates p_B expressed in A (= *this * p_B).
+  Eigen::Vector3d ToWorld(const Eigen::Vector3d& p_B) const { return p_ + R_ * p_B; }
+
+ private:
+  Eigen::Vector3d p_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_ = Eigen::Matrix3d::Identity();
 };
 
 /// Rotation matrix exp([w]x) (Rodrigues), exact for any |w|.

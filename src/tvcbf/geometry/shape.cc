@@ -1,6 +1,7 @@
 #include "tvcbf/geometry/shape.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -34,18 +35,27 @@ double SafeSign(double v) { return v >= 0 ? 1.0 : -1.0; }
 
 }  // namespace
 
-std::string_view ShapeTypeName(ShapeType type) {
+std::string_view ShapeTypeName(ShapeType type) { return EnumName(type); }
+
+std::span<const std::string_view> ShapeParameterNames(ShapeType type) {
+  static constexpr std::array<std::string_view, 1> kRadius = {"radius"};
+  static constexpr std::array<std::string_view, 2> kRadiusLength = {"radius", "length"};
+  static constexpr std::array<std::string_view, 2> kCone = {"height", "half_angle"};
+  static constexpr std::array<std::string_view, 1> kEllipsoid = {"semi_axes"};
+  static constexpr std::array<std::string_view, 1> kBox = {"size"};
+  static constexpr std::array<std::string_view, 2> kPolytope = {"A", "b"};
+  static constexpr std::array<std::string_view, 3> kPaddedPolygon = {"C", "d", "radius"};
   switch (type) {
-    case ShapeType::kSphere: return "sphere";
-    case ShapeType::kCapsule: return "capsule";
-    case ShapeType::kCylinder: return "cylinder";
-    case ShapeType::kCone: return "cone";
-    case ShapeType::kEllipsoid: return "ellipsoid";
-    case ShapeType::kBox: return "box";
-    case ShapeType::kPolytope: return "polytope";
-    case ShapeType::kPaddedPolygon: return "padded_polygon";
+    case ShapeType::kSphere: return kRadius;
+    case ShapeType::kCapsule:
+    case ShapeType::kCylinder: return kRadiusLength;
+    case ShapeType::kCone: return kCone;
+    case ShapeType::kEllipsoid: return kEllipsoid;
+    case ShapeType::kBox: return kBox;
+    case ShapeType::kPolytope: return kPolytope;
+    case ShapeType::kPaddedPolygon: return kPaddedPolygon;
   }
-  return "unknown";
+  return {};
 }
 
 Shape Shape::Sphere(double radius) {

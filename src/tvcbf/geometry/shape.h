@@ -17,9 +17,12 @@
 // whose message names the field and the offending value.
 
 #include <string_view>
+#include <span>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -32,6 +35,14 @@ inline constexpr int kNumShapeTypes = 8;
 inline constexpr int kMaxHalfspaces = 32;
 
 std::string_view ShapeTypeName(ShapeType type);
+
+inline constexpr EnumNames<ShapeType, 8> kShapeTypeNames{{{ShapeType::kSphere, "sphere"}, {ShapeType::kCapsule, "capsule"}, {ShapeType::kCylinder, "cylinder"}, {ShapeType::kCone, "cone"}, {ShapeType::kEllipsoid, "ellipsoid"}, {ShapeType::kBox, "box"}, {ShapeType::kPolytope, "polytope"}, {ShapeType::kPaddedPolygon, "padded_polygon"}}};
+constexpr const auto& NamesOf(ShapeType) { return kShapeTypeNames; }
+
+/// The parameters of a shape type as files and bindings name them, in
+/// documentation order (e.g. {"radius", "length"} for a capsule; a box's
+/// "size" is its full edge lengths, a polytope's "A", "b" are A x <= b).
+std::span<const std::string_view> ShapeParameterNames(ShapeType type);
 
 class Shape {
  public:

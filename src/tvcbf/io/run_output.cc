@@ -132,8 +132,8 @@ ordered_json ArmGeometry(const sim::Scenario& s, const sim::RunLog& log) {
     for (size_t l = 0; l < o.shapes.size(); ++l) {
       const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
       ordered_json p = ShapeParams(o.shapes[l]);
-      const Eigen::Quaterniond q(X.R_WB);
-      p["position"] = Vec(X.p_WB);
+      const Eigen::Quaterniond q(X.rotation());
+      p["position"] = Vec(X.translation());
       p["quaternion"] = ordered_json::array({q.w(), q.x(), q.y(), q.z()});
       prims.push_back(p);
     }
@@ -172,7 +172,7 @@ ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
     ordered_json prims = ordered_json::array();
     for (size_t l = 0; l < o.shapes.size(); ++l) {
       const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
-      prims.push_back({{"type", std::string(o.shapes[l].type_name())}, {"outline_xy", Outline(o.shapes[l], X.p_WB, X.R_WB)}});
+      prims.push_back({{"type", std::string(o.shapes[l].type_name())}, {"outline_xy", Outline(o.shapes[l], X.translation(), X.rotation())}});
     }
     g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
   }

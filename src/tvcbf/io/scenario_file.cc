@@ -61,17 +61,15 @@ std::string String(const json& obj, const std::string& path, std::string_view ke
   return it->get<std::string>();
 }
 
-template <typename E, size_t N>
-E Enum(const json& obj, const std::string& path, std::string_view key, E fallback,
-       const std::array<std::pair<std::string_view, E>, N>& names) {
+// An enum named by its table (NamesOf, next to the enum); the message lists the names.
+template <typename E>
+E Enum(const json& obj, const std::string& path, std::string_view key, E fallback) {
   const auto it = obj.find(key);
   if (it == obj.end()) return fallback;
-  std::string allowed;
-  for (const auto& [name, value] : names) {
-    if (it->is_string() && it->get<std::string>() == name) return value;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  if (it->is_string()) {
+    if (const std::optional<E> v = EnumFromName<E>(it->get<std::string>())) return *v;
   }
-  Fail(Join(path, key), "must be one of " + allowed + "; got " + DescribeJson(*it));
+  Fail(Join(path, key), "must be one of " + EnumNameList<E>() + "; got " + DescribeJson(*it));
 }
 
 const json& Object(const json& obj, const std::string& path, std::string_view key) {
@@ -161,9 +159,7 @@ void ParseArm(const json& r, const std::string& base_dir, sim::ArmSpec* arm) {
 void ParseReference(const json& r, sim::ReferenceSpec* ref) {
   const std::string p = "reference";
   Keys(r, p, {"type", "u", "goal", "kp", "goal_tolerance"});
-  ref->type = Enum(r, p, "type", ref->type,
-                   std::array<std::pair<std::string_view, sim::ReferenceType>, 2>{
-                       {{"constant", sim::ReferenceType::kConstant}, {"goal", sim::ReferenceType::kGoal}}});
+  ref->type = Enum(r, p, "type", ref->type);
   ref->u = Vec2(r, p, "u", ref->u);
   ref->goal = Vec3(r, p, "goal", ref->goal);
   ref->kp = Number(r, p, "kp", ref->kp);
@@ -176,11 +172,7 @@ sim::Motion ParseMotion(const json& m, const std::string& p) {
   RequireObject(m, p);
   Keys(m, p, {"type", "position", "quaternion", "velocity", "angular_velocity", "times", "points", "amplitude",
               "frequency", "phase"});
-  motion.type = Enum(m, p, "type", motion.type,
-                     std::array<std::pair<std::string_view, sim::MotionType>, 3>{
-                         {{"constant_velocity", sim::MotionType::kConstantVelocity},
-                          {"waypoints", sim::MotionType::kWaypoints},
-                          {"sinusoid", sim::MotionType::kSinusoid}}});
+  motion.type = Enum(m, p, "type", motion.type);
   motion.p0 = Vec3(m, p, "position", motion.p0);
   if (const auto it = m.find("quaternion"); it != m.end()) motion.q0 = ParseVector4(*it, Join(p, "quaternion"));
   motion.velocity = Vec3(m, p, "velocity", motion.velocity);
@@ -221,27 +213,14 @@ sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p) {
 void ParseController(const json& c, sim::ControllerSpec* ctl) {
   const std::string p = "controller";
   Keys(c, p, {"type", "gamma", "beta", "k", "b", "dhdt", "danger", "inflation", "relaxation_weight", "circles", "mpc"});
-  ctl->type = Enum(c, p, "type", ctl->type,
-                   std::array<std::pair<std::string_view, sim::ControllerType>, 4>{
-                       {{"tvcbf", sim::ControllerType::kTvcbf},
-                        {"circular_cbf", sim::ControllerType::kCircularCbf},
-                        {"mpc", sim::ControllerType::kMpc},
-                        {"none", sim::ControllerType::kNone}}});
+  ctl->type = Enum(c, p, "type", ctl->type);
   ctl->params.gamma = Number(c, p, "gamma", ctl->params.gamma);
   ctl->params.beta = Number(c, p, "beta", ctl->params.beta);
   ctl->params.k = Number(c, p, "k", ctl->params.k);
   ctl->params.b = Number(c, p, "b", ctl->params.b);
-  ctl->dhdt = Enum(c, p, "dhdt", ctl->dhdt,
-                   std::array<std::pair<std::string_view, DhDtMode>, 3>{{{"analytic", DhDtMode::kAnalytic},
-                                                                         {"finite_difference", DhDtMode::kFiniteDifference},
-                                                                         {"static", DhDtMode::kStatic}}});
-  ctl->danger = Enum(c, p, "danger", ctl->danger,
-                     std::array<std::pair<std::string_view, DangerMode>, 2>{
-                         {{"paper", DangerMode::kPaper}, {"exact", DangerMode::kExact}}});
-  ctl->inflation = Enum(c, p, "inflation", ctl->inflation,
-                        std::array<std::pair<std::string_view, InflationMode>, 2>{
-                            {{"right_hand_side", InflationMode::kRightHandSide},
-                             {"whole_constraint", InflationMode::kWholeConstraint}}});
+  ctl->dhdt = Enum(c, p, "dhdt", ctl->dhdt);
+  ctl->danger = Enum(c, p, "danger", ctl->danger);
+  ctl->inflation = Enum(c, p, "inflation", ctl->inflation);
   ctl->relaxation_weight = Number(c, p, "relaxation_weight", ctl->relaxation_weight);
   const json& circles = Array(c, p, "circles", false);
   for (size_t j = 0; j < circles.size(); ++j) {
@@ -335,9 +314,7 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   const auto robot = doc.find("robot");
   if (robot == doc.end()) Fail("robot", "is required");
   RequireObject(*robot, "robot");
-  s.robot_type = Enum(*robot, "robot", "type", s.robot_type,
-                      std::array<std::pair<std::string_view, sim::RobotType>, 2>{
-                          {{"planar", sim::RobotType::kPlanar}, {"arm", sim::RobotType::kArm}}});
+  s.robot_type = Enum(*robot, "robot", "type", s.robot_type);
   if (s.robot_type == sim::RobotType::kArm) {
     ParseArm(*robot, base_dir, &s.arm);
   } else {
@@ -345,9 +322,7 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
     planar.erase("type");
     ParseRobot(planar, &s.robot);
   }
-  s.plant = Enum(doc, "", "plant", s.plant,
-                 std::array<std::pair<std::string_view, sim::PlantType>, 2>{
-                     {{"kinematic", sim::PlantType::kKinematic}, {"mujoco", sim::PlantType::kMujoco}}});
+  s.plant = Enum(doc, "", "plant", s.plant);
   ParseReference(Object(doc, "", "reference"), &s.reference);
   const json& obstacles = Array(doc, "", "obstacles", false);
   for (size_t j = 0; j < obstacles.size(); ++j) s.obstacles.push_back(ParseObstacle(obstacles[j], At("obstacles", j)));
@@ -367,17 +342,11 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   s.sensor.delay_ticks = Integer(sensor, "sensor", "delay_ticks", s.sensor.delay_ticks, 0, 100);
   s.sensor.rotation_noise_std = Number(sensor, "sensor", "rotation_noise_std", s.sensor.rotation_noise_std);
   s.sensor.rate = Number(sensor, "sensor", "rate", s.sensor.rate);
-  s.sensor.frame = Enum(sensor, "sensor", "frame", s.sensor.frame,
-                        std::array<std::pair<std::string_view, sim::SensorFrame>, 2>{
-                            {{"world", sim::SensorFrame::kWorld}, {"robot", sim::SensorFrame::kRobot}}});
+  s.sensor.frame = Enum(sensor, "sensor", "frame", s.sensor.frame);
   const json& est = Object(doc, "", "estimator");
   Keys(est, "estimator", {"type", "process_noise", "angular_process_noise", "initial_velocity_std",
                           "initial_angular_velocity_std", "gate_chi2", "predict_steps"});
-  s.estimator.type = Enum(est, "estimator", "type", s.estimator.type,
-                          std::array<std::pair<std::string_view, sim::EstimatorType>, 3>{
-                              {{"kalman", sim::EstimatorType::kKalman},
-                               {"pose_ekf", sim::EstimatorType::kPoseEkf},
-                               {"truth", sim::EstimatorType::kTruth}}});
+  s.estimator.type = Enum(est, "estimator", "type", s.estimator.type);
   s.estimator.angular_process_noise = Number(est, "estimator", "angular_process_noise", s.estimator.angular_process_noise);
   s.estimator.initial_angular_velocity_std =
       Number(est, "estimator", "initial_angular_velocity_std", s.estimator.initial_angular_velocity_std);

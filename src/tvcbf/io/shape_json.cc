@@ -10,18 +10,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<ShapeType, kNumShapeTypes> kAllShapeTypes = {
-    ShapeType::kSphere,    ShapeType::kCapsule, ShapeType::kCylinder, ShapeType::kCone,
-    ShapeType::kEllipsoid, ShapeType::kBox,     ShapeType::kPolytope, ShapeType::kPaddedPolygon,
-};
-
-constexpr std::array<std::string_view, 1> kRadius = {"radius"};
-constexpr std::array<std::string_view, 2> kRadiusLength = {"radius", "length"};
-constexpr std::array<std::string_view, 2> kCone = {"height", "half_angle"};
-constexpr std::array<std::string_view, 1> kEllipsoid = {"semi_axes"};
-constexpr std::array<std::string_view, 1> kBox = {"size"};
-constexpr std::array<std::string_view, 2> kPolytope = {"A", "b"};
-constexpr std::array<std::string_view, 3> kPaddedPolygon = {"C", "d", "radius"};
 constexpr std::array<std::string_view, 2> kPoseKeys = {"position", "quaternion"};
 
 // "path.key", or "key" at the top level.
@@ -164,28 +152,9 @@ Eigen::MatrixXd ParseMatrixRows(const json& j, const std::string& path, int cols
 
 ShapeType ParseShapeType(const json& name, const std::string& path) {
   if (name.is_string()) {
-    const auto& s = name.get_ref<const std::string&>();
-    for (ShapeType t : kAllShapeTypes) {
-      if (s == ShapeTypeName(t)) return t;
-    }
+    if (const auto t = EnumFromName<ShapeType>(name.get_ref<const std::string&>())) return *t;
   }
-  std::string list;
-  for (ShapeType t : kAllShapeTypes) list += (list.empty() ? "" : ", ") + Quote(ShapeTypeName(t));
-  Fail(path, "must be one of " + list + ", got " + DescribeJson(name));
-}
-
-std::span<const std::string_view> ShapeParameterKeys(ShapeType type) {
-  switch (type) {
-    case ShapeType::kSphere: return kRadius;
-    case ShapeType::kCapsule:
-    case ShapeType::kCylinder: return kRadiusLength;
-    case ShapeType::kCone: return kCone;
-    case ShapeType::kEllipsoid: return kEllipsoid;
-    case ShapeType::kBox: return kBox;
-    case ShapeType::kPolytope: return kPolytope;
-    case ShapeType::kPaddedPolygon: return kPaddedPolygon;
-  }
-  return {};
+  Fail(path, "must be one of " + EnumNameList<ShapeType>(", ", "\"") + ", got " + DescribeJson(name));
 }
 
 Shape ParseShape(const json& j, const std::string& path, std::span<const std::string_view> other_keys) {
@@ -195,7 +164,7 @@ Shape ParseShape(const json& j, const std::string& path, std::span<const std::st
   const std::string for_type = " for type " + Quote(type_name);
 
   std::vector<std::string_view> allowed = {"type"};
-  for (std::string_view k : ShapeParameterKeys(type)) allowed.push_back(k);
+  for (std::string_view k : ShapeParameterNames(type)) allowed.push_back(k);
   for (std::string_view k : other_keys) allowed.push_back(k);
   RequireKnownKeys(j, path, allowed, "for type " + Quote(type_name));
 

@@ -54,10 +54,6 @@ Pose ParsePose(const nlohmann::json& j, const std::string& path);
 /// The shape type named `name` ("sphere", ...), or throws JsonInputError for `path`.
 ShapeType ParseShapeType(const nlohmann::json& name, const std::string& path);
 
-/// The parameter keys of a shape type, in documentation order
-/// (e.g. {"radius", "length"} for a capsule).
-std::span<const std::string_view> ShapeParameterKeys(ShapeType type);
-
 // ------------------------------------------------------------ building blocks
 // All throw JsonInputError naming `path`.
 

@@ -72,8 +72,8 @@ LinkInertial ToInertial(const urdf::Link& link) {
   Eigen::Matrix3d Ic;
   Ic << u.ixx, u.ixy, u.ixz, u.ixy, u.iyy, u.iyz, u.ixz, u.iyz, u.izz;
   I.mass = u.mass;
-  I.com = X.p_WB;
-  I.inertia = X.R_WB * Ic * X.R_WB.transpose();
+  I.com = X.translation();
+  I.inertia = X.rotation() * Ic * X.rotation().transpose();
   return I;
 }
 

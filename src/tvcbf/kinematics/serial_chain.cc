@@ -21,9 +21,9 @@ std::string Num(double v) {
 
 // R is a rotation (orthonormal, det +1) and p finite, to within rounding.
 void RequireRigid(const Pose& X, const std::string& what) {
-  if (!X.p_WB.allFinite() || !X.R_WB.allFinite()) Fail(what + " must be finite");
-  const double err = (X.R_WB.transpose() * X.R_WB - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(err < 1e-9) || !(X.R_WB.determinant() > 0)) {
+  if (!X.translation().allFinite() || !X.rotation().allFinite()) Fail(what + " must be finite");
+  const double err = (X.rotation().transpose() * X.rotation() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(err < 1e-9) || !(X.rotation().determinant() > 0)) {
     Fail(what + " must be a rotation (orthonormal, determinant +1), got an error of " + Num(err));
   }
 }
@@ -67,13 +67,7 @@ void RequireJacobian(const ChainModel& model, const Eigen::Ref<Matrix6Xd>& J) {
 
 }  // namespace
 
-std::string_view JointTypeName(JointType type) {
-  switch (type) {
-    case JointType::kRevolute: return "revolute";
-    case JointType::kPrismatic: return "prismatic";
-  }
-  return "unknown";
-}
+std::string_view JointTypeName(JointType type) { return EnumName(type); }
 
 // ------------------------------------------------------------------ ChainModel
 
@@ -213,28 +207,28 @@ void ForwardKinematics(const ChainModel& model, ChainData& data, const Eigen::Re
     const ChainFrame& f = frames[k];
     const Pose& P = data.X_WF[static_cast<size_t>(f.parent)];
     Pose& X = data.X_WF[k];
-    X.p_WB.noalias() = P.R_WB * f.X_PJ.p_WB;
-    X.p_WB += P.p_WB;
-    X.R_WB.noalias() = P.R_WB * f.X_PJ.R_WB;
+    X.translation().noalias() = P.rotation() * f.X_PJ.translation();
+    X.translation() += P.translation();
+    X.rotation().noalias() = P.rotation() * f.X_PJ.rotation();
     if (f.joint >= 0) {
       const ChainJoint& j = joints[static_cast<size_t>(f.joint)];
       const double qj = q[f.joint];
       Eigen::Vector3d& a_W = data.axis_W[static_cast<size_t>(f.joint)];
-      a_W.noalias() = X.R_WB * j.axis;  // the axis is fixed by its own rotation
+      a_W.noalias() = X.rotation() * j.axis;  // the axis is fixed by its own rotation
       if (j.type == JointType::kRevolute) {
         if (j.axis.x() == 0 && j.axis.y() == 0) {
           // About +-z (every DH-derived joint): rotate the first two columns.
           const double c = std::cos(qj), s = j.axis.z() > 0 ? std::sin(qj) : -std::sin(qj);
-          const Eigen::Vector3d x = X.R_WB.col(0), y = X.R_WB.col(1);
-          X.R_WB.col(0) = c * x + s * y;
-          X.R_WB.col(1) = c * y - s * x;
+          const Eigen::Vector3d x = X.rotation().col(0), y = X.rotation().col(1);
+          X.rotation().col(0) = c * x + s * y;
+          X.rotation().col(1) = c * y - s * x;
         } else {
           const Eigen::Matrix3d R_JF = AxisRotation(j.axis, qj);
-          const Eigen::Matrix3d R_WJ = X.R_WB;
-          X.R_WB.noalias() = R_WJ * R_JF;
+          const Eigen::Matrix3d R_WJ = X.rotation();
+          X.rotation().noalias() = R_WJ * R_JF;
         }
       } else {
-        X.p_WB += a_W * qj;
+        X.translation() += a_W * qj;
       }
     }
   }
@@ -251,7 +245,7 @@ void PointJacobian(const ChainModel& model, const ChainData& data, int frame, co
     const ChainJoint& j = joints[static_cast<size_t>(i)];
     const Eigen::Vector3d& a = data.axis_W[static_cast<size_t>(i)];
     if (j.type == JointType::kRevolute) {
-      const Eigen::Vector3d r = p_W - data.X_WF[static_cast<size_t>(j.frame)].p_WB;
+      const Eigen::Vector3d r = p_W - data.X_WF[static_cast<size_t>(j.frame)].translation();
       J.col(i).head<3>() = a.cross(r);
       J.col(i).tail<3>() = a;
     } else {
@@ -265,7 +259,7 @@ void PointJacobian(const ChainModel& model, const ChainData& data, int frame, co
 void FrameJacobian(const ChainModel& model, const ChainData& data, int frame, Eigen::Ref<Matrix6Xd> J) {
   RequireData(model, data);
   RequireFrame(model, frame);
-  PointJacobian(model, data, frame, data.X_WF[static_cast<size_t>(frame)].p_WB, J);
+  PointJacobian(model, data, frame, data.X_WF[static_cast<size_t>(frame)].translation(), J);
 }
 
 // ------------------------------------------------------------------ robot
@@ -309,9 +303,9 @@ void PrimitivePoses(const RobotModel& model, RobotData& data) {
     RequireFrame(model.chain, a.frame);
     const Pose& L = data.chain.X_WF[static_cast<size_t>(a.frame)];
     Pose& P = data.X_WP[i];
-    P.p_WB.noalias() = L.R_WB * a.X_LP.p_WB;
-    P.p_WB += L.p_WB;
-    P.R_WB.noalias() = L.R_WB * a.X_LP.R_WB;
+    P.translation().noalias() = L.rotation() * a.X_LP.translation();
+    P.translation() += L.translation();
+    P.rotation().noalias() = L.rotation() * a.X_LP.rotation();
   }
 }
 
@@ -329,7 +323,7 @@ void PrimitiveJacobian(const RobotModel& model, const RobotData& data, int i, Ei
   const PrimitiveAttachment& a = model.attachments[static_cast<size_t>(i)];
   RequireData(model.chain, data.chain);
   RequireFrame(model.chain, a.frame);
-  const Eigen::Vector3d p_W = data.chain.X_WF[static_cast<size_t>(a.frame)].ToWorld(a.X_LP.p_WB);
+  const Eigen::Vector3d p_W = data.chain.X_WF[static_cast<size_t>(a.frame)].ToWorld(a.X_LP.translation());
   PointJacobian(model.chain, data.chain, a.frame, p_W, J);
 }
 

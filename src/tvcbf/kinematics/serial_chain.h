@@ -35,6 +35,7 @@
 
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -43,6 +44,9 @@ using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 enum class JointType { kRevolute, kPrismatic };
 
 std::string_view JointTypeName(JointType type);
+
+inline constexpr EnumNames<JointType, 2> kJointTypeNames{{{JointType::kRevolute, "revolute"}, {JointType::kPrismatic, "prismatic"}}};
+constexpr const auto& NamesOf(JointType) { return kJointTypeNames; }
 
 /// Limits of a joint (rad, rad/s, Nm for revolute; m, m/s, N for prismatic).
 /// Infinite values mean "no limit".

@@ -42,17 +42,7 @@ bool ValidBounds(double lo, double hi) {
 
 }  // namespace
 
-std::string_view QpStatusName(QpStatus status) {
-  switch (status) {
-    case QpStatus::kSolved: return "solved";
-    case QpStatus::kPrimalInfeasible: return "primal_infeasible";
-    case QpStatus::kMaxIterations: return "max_iterations";
-    case QpStatus::kNumericalError: return "numerical_error";
-    case QpStatus::kNonConvex: return "non_convex";
-    case QpStatus::kInvalidInput: return "invalid_input";
-  }
-  return "unknown";
-}
+std::string_view QpStatusName(QpStatus status) { return EnumName(status); }
 
 // The arguments of one Solve(). Constraint ids: 0..n-1 are the bounds on x_j,
 // n..n+m-1 the rows of C. An oriented constraint (id, side) reads

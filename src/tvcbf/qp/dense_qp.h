@@ -35,6 +35,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include "tvcbf/common/enum_names.h"
 
 namespace tvcbf {
 
@@ -48,6 +49,9 @@ enum class QpStatus : std::uint8_t {
                       ///< x is left as it was
 };
 std::string_view QpStatusName(QpStatus status);
+
+inline constexpr EnumNames<QpStatus, 6> kQpStatusNames{{{QpStatus::kSolved, "solved"}, {QpStatus::kPrimalInfeasible, "primal_infeasible"}, {QpStatus::kMaxIterations, "max_iterations"}, {QpStatus::kNumericalError, "numerical_error"}, {QpStatus::kNonConvex, "non_convex"}, {QpStatus::kInvalidInput, "invalid_input"}}};
+constexpr const auto& NamesOf(QpStatus) { return kQpStatusNames; }
 
 struct QpSettings {
   /// Feasibility tolerance. A constraint lo <= c^T x is violated when

@@ -27,10 +27,8 @@ PoseEkfSettings EkfSettings(const Scenario& s) {
 }
 
 Pose Extrapolate(const Pose& X, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double dt) {
-  return Pose(X.p_WB + dt * v, ExpSO3(dt * w) * X.R_WB);
+  return Pose(X.translation() + dt * v, ExpSO3(dt * w) * X.rotation());
 }
-
-using internal::PrimitivePose;
 
 class KinematicArmPlant final : public ArmPlant {
  public:
@@ -225,7 +223,7 @@ class ArmHarness final : public internal::RobotHarness {
   internal::TickStatus AfterControl(double) override {
     in_.measurements.clear();
     u_ = f_->u.allFinite() ? f_->u : Eigen::VectorXd::Zero(n_);
-    if (first_) hand_y0_ = controller_.robot_data().X_WP[P_ - 1].p_WB.y();
+    if (first_) hand_y0_ = controller_.robot_data().X_WP[P_ - 1].translation().y();
     first_ = false;
     return {FilterStatusName(f_->status), QpStatusName(f_->qp_status), f_->max_slack};
   }
@@ -240,15 +238,15 @@ class ArmHarness final : public internal::RobotHarness {
     for (const Eigen::VectorXd* v : {&in_.q, &in_.qdot, &controller_.u_ref(), &f_->u}) d->insert(d->end(), v->data(), v->data() + n_);
     for (int i = 0; i < P_; ++i) {
       const Pose& X = controller_.robot_data().X_WP[i];
-      const Eigen::Quaterniond q(X.R_WB);
-      d->insert(d->end(), {X.p_WB.x(), X.p_WB.y(), X.p_WB.z(), q.w(), q.x(), q.y(), q.z()});
+      const Eigen::Quaterniond q(X.rotation());
+      d->insert(d->end(), {X.translation().x(), X.translation().y(), X.translation().z(), q.w(), q.x(), q.y(), q.z()});
     }
   }
   void AppendValues(std::vector<double>* d) const override {
     for (int k = 0; k < f_->num_pairs; ++k) d->push_back(f_->pairs[k].h);
   }
   void UpdateSummary(double, RunSummary* sum) override {
-    sum->max_abs_y = std::max(sum->max_abs_y, std::abs(controller_.robot_data().X_WP[P_ - 1].p_WB.y() - hand_y0_));
+    sum->max_abs_y = std::max(sum->max_abs_y, std::abs(controller_.robot_data().X_WP[P_ - 1].translation().y() - hand_y0_));
     max_joint_deviation_ = std::max(max_joint_deviation_, (in_.q - s_.arm.qbar).cwiseAbs().maxCoeff());
   }
   void Substep(double t_next, double h) override {
@@ -268,7 +266,7 @@ class ArmHarness final : public internal::RobotHarness {
   }
   void Finish(const internal::TruthMonitor& truth, RunSummary* sum) override {
     ForwardKinematics(model_, truth_data_, plant_->q());
-    sum->final_position = truth_data_.X_WP[P_ - 1].p_WB;
+    sum->final_position = truth_data_.X_WP[P_ - 1].translation();
     ArmRunSummary arm;
     arm.max_joint_deviation = max_joint_deviation_;
     for (int i = 0; i < P_; ++i) {
@@ -291,9 +289,9 @@ class ArmHarness final : public internal::RobotHarness {
         PoseMeasurement z;
         z.obstacle = static_cast<int>(j);
         z.t = next_mocap_;
-        z.p = m.X_WO.p_WB + s.sensor.noise_std * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+        z.p = m.X_WO.translation() + s.sensor.noise_std * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
         const Eigen::Vector3d dth = s.sensor.rotation_noise_std * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
-        const Eigen::Quaterniond qz(ExpSO3(dth) * m.X_WO.R_WB);
+        const Eigen::Quaterniond qz(ExpSO3(dth) * m.X_WO.rotation());
         z.q = Eigen::Vector4d(qz.w(), qz.x(), qz.y(), qz.z());
         const Eigen::Vector3d outlier = faults_.Outlier(false);
         if (!estimated_) {

@@ -100,7 +100,7 @@ MotionState Evaluate(const Motion& m, double t) {
     }
   }
   const Pose X0 = Pose::FromPositionQuaternion(Eigen::Vector3d::Zero(), m.q0);
-  s.X_WO = Pose(p, ExpSO3(t * m.angular_velocity) * X0.R_WB);
+  s.X_WO = Pose(p, ExpSO3(t * m.angular_velocity) * X0.rotation());
   s.w_WO = m.angular_velocity;
   return s;
 }

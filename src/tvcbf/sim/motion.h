@@ -12,6 +12,8 @@
 
 #include "tvcbf/geometry/pose.h"
 
+#include "tvcbf/common/enum_names.h"
+
 namespace tvcbf::sim {
 
 enum class MotionType {
@@ -19,6 +21,9 @@ enum class MotionType {
   kWaypoints,         ///< piecewise linear through (times[i], points[i]); holds the last point after the last time
   kSinusoid,          ///< p(t) = p0 + v t + A sin(2 pi f t + phase) (per axis)
 };
+
+inline constexpr EnumNames<MotionType, 3> kMotionTypeNames{{{MotionType::kConstantVelocity, "constant_velocity"}, {MotionType::kWaypoints, "waypoints"}, {MotionType::kSinusoid, "sinusoid"}}};
+constexpr const auto& NamesOf(MotionType) { return kMotionTypeNames; }
 
 struct Motion {
   MotionType type = MotionType::kConstantVelocity;

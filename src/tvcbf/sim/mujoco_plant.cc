@@ -38,11 +38,11 @@ std::string Quat(const Eigen::Matrix3d& R) {
 std::string Geom(const Shape& s, const Pose& X, const char* rgba) {
   std::ostringstream os;
   os.precision(17);
-  const std::string place = "pos=\"" + Vec(X.p_WB) + "\" quat=\"" + Quat(X.R_WB) + "\"";
+  const std::string place = "pos=\"" + Vec(X.translation()) + "\" quat=\"" + Quat(X.rotation()) + "\"";
   // MuJoCo capsules and cylinders lie along their z axis; ours along body x.
   Eigen::Matrix3d R_x_to_z;
   R_x_to_z << 0, 0, 1, 0, 1, 0, -1, 0, 0;  // maps body z to body x: columns are the images of x, y, z
-  const std::string place_x = "pos=\"" + Vec(X.p_WB) + "\" quat=\"" + Quat(X.R_WB * R_x_to_z) + "\"";
+  const std::string place_x = "pos=\"" + Vec(X.translation()) + "\" quat=\"" + Quat(X.rotation() * R_x_to_z) + "\"";
   switch (s.type()) {
     case ShapeType::kSphere:
       os << "<geom type=\"sphere\" size=\"" << s.radius() << "\" " << place;
@@ -80,7 +80,7 @@ std::string Mjcf(const Scenario& s) {
   std::function<void(int)> body = [&](int f) {
     const ChainFrame& fr = c.frame(f);
     const Pose X = f == 0 ? c.base_pose() : fr.X_PJ;
-    x << "<body name=\"" << fr.name << "\" pos=\"" << Vec(X.p_WB) << "\" quat=\"" << Quat(X.R_WB) << "\">\n";
+    x << "<body name=\"" << fr.name << "\" pos=\"" << Vec(X.translation()) << "\" quat=\"" << Quat(X.rotation()) << "\">\n";
     if (fr.inertial.mass > 0) {
       const Eigen::Matrix3d& I = fr.inertial.inertia;
       x << "<inertial pos=\"" << Vec(fr.inertial.com) << "\" mass=\"" << fr.inertial.mass << "\" fullinertia=\"" << I(0, 0)
@@ -147,8 +147,8 @@ class MujocoArmPlant final : public ArmPlant {
 
   void SetObstacles(const std::vector<MotionState>& truth) override {
     for (int j = 0; j < m_->nmocap && j < static_cast<int>(truth.size()); ++j) {
-      const Eigen::Quaterniond q(truth[j].X_WO.R_WB);
-      for (int k = 0; k < 3; ++k) d_->mocap_pos[3 * j + k] = truth[j].X_WO.p_WB[k];
+      const Eigen::Quaterniond q(truth[j].X_WO.rotation());
+      for (int k = 0; k < 3; ++k) d_->mocap_pos[3 * j + k] = truth[j].X_WO.translation()[k];
       d_->mocap_quat[4 * j + 0] = q.w();
       d_->mocap_quat[4 * j + 1] = q.x();
       d_->mocap_quat[4 * j + 2] = q.y();

@@ -109,7 +109,7 @@ class MpcController final : public Controller {
   }
   void Step(const ControllerInput& in, ControllerOutput* out) override {
     for (size_t j = 0; j < obs_.size(); ++j) {
-      obs_[j].p = in.obstacles[j].X_WO.p_WB;
+      obs_[j].p = in.obstacles[j].X_WO.translation();
       obs_[j].v = in.obstacles[j].v_WO;
     }
     const baselines::MpcOutput& o = mpc_.Step(in.p_robot, in.goal, obs_);
@@ -175,16 +175,16 @@ class ObstacleTracker {
     const double ahead = spec_.predict_steps * dt_;
     o.fd_dt = dt_;
     if (!kf_) {
-      o.X_WO = Pose(truth.X_WO.p_WB + ahead * truth.v_WO, ExpSO3(ahead * truth.w_WO) * truth.X_WO.R_WB);
+      o.X_WO = Pose(truth.X_WO.translation() + ahead * truth.v_WO, ExpSO3(ahead * truth.w_WO) * truth.X_WO.rotation());
       o.v_WO = truth.v_WO;
       o.w_WO = truth.w_WO;
-      o.X_WO_next = Pose(o.X_WO.p_WB + dt_ * o.v_WO, ExpSO3(dt_ * o.w_WO) * o.X_WO.R_WB);
+      o.X_WO_next = Pose(o.X_WO.translation() + dt_ * o.v_WO, ExpSO3(dt_ * o.w_WO) * o.X_WO.rotation());
       return o;
     }
     if (!kf_->initialized()) {
       // No measurement yet (a dropout or delay at the start): an estimate far
       // away with no motion, so the barrier is inactive (as in the arm loop).
-      o.X_WO = Pose(Eigen::Vector3d(1e3, 1e3, 0), truth.X_WO.R_WB);
+      o.X_WO = Pose(Eigen::Vector3d(1e3, 1e3, 0), truth.X_WO.rotation());
       o.v_WO.setZero();
       o.w_WO.setZero();
       o.Sigma_p.setZero();
@@ -200,11 +200,11 @@ class ObstacleTracker {
       v += v_r;
     }
     // Orientation is not estimated in the planar harness: the true one (see docs/scenarios.md).
-    o.X_WO = Pose(p, ExpSO3(ahead * truth.w_WO) * truth.X_WO.R_WB);
+    o.X_WO = Pose(p, ExpSO3(ahead * truth.w_WO) * truth.X_WO.rotation());
     o.v_WO = v;
     o.w_WO = truth.w_WO;
     o.Sigma_p = e.position_covariance();
-    o.X_WO_next = Pose(p + dt_ * v, ExpSO3(dt_ * o.w_WO) * o.X_WO.R_WB);
+    o.X_WO_next = Pose(p + dt_ * v, ExpSO3(dt_ * o.w_WO) * o.X_WO.rotation());
     return o;
   }
 
@@ -267,7 +267,7 @@ class PlanarHarness final : public internal::RobotHarness {
     const bool robot_frame = s.sensor.frame == SensorFrame::kRobot;
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       const Eigen::Vector3d noise(s.sensor.noise_std * normal_(rng_), s.sensor.noise_std * normal_(rng_), 0);
-      const Eigen::Vector3d p_o = truth[j].X_WO.p_WB;
+      const Eigen::Vector3d p_o = truth[j].X_WO.translation();
       const Eigen::Vector3d z = robot_frame ? Eigen::Vector3d(p_o - p_ + noise) : Eigen::Vector3d(p_o + noise);
       const Eigen::Vector3d outlier = faults_.Outlier(true);
       if (!estimated_) {

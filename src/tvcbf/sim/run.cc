@@ -101,7 +101,7 @@ double TruthMonitor::Check(double t, const std::vector<Pose>& X_WR, bool full) {
   for (size_t k = 0; k < pairs_.size(); ++k) {
     const Pair& pr = pairs_[k];
     const Pose& X_WA = X_WR[pr.robot];
-    const Pose X_WB = PrimitivePose(truth_[pr.obstacle].X_WO, X_OP_[pr.obstacle][pr.primitive]);
+    const Pose X_WB = truth_[pr.obstacle].X_WO * X_OP_[pr.obstacle][pr.primitive];
     const double d = FclSignedDistance(pr.fa, X_WA, pr.fb, X_WB);
     md = std::min(md, d);
     min_d_obs_[pr.obstacle] = std::min(min_d_obs_[pr.obstacle], d);
@@ -189,7 +189,7 @@ void RunLoop(const Scenario& s, RobotHarness& harness, const RunOptions& options
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       if (!estimated || !harness.has_estimate(j)) continue;
       const ObstacleState& o = harness.estimate(j);
-      quality.Add(o.X_WO.p_WB, o.Sigma_p, Evaluate(s.obstacles[j].motion, t + ahead).X_WO.p_WB);
+      quality.Add(o.X_WO.translation(), o.Sigma_p, Evaluate(s.obstacles[j].motion, t + ahead).X_WO.translation());
     }
     // Log.
     auto& d = log.data;
@@ -197,8 +197,8 @@ void RunLoop(const Scenario& s, RobotHarness& harness, const RunOptions& options
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       const ObstacleState& e = harness.estimate(j);
       for (const Pose* X : {&truth.truth()[j].X_WO, &e.X_WO}) {
-        const Eigen::Quaterniond q(X->R_WB);
-        d.insert(d.end(), {X->p_WB.x(), X->p_WB.y(), X->p_WB.z(), q.w(), q.x(), q.y(), q.z()});
+        const Eigen::Quaterniond q(X->rotation());
+        d.insert(d.end(), {X->translation().x(), X->translation().y(), X->translation().z(), q.w(), q.x(), q.y(), q.z()});
       }
       const Eigen::Vector3d& m = harness.last_measurement(j);
       d.insert(d.end(), {e.v_WO.x(), e.v_WO.y(), e.v_WO.z(), m.x(), m.y(), m.z()});

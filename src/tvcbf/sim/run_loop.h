@@ -29,11 +29,6 @@
 
 namespace tvcbf::sim::internal {
 
-/// World pose of an obstacle primitive placed at X_OP in the obstacle frame.
-inline Pose PrimitivePose(const Pose& X_WO, const Pose& X_OP) {
-  return Pose(X_WO.ToWorld(X_OP.p_WB), X_WO.R_WB * X_OP.R_WB);
-}
-
 /// The scenario's obstacles as the safety filter's models (global parameters).
 std::vector<ObstacleModel> ObstacleModels(const Scenario& s);
 

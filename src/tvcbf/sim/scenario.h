@@ -22,6 +22,7 @@
 
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/barrier/barrier.h"
+#include "tvcbf/common/enum_names.h"
 #include "tvcbf/geometry/shape.h"
 #include "tvcbf/kinematics/serial_chain.h"
 #include "tvcbf/sim/motion.h"
@@ -64,15 +65,24 @@ struct ArmSpec {
   Eigen::VectorXd servo_kp, servo_kd;
 };
 
+inline constexpr EnumNames<RobotType, 2> kRobotTypeNames{{{RobotType::kPlanar, "planar"}, {RobotType::kArm, "arm"}}};
+constexpr const auto& NamesOf(RobotType) { return kRobotTypeNames; }
+
 enum class PlantType {
   kKinematic,  ///< planar: exact integrator; arm: first-order lag + acceleration limit
   kMujoco,     ///< arm only: MuJoCo rigid-body dynamics with the joint-velocity servo
 };
 
+inline constexpr EnumNames<PlantType, 2> kPlantTypeNames{{{PlantType::kKinematic, "kinematic"}, {PlantType::kMujoco, "mujoco"}}};
+constexpr const auto& NamesOf(PlantType) { return kPlantTypeNames; }
+
 enum class ReferenceType {
   kConstant,  ///< u_ref = u (the moving-circles runs)
   kGoal,      ///< u_ref = kp (goal - p) (the rectangle runs' P controller)
 };
+
+inline constexpr EnumNames<ReferenceType, 2> kReferenceTypeNames{{{ReferenceType::kConstant, "constant"}, {ReferenceType::kGoal, "goal"}}};
+constexpr const auto& NamesOf(ReferenceType) { return kReferenceTypeNames; }
 
 struct ReferenceSpec {
   ReferenceType type = ReferenceType::kConstant;
@@ -93,6 +103,9 @@ enum class SensorFrame {
   kWorld,  ///< z = p_o + n
   kRobot,  ///< egocentric: z = R_WR^T (p_o - p_r) + n (R_WR = I for the planar robot)
 };
+
+inline constexpr EnumNames<SensorFrame, 2> kSensorFrameNames{{{SensorFrame::kWorld, "world"}, {SensorFrame::kRobot, "robot"}}};
+constexpr const auto& NamesOf(SensorFrame) { return kSensorFrameNames; }
 
 struct SensorSpec {
   double noise_std = 0;  ///< m, standard deviation of the position noise (planar: x and y, z exact; arm: x, y, z)
@@ -119,6 +132,9 @@ enum class EstimatorType {
   kTruth,    ///< the true pose and twist (no sensor, no estimator)
 };
 
+inline constexpr EnumNames<EstimatorType, 3> kEstimatorTypeNames{{{EstimatorType::kKalman, "kalman"}, {EstimatorType::kPoseEkf, "pose_ekf"}, {EstimatorType::kTruth, "truth"}}};
+constexpr const auto& NamesOf(EstimatorType) { return kEstimatorTypeNames; }
+
 struct EstimatorSpec {
   EstimatorType type = EstimatorType::kKalman;
   double process_noise = 0.1;           ///< q, m^2/s^3, per axis (planar kalman: x, y; z gets 1e-6 of it)
@@ -137,6 +153,9 @@ enum class ControllerType {
   kMpc,          ///< the MPC baseline (docs/baselines.md)
   kNone,         ///< u = u_ref clipped to U (no safety filter)
 };
+
+inline constexpr EnumNames<ControllerType, 4> kControllerTypeNames{{{ControllerType::kTvcbf, "tvcbf"}, {ControllerType::kCircularCbf, "circular_cbf"}, {ControllerType::kMpc, "mpc"}, {ControllerType::kNone, "none"}}};
+constexpr const auto& NamesOf(ControllerType) { return kControllerTypeNames; }
 
 struct CircleCover {
   double radius = 0.5;

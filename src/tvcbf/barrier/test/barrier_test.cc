@@ -80,9 +80,9 @@ TEST(Barrier, DangerPoseOnEllipsoidAndDecreasesH) {
         ASSERT_EQ(mean.status, PairStatus::kOk);
         ASSERT_EQ(paper.status, PairStatus::kOk);
         ASSERT_EQ(exact.status, PairStatus::kOk);
-        const Eigen::Vector3d e = paper.p_D - os.X_WO.p_WB;
+        const Eigen::Vector3d e = paper.p_D - os.X_WO.translation();
         EXPECT_NEAR(std::sqrt(e.dot(os.Sigma_p.ldlt().solve(e))), 2.0, 1e-9);
-        const Eigen::Vector3d ex = exact.p_D - os.X_WO.p_WB;
+        const Eigen::Vector3d ex = exact.p_D - os.X_WO.translation();
         EXPECT_LE(std::sqrt(ex.dot(os.Sigma_p.ldlt().solve(ex))), 2.0 + 1e-9);
         EXPECT_LE(paper.h, mean.h + 1e-12);
         EXPECT_LE(exact.h, paper.h + 1e-12);
@@ -173,7 +173,7 @@ TEST(Barrier, ParamsValidation) {
 
 TEST(Barrier, ScalingFailureIsConservative) {
   PrimitiveState rs{At(0, 0, 0), Eigen::Vector3d::Zero()};
-  rs.X_WR.p_WB.x() = std::nan("");
+  rs.X_WR.translation().x() = std::nan("");
   ObstacleState os;
   os.X_WO = At(2, 0, 0);
   const PairBarrier pb = EvaluatePair(Shape::Sphere(0.5), rs, Shape::Sphere(1.0), os, PairOptions{});

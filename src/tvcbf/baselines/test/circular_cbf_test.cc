@@ -16,7 +16,7 @@ CbfQpSettings Box(double lim) {
 }
 
 double H(const Eigen::Vector3d& p_r, const ObstacleState& o, const Eigen::Vector3d& c_O, double R) {
-  return (o.X_WO.p_WB + o.X_WO.R_WB * c_O - p_r).squaredNorm() - R * R;
+  return (o.X_WO.translation() + o.X_WO.rotation() * c_O - p_r).squaredNorm() - R * R;
 }
 
 // h, dh/dp_r and dh/dt of every circle against finite differences, for a
@@ -37,7 +37,7 @@ TEST(CircularCbf, BarrierTermsMatchFiniteDifferences) {
     // Total derivative along the motion with the robot moving at u.
     const double dt = 1e-6;
     ObstacleState o2 = o;
-    o2.X_WO = Pose(o.X_WO.p_WB + dt * o.v_WO, ExpSO3(dt * o.w_WO) * o.X_WO.R_WB);
+    o2.X_WO = Pose(o.X_WO.translation() + dt * o.v_WO, ExpSO3(dt * o.w_WO) * o.X_WO.rotation());
     const Eigen::Vector3d p2 = p_r + dt * Eigen::Vector3d(u.x(), u.y(), 0);
     const double hdot = (H(p2, o2, centres[c], 1.0) - H(p_r, o, centres[c], 1.0)) / dt;
     // The CBF condition h_dot >= -gamma h holds for the command (up to the FD error).

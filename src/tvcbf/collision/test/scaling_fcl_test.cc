@@ -179,15 +179,15 @@ std::string Describe(const Case& c) {
 // Random orientations (15% axis-aligned, giving parallel faces / edges) and a
 // random unit direction of r_B - r_A (10% along a body axis of A).
 void RandomPosesUnit(Rng& rng, Pose* X_WA, Pose* X_WB) {
-  X_WA->p_WB = Eigen::Vector3d(Uniform(rng, -2, 2), Uniform(rng, -2, 2), Uniform(rng, -2, 2));
+  X_WA->translation() = Eigen::Vector3d(Uniform(rng, -2, 2), Uniform(rng, -2, 2), Uniform(rng, -2, 2));
   const bool aligned = rng() % 100 < 15;
-  X_WA->R_WB = aligned ? RandomAxisAligned(rng) : RandomRotation(rng);
-  X_WB->R_WB = aligned ? RandomAxisAligned(rng) : RandomRotation(rng);
+  X_WA->rotation() = aligned ? RandomAxisAligned(rng) : RandomRotation(rng);
+  X_WB->rotation() = aligned ? RandomAxisAligned(rng) : RandomRotation(rng);
   Eigen::Vector3d u = RandomUnit(rng);
   if (rng() % 10 == 0) {
-    u = X_WA->R_WB * ((rng() & 1 ? 1.0 : -1.0) * Eigen::Vector3d::Unit(static_cast<int>(rng() % 3)));
+    u = X_WA->rotation() * ((rng() & 1 ? 1.0 : -1.0) * Eigen::Vector3d::Unit(static_cast<int>(rng() % 3)));
   }
-  X_WB->p_WB = X_WA->p_WB + u;
+  X_WB->translation() = X_WA->translation() + u;
 }
 
 double RandomTarget(Rng& rng, int i) {
@@ -223,7 +223,7 @@ std::vector<Case> MakeCases(ShapeType ta, ShapeType tb, int n, std::uint64_t see
     }
     (r.source == ReferenceSource::kFcl ? stats->fcl : stats->certificate)++;
     const double k = tau / r.alpha;  // homogeneity: alpha*(k u) = k alpha*(u)
-    c.X_WB.p_WB = c.X_WA.p_WB + k * (c.X_WB.p_WB - c.X_WA.p_WB);
+    c.X_WB.translation() = c.X_WA.translation() + k * (c.X_WB.translation() - c.X_WA.translation());
     c.alpha_ref = tau;
     c.source = r.source;
     c.fcl_alpha = k * r.fcl.alpha;
@@ -282,8 +282,8 @@ TEST(FclOracle, SphereSphereClosedForm) {
     const double ra = Uniform(rng, 0.05, 1.0), rb = Uniform(rng, 0.05, 1.0);
     const Pose X_WA = At(Eigen::Vector3d(Uniform(rng, -3, 3), Uniform(rng, -3, 3), Uniform(rng, -3, 3)),
                          RandomRotation(rng));
-    const Pose X_WB = At(X_WA.p_WB + Uniform(rng, 0.05, 4.0) * RandomUnit(rng), RandomRotation(rng));
-    const double expected = (X_WB.p_WB - X_WA.p_WB).norm() / (ra + rb);
+    const Pose X_WB = At(X_WA.translation() + Uniform(rng, 0.05, 4.0) * RandomUnit(rng), RandomRotation(rng));
+    const double expected = (X_WB.translation() - X_WA.translation()).norm() / (ra + rb);
     ExpectOracle(Shape::Sphere(ra), X_WA, Shape::Sphere(rb), X_WB, expected);
   }
 }
@@ -299,7 +299,7 @@ TEST(FclOracle, AlignedBoxesClosedForm) {
     Eigen::Vector3d q_B = Uniform(rng, 0.1, 3.0) * RandomUnit(rng);
     if (i % 3 == 0) q_B = q_B.norm() * Eigen::Vector3d::Unit(i % 3);  // exactly along an axis: face-face
     const Pose X_WA = At(Eigen::Vector3d(0.3, -0.2, 1.0), R);
-    const Pose X_WB = At(X_WA.p_WB + R * q_B, R);
+    const Pose X_WB = At(X_WA.translation() + R * q_B, R);
     const double expected = q_B.cwiseAbs().cwiseQuotient(0.5 * (sa + sb)).maxCoeff();
     ExpectOracle(Shape::Box(sa), X_WA, Shape::Box(sb), X_WB, expected);
     // The same box as a polytope, on either side.
@@ -322,13 +322,13 @@ TEST(FclOracle, ConeAlongAxisClosedForm) {
     const Pose X_WA = At(Eigen::Vector3d(1, 2, 3), R);
     const double dist = Uniform(rng, 0.2, 4.0);
     // Sphere beyond the apex (body -x) and beyond the base centre (body +x).
-    ExpectOracle(cone, X_WA, sphere, At(X_WA.p_WB - dist * x), dist / (0.75 * h + rs));
-    ExpectOracle(cone, X_WA, sphere, At(X_WA.p_WB + dist * x), dist / (0.25 * h + rs));
-    ExpectOracle(sphere, At(X_WA.p_WB + dist * x), cone, X_WA, dist / (0.25 * h + rs));
+    ExpectOracle(cone, X_WA, sphere, At(X_WA.translation() - dist * x), dist / (0.75 * h + rs));
+    ExpectOracle(cone, X_WA, sphere, At(X_WA.translation() + dist * x), dist / (0.25 * h + rs));
+    ExpectOracle(sphere, At(X_WA.translation() + dist * x), cone, X_WA, dist / (0.25 * h + rs));
     // Cone-cone apex to apex (B flipped to face A) and base to base.
     const Eigen::Matrix3d flip = R * Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    ExpectOracle(cone, X_WA, cone2, At(X_WA.p_WB - dist * x, flip), dist / (0.75 * (h + h2)));
-    ExpectOracle(cone, X_WA, cone2, At(X_WA.p_WB + dist * x, flip), dist / (0.25 * (h + h2)));
+    ExpectOracle(cone, X_WA, cone2, At(X_WA.translation() - dist * x, flip), dist / (0.75 * (h + h2)));
+    ExpectOracle(cone, X_WA, cone2, At(X_WA.translation() + dist * x, flip), dist / (0.25 * (h + h2)));
   }
 }
 
@@ -345,16 +345,16 @@ TEST(FclOracle, CapsuleCylinderClosedForm) {
     const Shape cyl = Shape::Cylinder(r, l), cyl2 = Shape::Cylinder(r2, l2);
     for (double sgn : {1.0, -1.0}) {
       const Eigen::Vector3d x = sgn * R.col(0), y = sgn * R.col(1);
-      ExpectOracle(cap, X_WA, sphere, At(X_WA.p_WB + dist * x), dist / (0.5 * l + r + rs));
-      ExpectOracle(cap, X_WA, sphere, At(X_WA.p_WB + dist * y), dist / (r + rs));
-      ExpectOracle(cyl, X_WA, sphere, At(X_WA.p_WB + dist * x), dist / (0.5 * l + rs));
-      ExpectOracle(cyl, X_WA, sphere, At(X_WA.p_WB + dist * y), dist / (r + rs));
+      ExpectOracle(cap, X_WA, sphere, At(X_WA.translation() + dist * x), dist / (0.5 * l + r + rs));
+      ExpectOracle(cap, X_WA, sphere, At(X_WA.translation() + dist * y), dist / (r + rs));
+      ExpectOracle(cyl, X_WA, sphere, At(X_WA.translation() + dist * x), dist / (0.5 * l + rs));
+      ExpectOracle(cyl, X_WA, sphere, At(X_WA.translation() + dist * y), dist / (r + rs));
       // Collinear capsules / cylinders (end to end) and parallel ones side by side.
-      ExpectOracle(cap, X_WA, cap2, At(X_WA.p_WB + dist * x, R), dist / (0.5 * (l + l2) + r + r2));
-      ExpectOracle(cap, X_WA, cap2, At(X_WA.p_WB + dist * y, R), dist / (r + r2));
-      ExpectOracle(cyl, X_WA, cyl2, At(X_WA.p_WB + dist * x, R), dist / (0.5 * (l + l2)));
-      ExpectOracle(cyl, X_WA, cyl2, At(X_WA.p_WB + dist * y, R), dist / (r + r2));
-      ExpectOracle(cyl, X_WA, cap2, At(X_WA.p_WB + dist * x, R), dist / (0.5 * (l + l2) + r2));
+      ExpectOracle(cap, X_WA, cap2, At(X_WA.translation() + dist * x, R), dist / (0.5 * (l + l2) + r + r2));
+      ExpectOracle(cap, X_WA, cap2, At(X_WA.translation() + dist * y, R), dist / (r + r2));
+      ExpectOracle(cyl, X_WA, cyl2, At(X_WA.translation() + dist * x, R), dist / (0.5 * (l + l2)));
+      ExpectOracle(cyl, X_WA, cyl2, At(X_WA.translation() + dist * y, R), dist / (r + r2));
+      ExpectOracle(cyl, X_WA, cap2, At(X_WA.translation() + dist * x, R), dist / (0.5 * (l + l2) + r2));
     }
   }
 }
@@ -374,8 +374,8 @@ TEST(FclOracle, EllipsoidPolytopeClosedForm) {
     const Shape sphere = Shape::Sphere(rs);
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d u = R * V.col(k);
-      ExpectOracle(ell, X_WA, sphere, At(X_WA.p_WB + dist * u), dist / (axes[k] + rs));
-      ExpectOracle(sphere, At(X_WA.p_WB - dist * u), ell, X_WA, dist / (axes[k] + rs));
+      ExpectOracle(ell, X_WA, sphere, At(X_WA.translation() + dist * u), dist / (axes[k] + rs));
+      ExpectOracle(sphere, At(X_WA.translation() - dist * u), ell, X_WA, dist / (axes[k] + rs));
     }
     // Polytope: along the normal n of a facet whose foot point b n lies in the
     // facet, the sum with a sphere extends b + radius.
@@ -388,7 +388,7 @@ TEST(FclOracle, EllipsoidPolytopeClosedForm) {
       }
       if (!interior) continue;
       const Eigen::Vector3d u = R * poly.normals()[f];
-      ExpectOracle(poly, X_WA, sphere, At(X_WA.p_WB + dist * u), dist / (poly.offsets()[f] + rs));
+      ExpectOracle(poly, X_WA, sphere, At(X_WA.translation() + dist * u), dist / (poly.offsets()[f] + rs));
     }
   }
 }
@@ -399,17 +399,17 @@ TEST(FclOracle, FclDistanceClosedForm) {
     const double ra = Uniform(rng, 0.05, 1.0), rb = Uniform(rng, 0.05, 1.0), gap = Uniform(rng, 0.01, 2.0);
     const Eigen::Vector3d u = RandomUnit(rng);
     const Pose X_WA = At(Eigen::Vector3d(1, 1, 1), RandomRotation(rng));
-    const Pose X_WB = At(X_WA.p_WB + (ra + rb + gap) * u, RandomRotation(rng));
+    const Pose X_WB = At(X_WA.translation() + (ra + rb + gap) * u, RandomRotation(rng));
     const auto d = fcl_oracle::FclDistance(Shape::Sphere(ra), X_WA, Shape::Sphere(rb), X_WB);
     EXPECT_TRUE(d.separated);
     EXPECT_NEAR(d.distance, gap, 1e-12);
-    EXPECT_LT((d.p_A - (X_WA.p_WB + ra * u)).norm(), 1e-9);
-    EXPECT_LT((d.p_B - (X_WB.p_WB - rb * u)).norm(), 1e-9);
+    EXPECT_LT((d.p_A - (X_WA.translation() + ra * u)).norm(), 1e-9);
+    EXPECT_LT((d.p_B - (X_WB.translation() - rb * u)).norm(), 1e-9);
     // Boxes, same orientation, separated along body y of A.
     const Eigen::Vector3d sa(0.3, 0.4, 0.5), sb(0.6, 0.2, 0.1);
     const Eigen::Matrix3d R = RandomRotation(rng);
     const Pose Y_WA = At(Eigen::Vector3d(-1, 0, 0), R);
-    const Pose Y_WB = At(Y_WA.p_WB + R * Eigen::Vector3d(0.01, 0.5 * (sa.y() + sb.y()) + gap, -0.02), R);
+    const Pose Y_WB = At(Y_WA.translation() + R * Eigen::Vector3d(0.01, 0.5 * (sa.y() + sb.y()) + gap, -0.02), R);
     const auto e = fcl_oracle::FclDistance(Shape::Box(sa), Y_WA, Shape::Box(sb), Y_WB,
                                            {.gjk_tolerance = 1e-12, .gjk_max_iterations = 1000});
     EXPECT_NEAR(e.distance, gap, 1e-9);
@@ -568,7 +568,7 @@ TEST_P(FclOracleRandom, ConsistencyAndCertificates) {
   for (int i = 0; i < kCases; ++i) {
     Case c{RandomShape(ta, rng), RandomShape(tb, rng), Pose(), Pose()};
     RandomPosesUnit(rng, &c.X_WA, &c.X_WB);
-    c.X_WB.p_WB = c.X_WA.p_WB + Uniform(rng, 0.2, 3.0) * (c.X_WB.p_WB - c.X_WA.p_WB);
+    c.X_WB.translation() = c.X_WA.translation() + Uniform(rng, 0.2, 3.0) * (c.X_WB.translation() - c.X_WA.translation());
     const ReferenceResult r = ReferenceScaling(c.A, c.X_WA, c.B, c.X_WB);
     c.alpha_ref = r.alpha;
     c.source = r.source;
@@ -583,7 +583,7 @@ TEST_P(FclOracleRandom, ConsistencyAndCertificates) {
 
     const OracleResult swapped = FclOracleScaling(c.B, c.X_WB, c.A, c.X_WA);
     const Pose T(Eigen::Vector3d(Uniform(rng, -5, 5), Uniform(rng, -5, 5), Uniform(rng, -5, 5)), RandomRotation(rng));
-    const auto move = [&](const Pose& X) { return Pose(T.ToWorld(X.p_WB), T.R_WB * X.R_WB); };
+    const auto move = [&](const Pose& X) { return T * X; };
     const OracleResult moved = FclOracleScaling(c.A, move(c.X_WA), c.B, move(c.X_WB));
     const double inv = std::max(RelErr(swapped.alpha, r.alpha), RelErr(moved.alpha, r.alpha));
     worst_invariance = std::max(worst_invariance, inv);
@@ -652,8 +652,8 @@ MethodStats CheckMethod(ShapeType ta, ShapeType tb, const std::vector<Case>& cas
   for (const Case& c : cases) {
     const ScalingResult r = ComputeScaling(c.A, c.X_WA, c.B, c.X_WB, settings);
     const double err = RelErr(r.alpha, c.alpha_ref);
-    const double gA = c.A.Gauge(c.X_WA.R_WB.transpose() * (r.p_W - c.X_WA.p_WB));
-    const double gB = c.B.Gauge(c.X_WB.R_WB.transpose() * (r.p_W - c.X_WB.p_WB));
+    const double gA = c.A.Gauge(c.X_WA.rotation().transpose() * (r.p_W - c.X_WA.translation()));
+    const double gB = c.B.Gauge(c.X_WB.rotation().transpose() * (r.p_W - c.X_WB.translation()));
     const bool witness_ok = gA <= r.alpha * (1 + kWitnessTol) && gB <= r.alpha * (1 + kWitnessTol);
     if (std::isfinite(err)) stats.worst = std::max(stats.worst, err);
     if (r.ok() && err <= kAlphaTol && witness_ok) continue;

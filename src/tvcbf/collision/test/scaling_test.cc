@@ -33,7 +33,7 @@ double RelErr(double a, double b) { return std::abs(a - b) / std::max(std::abs(b
 
 // Body-frame point of p in shape S at pose X, as a fraction of alpha (<= 1: inside alpha S).
 double Inside(const Shape& S, const Pose& X, const Eigen::Vector3d& p, double alpha) {
-  return S.Gauge(X.R_WB.transpose() * (p - X.p_WB)) / alpha;
+  return S.Gauge(X.rotation().transpose() * (p - X.translation())) / alpha;
 }
 
 class ScalingMethodTest : public ::testing::TestWithParam<ScalingMethod> {};
@@ -47,7 +47,7 @@ TEST_P(ScalingMethodTest, SphereSphereClosedForm) {
   for (int t = 0; t < 500; ++t) {
     const double ra = rng.Uniform(0.01, 2), rb = rng.Uniform(0.01, 2);
     const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 3), XB = rng.Random(Eigen::Vector3d::Zero(), 3);
-    const Eigen::Vector3d d = XB.p_WB - XA.p_WB;
+    const Eigen::Vector3d d = XB.translation() - XA.translation();
     const auto r = ComputeScaling(Shape::Sphere(ra), XA, Shape::Sphere(rb), XB, Settings(GetParam()));
     ASSERT_EQ(r.status, ScalingStatus::kSolved);
     EXPECT_LT(RelErr(r.alpha, d.norm() / (ra + rb)), 1e-8);
@@ -58,7 +58,7 @@ TEST_P(ScalingMethodTest, SphereSphereClosedForm) {
     EXPECT_LT(r.grad_A.tail<3>().norm(), 1e-7 * n.norm() * (ra + rb));
     EXPECT_LT(r.grad_B.tail<3>().norm(), 1e-7 * n.norm() * (ra + rb));
     // The witness point divides the centre line in the ratio of the radii.
-    const Eigen::Vector3d p = XA.p_WB + d * ra / (ra + rb);
+    const Eigen::Vector3d p = XA.translation() + d * ra / (ra + rb);
     EXPECT_LT((r.p_W - p).norm(), 1e-7 * d.norm());
   }
 }
@@ -132,7 +132,7 @@ TEST_P(ScalingMethodTest, CoincidentOrigins) {
 
 TEST_P(ScalingMethodTest, NonFinitePoseIsReported) {
   Pose bad = At(0, 0, 0);
-  bad.p_WB.x() = std::nan("");
+  bad.translation().x() = std::nan("");
   const auto r = ComputeScaling(Shape::Sphere(1), bad, Shape::Sphere(1), At(3, 0, 0), Settings(GetParam()));
   EXPECT_EQ(r.status, ScalingStatus::kInvalidInput);
   EXPECT_EQ(r.alpha, 0.0);
@@ -155,7 +155,7 @@ TEST_P(ScalingMethodTest, HomogeneityTouchingAndDeepOverlap) {
         ASSERT_EQ(r0.status, ScalingStatus::kSolved);
         for (double target : {1.0, 0.01, 100.0}) {
           Pose XB2 = XB;
-          XB2.p_WB = XA.p_WB + (XB.p_WB - XA.p_WB) * (target / r0.alpha);
+          XB2.translation() = XA.translation() + (XB.translation() - XA.translation()) * (target / r0.alpha);
           const auto r = ComputeScaling(A.shape, XA, B.shape, XB2, Settings(GetParam()));
           ASSERT_EQ(r.status, ScalingStatus::kSolved) << "target " << target;
           EXPECT_LT(RelErr(r.alpha, target), 1e-8) << "target " << target;
@@ -180,7 +180,7 @@ TEST_P(ScalingMethodTest, WitnessInsideBothAndInvariances) {
         EXPECT_LE(Inside(A.shape, XA, r.p_W, r.alpha), 1 + 1e-8);
         EXPECT_LE(Inside(B.shape, XB, r.p_W, r.alpha), 1 + 1e-8);
         // Euler's identity for the homogeneous gauge: n . (r_B - r_A) = alpha.
-        EXPECT_LT(std::abs(r.n_W.dot(XB.p_WB - XA.p_WB) - r.alpha), 1e-5 * r.alpha);
+        EXPECT_LT(std::abs(r.n_W.dot(XB.translation() - XA.translation()) - r.alpha), 1e-5 * r.alpha);
 
         // Swapping A and B.
         const auto rs = ComputeScaling(B.shape, XB, A.shape, XA, st);
@@ -189,7 +189,7 @@ TEST_P(ScalingMethodTest, WitnessInsideBothAndInvariances) {
 
         // A common rigid motion, far from the origin.
         const Pose T = rng.Random(Eigen::Vector3d(1e3, -1e3, 5e2), 1);
-        const Pose XA2(T.ToWorld(XA.p_WB), T.R_WB * XA.R_WB), XB2(T.ToWorld(XB.p_WB), T.R_WB * XB.R_WB);
+        const Pose XA2 = T * XA, XB2 = T * XB;
         const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, st);
         ASSERT_EQ(rt.status, ScalingStatus::kSolved);
         EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-8);
@@ -197,11 +197,11 @@ TEST_P(ScalingMethodTest, WitnessInsideBothAndInvariances) {
         // a mismatch is only allowed at a kink (non-unique normal), which
         // random poses hit rarely.
         const double scale = r.grad_B.head<3>().norm();
-        const Eigen::Vector3d gB = T.R_WB * r.grad_B.head<3>();
+        const Eigen::Vector3d gB = T.rotation() * r.grad_B.head<3>();
         ++samples;
         if ((rt.grad_B.head<3>() - gB).norm() > 1e-5 * scale) {
           ++mismatches;
-          EXPECT_LT(std::abs(rt.n_W.dot(XB2.p_WB - XA2.p_WB) - rt.alpha), 1e-5 * rt.alpha);
+          EXPECT_LT(std::abs(rt.n_W.dot(XB2.translation() - XA2.translation()) - rt.alpha), 1e-5 * rt.alpha);
         }
       }
     }
@@ -243,7 +243,7 @@ TEST_P(ScalingMethodTest, ScalingSizesAndDistanceTogether) {
       for (double s : {1e-3, 0.1, 37.0}) {
         const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
         const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
-        const Pose XAs(s * XA.p_WB, XA.R_WB), XBs(s * XB.p_WB, XB.R_WB);
+        const Pose XAs(s * XA.translation(), XA.rotation()), XBs(s * XB.translation(), XB.rotation());
         const auto rs = ComputeScaling(Scaled(A.shape, s), XAs, Scaled(B.shape, s), XBs, Settings(GetParam()));
         ASSERT_EQ(r.status, ScalingStatus::kSolved);
         ASSERT_EQ(rs.status, ScalingStatus::kSolved);

@@ -44,10 +44,10 @@ Pose At(double x, double y, double z) { return At(Vector3d(x, y, z)); }
 double RelErr(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 
 // Gauge of p in shape S at pose X (<= alpha: p in r + alpha R S).
-double GaugeAt(const Shape& S, const Pose& X, const Vector3d& p) { return S.Gauge(X.R_WB.transpose() * (p - X.p_WB)); }
+double GaugeAt(const Shape& S, const Pose& X, const Vector3d& p) { return S.Gauge(X.rotation().transpose() * (p - X.translation())); }
 
 double SupportAt(const Shape& S, const Pose& X, const Vector3d& n_W) {
-  const Vector3d n = X.R_WB.transpose() * n_W;
+  const Vector3d n = X.rotation().transpose() * n_W;
   return n.dot(S.Support(n));
 }
 
@@ -62,7 +62,7 @@ Certificate Certify(const Shape& A, const Pose& XA, const Shape& B, const Pose& 
   Certificate c;
   c.upper = std::max(GaugeAt(A, XA, r.p_W), GaugeAt(B, XB, r.p_W));
   const Vector3d n = r.n_W.normalized();
-  c.lower = n.dot(XB.p_WB - XA.p_WB) / (SupportAt(A, XA, n) + SupportAt(B, XB, -n));
+  c.lower = n.dot(XB.translation() - XA.translation()) / (SupportAt(A, XA, n) + SupportAt(B, XB, -n));
   return c;
 }
 
@@ -78,7 +78,7 @@ void ExpectCertified(const Shape& A, const Pose& XA, const Shape& B, const Pose&
   EXPECT_LE(c.upper - c.lower, cert_tol * r.alpha) << "certificate [" << c.lower << ", " << c.upper << "]";
   EXPECT_LE(GaugeAt(A, XA, r.p_W), r.alpha * (1 + 1e-8));
   EXPECT_LE(GaugeAt(B, XB, r.p_W), r.alpha * (1 + 1e-8));
-  EXPECT_LT(std::abs(r.n_W.dot(XB.p_WB - XA.p_WB) - r.alpha), 1e-12 * r.alpha);
+  EXPECT_LT(std::abs(r.n_W.dot(XB.translation() - XA.translation()) - r.alpha), 1e-12 * r.alpha);
 }
 
 // ------------------------------------------------------------ closed forms
@@ -88,12 +88,12 @@ TEST(SupportRaycast, SphereSphere) {
   for (int t = 0; t < 300; ++t) {
     const double ra = rng.Uniform(0.01, 2), rb = rng.Uniform(0.01, 2);
     const Pose XA = rng.Random(Vector3d::Zero(), 3), XB = rng.Random(Vector3d::Zero(), 3);
-    const Vector3d z = XB.p_WB - XA.p_WB;
+    const Vector3d z = XB.translation() - XA.translation();
     const auto r = ComputeScaling(Shape::Sphere(ra), XA, Shape::Sphere(rb), XB, Raycast());
     ASSERT_EQ(r.status, ScalingStatus::kSolved);
     EXPECT_LT(RelErr(r.alpha, z.norm() / (ra + rb)), 1e-12);
     EXPECT_LT((r.n_W - z.normalized() / (ra + rb)).norm(), 1e-12 * r.n_W.norm());
-    EXPECT_LT((r.p_W - (XA.p_WB + z * ra / (ra + rb))).norm(), 1e-12 * z.norm());
+    EXPECT_LT((r.p_W - (XA.translation() + z * ra / (ra + rb))).norm(), 1e-12 * z.norm());
   }
 }
 
@@ -216,10 +216,10 @@ TEST(SupportRaycast, CertifiedOnRandomPosesOfAllPairs) {
         const auto r0 = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
         ASSERT_NO_FATAL_FAILURE(ExpectCertified(A.shape, XA, B.shape, XB, r0));
         // 100 m apart: alpha* = r0.alpha * 100 / |z0|.
-        const double far = r0.alpha * 100 / (XB.p_WB - XA.p_WB).norm();
+        const double far = r0.alpha * 100 / (XB.translation() - XA.translation()).norm();
         for (double target : {1.7, 1.0, 0.01, far}) {
           Pose XB2 = XB;
-          XB2.p_WB = XA.p_WB + (XB.p_WB - XA.p_WB) * (target / r0.alpha);
+          XB2.translation() = XA.translation() + (XB.translation() - XA.translation()) * (target / r0.alpha);
           const auto r = ComputeScaling(A.shape, XA, B.shape, XB2, Raycast());
           ASSERT_NO_FATAL_FAILURE(ExpectCertified(A.shape, XA, B.shape, XB2, r));
           EXPECT_LT(RelErr(r.alpha, target), 1e-10) << "target " << target;
@@ -252,7 +252,7 @@ TEST(SupportRaycast, InvariantUnderRigidMotionAndSwap) {
         ASSERT_EQ(rs.status, ScalingStatus::kSolved);
         EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-11);
         const Pose T = rng.Random(Vector3d(1e3, -1e3, 5e2), 1);
-        const Pose XA2(T.ToWorld(XA.p_WB), T.R_WB * XA.R_WB), XB2(T.ToWorld(XB.p_WB), T.R_WB * XB.R_WB);
+        const Pose XA2 = T * XA, XB2 = T * XB;
         const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, Raycast());
         ASSERT_EQ(rt.status, ScalingStatus::kSolved);
         EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-10);
@@ -277,12 +277,12 @@ TEST(SupportRaycast, NormalIsTheGradient) {
         const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
         const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
         ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        const double h = 1e-5 * std::max(1.0, (XB.p_WB - XA.p_WB).norm());
+        const double h = 1e-5 * std::max(1.0, (XB.translation() - XA.translation()).norm());
         Vector3d fd, fd2;
         for (int i = 0; i < 3; ++i) {
           const auto f = [&](double s) {
             Pose X = XB;
-            X.p_WB[i] += s;
+            X.translation()[i] += s;
             return ComputeScaling(A.shape, XA, B.shape, X, Raycast(1e-14)).alpha;
           };
           fd[i] = (f(h) - f(-h)) / (2 * h);
@@ -343,7 +343,7 @@ TEST(SupportRaycast, ThinFarAndOverlapping) {
       const Pose XA = rng.Random(Vector3d::Zero(), 0.5);
       const Vector3d u = rng.Gaussian3(1).normalized();
       for (double dist : {1e-3, 0.05, 0.5, 100.0}) {
-        const Pose XB = Pose::FromPositionQuaternion(XA.p_WB + dist * u, rng.Quaternion());
+        const Pose XB = Pose::FromPositionQuaternion(XA.translation() + dist * u, rng.Quaternion());
         for (const Shape* T : {&board, &sliver}) {
           const auto r = ComputeScaling(*T, XA, S.shape, XB, Raycast());
           ASSERT_NO_FATAL_FAILURE(ExpectCertified(*T, XA, S.shape, XB, r, 1e-9));
@@ -430,7 +430,7 @@ TEST(SupportRaycast, AgreesWithInteriorPoint) {
         for (int i = 0; i < 3 && smooth; ++i) {
           const auto f = [&](double s) {
             Pose X = XB;
-            X.p_WB[i] += s;
+            X.translation()[i] += s;
             return ComputeScaling(A.shape, XA, B.shape, X, Raycast(1e-14)).alpha;
           };
           smooth = std::abs((f(h) - f(-h)) / (2 * h) - (f(2 * h) - f(-2 * h)) / (4 * h)) < 1e-7 * rr.n_W.norm();

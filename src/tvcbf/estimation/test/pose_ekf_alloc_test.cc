@@ -57,11 +57,11 @@ TEST(PoseEkfAllocation, NoHeapAllocationPerTick) {
       }
       if (const auto ahead = filter.PredictAt(t + 0.005)) {
         sum += ahead->position.sum() + ahead->position_covariance().trace() + ahead->covariance.trace() +
-               ahead->pose().R_WB.trace() + ahead->pose_covariance().trace() + ahead->body_angular_velocity().sum();
+               ahead->pose().rotation().trace() + ahead->pose_covariance().trace() + ahead->body_angular_velocity().sum();
       }
       sum += filter.position().sum() + filter.velocity().sum() + filter.quaternion().sum() +
              filter.angular_velocity().sum() + filter.position_covariance().trace() + filter.covariance().trace() +
-             filter.pose().p_WB.sum() + filter.time() + filter.estimate().rotation_covariance().trace();
+             filter.pose().translation().sum() + filter.time() + filter.estimate().rotation_covariance().trace();
     }
     filter.Reset();
   }

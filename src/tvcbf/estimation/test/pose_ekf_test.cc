@@ -697,8 +697,8 @@ TEST(PoseEkf, PredictAtEqualsPredictOnACopy) {
   }
   // The accessors agree with each other.
   const PoseEstimate& e = f.estimate();
-  EXPECT_LT((e.pose().R_WB - e.rotation()).norm(), 1e-15);
-  EXPECT_EQ(e.pose().p_WB, e.position);
+  EXPECT_LT((e.pose().rotation() - e.rotation()).norm(), 1e-15);
+  EXPECT_EQ(e.pose().translation(), e.position);
   EXPECT_LT((e.body_angular_velocity() - e.rotation().transpose() * e.angular_velocity).norm(), 1e-15);
   EXPECT_EQ(Matrix3d(e.pose_covariance().topRightCorner<3, 3>()), Matrix3d(e.covariance.block<3, 3>(0, 6)));
   EXPECT_EQ(Matrix3d(e.pose_covariance().bottomRightCorner<3, 3>()), e.rotation_covariance());

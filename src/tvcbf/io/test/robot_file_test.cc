@@ -47,22 +47,22 @@ TEST(RobotFile, LoadsTheFr3CollisionModel) {
     EXPECT_EQ(s.type(), i < 6 ? ShapeType::kCapsule : ShapeType::kSphere) << i;
     EXPECT_EQ(s.radius(), radius[i]) << i;
     EXPECT_EQ(s.length(), length[i]) << i;
-    EXPECT_EQ(a.X_LP.p_WB, offset[i]) << i;
+    EXPECT_EQ(a.X_LP.translation(), offset[i]) << i;
     // A capsule's body x (its segment) is the link's z axis.
     if (i < 6) {
-      EXPECT_LT((a.X_LP.R_WB.col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-15) << i;
+      EXPECT_LT((a.X_LP.rotation().col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-15) << i;
     }
   }
   EXPECT_EQ(robot.attachments[6].name, "hand");
-  EXPECT_EQ(robot.chain.base_pose().p_WB, Eigen::Vector3d::Zero());
+  EXPECT_EQ(robot.chain.base_pose().translation(), Eigen::Vector3d::Zero());
 }
 
 TEST(RobotFile, BasePose) {
   const RobotModel robot = Parse(std::string(kHead) +
                                  "base_pose: {position: [0.1, 0, 0.7], quaternion: [0, 0, 0, 1]}\n"
                                  "primitives: []\n");
-  EXPECT_EQ(robot.chain.base_pose().p_WB, Eigen::Vector3d(0.1, 0, 0.7));
-  EXPECT_LT((robot.chain.base_pose().R_WB - Eigen::Vector3d(-1, -1, 1).asDiagonal().toDenseMatrix()).norm(), 1e-15);
+  EXPECT_EQ(robot.chain.base_pose().translation(), Eigen::Vector3d(0.1, 0, 0.7));
+  EXPECT_LT((robot.chain.base_pose().rotation() - Eigen::Vector3d(-1, -1, 1).asDiagonal().toDenseMatrix()).norm(), 1e-15);
 }
 
 TEST(RobotFile, ErrorsNameFileFieldAndValue) {

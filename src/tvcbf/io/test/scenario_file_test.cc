@@ -172,12 +172,12 @@ TEST(ScenarioFile, FileErrorsStartWithTheFileName) {
 TEST(ScenarioFile, HugeQuaternionsAreNormalisedNotLost) {
   const Eigen::Matrix3d expected = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const auto primitive = [](const std::string& q) {
-    return Parse(kMinimal, {"obstacles.0.primitives.0.quaternion=" + q}).obstacles[0].X_OP[0].R_WB;
+    return Parse(kMinimal, {"obstacles.0.primitives.0.quaternion=" + q}).obstacles[0].X_OP[0].rotation();
   };
   const auto motion = [](const std::string& q) {
     const sim::Scenario s = Parse(kMinimal, {"obstacles.0.motion.quaternion=" + q});
     sim::Validate(s);
-    return sim::Evaluate(s.obstacles[0].motion, 0.0).X_WO.R_WB;
+    return sim::Evaluate(s.obstacles[0].motion, 0.0).X_WO.rotation();
   };
   for (const std::string q : {"[1, 1, 0, 0]", "[1e200, 1e200, 0, 0]", "[1.7e308, 1.7e308, 0, 0]", "[1e-10, 1e-10, 0, 0]"}) {
     SCOPED_TRACE(q);
@@ -186,7 +186,7 @@ TEST(ScenarioFile, HugeQuaternionsAreNormalisedNotLost) {
   }
   // The JSON pose reader (tvcbf scaling, robot files) shares the normalisation.
   const Pose X = ParsePose(nlohmann::json{{"position", {0, 0, 0}}, {"quaternion", {1e200, 1e200, 0, 0}}}, "a");
-  EXPECT_TRUE(X.R_WB.isApprox(expected, 1e-15)) << X.R_WB;
+  EXPECT_TRUE(X.rotation().isApprox(expected, 1e-15)) << X.rotation();
   // Zero stays an error, however it is written.
   EXPECT_NE(ErrorOf(kMinimal, {"obstacles.0.primitives.0.quaternion=[0, 0, 0, 0]"})
                 .find("obstacles.0.primitives.0.quaternion must be finite and non-zero, got [0,0,0,0]"),

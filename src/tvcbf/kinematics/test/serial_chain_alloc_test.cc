@@ -47,8 +47,8 @@ TEST(SerialChainAllocation, NoHeapAllocationPerCall) {
     ForwardKinematics(robot.chain, data.chain, q.segment(0, 7));  // a Ref to a segment
     PrimitivePoses(robot, data);
     FrameJacobian(robot.chain, data.chain, tcp, Jf);
-    PointJacobian(robot.chain, data.chain, tcp, data.X_WP[0].p_WB, Jf);
-    sum += J.back()(0, 0) + data.X_WP[3].p_WB.x() + Jf(1, 1);
+    PointJacobian(robot.chain, data.chain, tcp, data.X_WP[0].translation(), Jf);
+    sum += J.back()(0, 0) + data.X_WP[3].translation().x() + Jf(1, 1);
   }
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);

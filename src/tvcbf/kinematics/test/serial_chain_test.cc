@@ -172,8 +172,8 @@ TEST(Fr3Urdf, ForwardKinematicsMatchesTheDhProduct) {
     const auto T = DhFrames(q);
     for (int k = 0; k < 11; ++k) {
       const int f = m.FrameIndex(kFrameNames[k]);
-      worst = std::max(worst, (d.X_WF[f].p_WB - T[k].block<3, 1>(0, 3)).cwiseAbs().maxCoeff());
-      worst = std::max(worst, (d.X_WF[f].R_WB - T[k].block<3, 3>(0, 0)).cwiseAbs().maxCoeff());
+      worst = std::max(worst, (d.X_WF[f].translation() - T[k].block<3, 1>(0, 3)).cwiseAbs().maxCoeff());
+      worst = std::max(worst, (d.X_WF[f].rotation() - T[k].block<3, 3>(0, 0)).cwiseAbs().maxCoeff());
     }
   }
   EXPECT_LT(worst, 1e-14);
@@ -189,8 +189,8 @@ TEST(Fr3Urdf, BasePosePlacesTheChain) {
   ChainData d(m);
   ForwardKinematics(m, d, Qbar());
   const int hand = m.FrameIndex("fr3_hand");
-  EXPECT_LT((d.X_WF[hand].p_WB - X_WB.ToWorld(d0.X_WF[hand].p_WB)).norm(), 1e-15);
-  EXPECT_LT((d.X_WF[hand].R_WB - X_WB.R_WB * d0.X_WF[hand].R_WB).norm(), 1e-15);
+  EXPECT_LT((d.X_WF[hand].translation() - X_WB.ToWorld(d0.X_WF[hand].translation())).norm(), 1e-15);
+  EXPECT_LT((d.X_WF[hand].rotation() - X_WB.rotation() * d0.X_WF[hand].rotation()).norm(), 1e-15);
 }
 
 TEST(Fr3Urdf, NominalPose) {
@@ -203,13 +203,13 @@ TEST(Fr3Urdf, NominalPose) {
   // The well-known Panda / FR3 "ready" pose: flange about 0.307 m in front of
   // the base and 0.590 m up, pointing down, hand axes aligned with the base
   // (x forward, z down).
-  EXPECT_NEAR(hand.p_WB.x(), 0.306890567, 1e-9);
-  EXPECT_NEAR(hand.p_WB.y(), 0.0, 1e-12);
-  EXPECT_NEAR(hand.p_WB.z(), 0.590282052, 1e-9);
-  EXPECT_LT((flange.p_WB - hand.p_WB).norm(), 1e-15);
-  EXPECT_LT((hand.R_WB - Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_NEAR(tcp.p_WB.z(), 0.590282052 - 0.1034, 1e-9);
-  std::cout << "qbar: hand at [" << hand.p_WB.transpose() << "], TCP at [" << tcp.p_WB.transpose() << "]\n";
+  EXPECT_NEAR(hand.translation().x(), 0.306890567, 1e-9);
+  EXPECT_NEAR(hand.translation().y(), 0.0, 1e-12);
+  EXPECT_NEAR(hand.translation().z(), 0.590282052, 1e-9);
+  EXPECT_LT((flange.translation() - hand.translation()).norm(), 1e-15);
+  EXPECT_LT((hand.rotation() - Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(tcp.translation().z(), 0.590282052 - 0.1034, 1e-9);
+  std::cout << "qbar: hand at [" << hand.translation().transpose() << "], TCP at [" << tcp.translation().transpose() << "]\n";
 }
 
 // ------------------------------------------------------------------ Jacobians
@@ -233,9 +233,9 @@ TEST(Fr3Jacobian, MatchesCentralDifferencesForEveryPrimitive) {
         ForwardKinematics(robot, dp, qp);
         ForwardKinematics(robot, dm, qm);
         const Pose& P = d.X_WP[i];
-        Jfd.col(k).head<3>() = (dp.X_WP[i].p_WB - dm.X_WP[i].p_WB) / (2 * h);
+        Jfd.col(k).head<3>() = (dp.X_WP[i].translation() - dm.X_WP[i].translation()) / (2 * h);
         Jfd.col(k).tail<3>() =
-            (LogSO3(dp.X_WP[i].R_WB * P.R_WB.transpose()) - LogSO3(dm.X_WP[i].R_WB * P.R_WB.transpose())) / (2 * h);
+            (LogSO3(dp.X_WP[i].rotation() * P.rotation().transpose()) - LogSO3(dm.X_WP[i].rotation() * P.rotation().transpose())) / (2 * h);
       }
       worst = std::max(worst, (J - Jfd).cwiseAbs().maxCoeff());
       // Joints after the primitive's link do not move it.
@@ -256,18 +256,18 @@ TEST(Fr3Jacobian, PrimitivePosesAreLinkPosesTimesAttachments) {
   for (int i = 0; i < robot.num_primitives(); ++i) {
     const PrimitiveAttachment& a = robot.attachments[i];
     const Pose& L = d.chain.X_WF[a.frame];
-    EXPECT_LT((d.X_WP[i].p_WB - L.ToWorld(a.X_LP.p_WB)).norm(), 1e-15);
-    EXPECT_LT((d.X_WP[i].R_WB - L.R_WB * a.X_LP.R_WB).norm(), 1e-15);
+    EXPECT_LT((d.X_WP[i].translation() - L.ToWorld(a.X_LP.translation())).norm(), 1e-15);
+    EXPECT_LT((d.X_WP[i].rotation() - L.rotation() * a.X_LP.rotation()).norm(), 1e-15);
   }
   // Capsule body x is link z.
   const Pose& L3 = d.chain.X_WF[robot.chain.FrameIndex("fr3_link3")];
-  EXPECT_LT((d.X_WP[0].R_WB.col(0) - L3.R_WB.col(2)).norm(), 1e-15);
+  EXPECT_LT((d.X_WP[0].rotation().col(0) - L3.rotation().col(2)).norm(), 1e-15);
 }
 
 KDL::Frame ToKdl(const Pose& X) {
-  const Eigen::Matrix3d& R = X.R_WB;
+  const Eigen::Matrix3d& R = X.rotation();
   return KDL::Frame(KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
-                    KDL::Vector(X.p_WB.x(), X.p_WB.y(), X.p_WB.z()));
+                    KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z()));
 }
 
 TEST(Fr3Kdl, ForwardKinematicsAndJacobiansMatchKdl) {
@@ -308,8 +308,8 @@ TEST(Fr3Kdl, ForwardKinematicsAndJacobiansMatchKdl) {
     ASSERT_GE(hand_fk.JntToCart(qk, F), 0);
     const Pose& H = d.chain.X_WF[hand];
     for (int r = 0; r < 3; ++r) {
-      worst_fk = std::max(worst_fk, std::abs(F.p(r) - H.p_WB[r]));
-      for (int c = 0; c < 3; ++c) worst_fk = std::max(worst_fk, std::abs(F.M(r, c) - H.R_WB(r, c)));
+      worst_fk = std::max(worst_fk, std::abs(F.p(r) - H.translation()[r]));
+      for (int c = 0; c < 3; ++c) worst_fk = std::max(worst_fk, std::abs(F.M(r, c) - H.rotation()(r, c)));
     }
     KDL::Jacobian Jk(7);
     ASSERT_GE(hand_jac.JntToJac(qk, Jk), 0);
@@ -350,7 +350,7 @@ TEST(ChainModel, PrismaticAndTiltedAxesMatchCentralDifferences) {
   q << 0.37, -1.1;
   ForwardKinematics(m, d, q);
   // The prismatic joint moves along its world axis.
-  EXPECT_LT((d.X_WF[f1].p_WB - (X1.p_WB + X1.R_WB * m.joint(0).axis * 0.37)).norm(), 1e-15);
+  EXPECT_LT((d.X_WF[f1].translation() - (X1.translation() + X1.rotation() * m.joint(0).axis * 0.37)).norm(), 1e-15);
   Matrix6Xd J(6, 2), Jfd(6, 2);
   for (int frame : {f1, f1b, f2, tip}) {
     FrameJacobian(m, d, frame, J);
@@ -360,9 +360,9 @@ TEST(ChainModel, PrismaticAndTiltedAxesMatchCentralDifferences) {
       qm[k] -= 1e-6;
       ForwardKinematics(m, dp, qp);
       ForwardKinematics(m, dm, qm);
-      const Eigen::Matrix3d& R = d.X_WF[frame].R_WB;
-      Jfd.col(k).head<3>() = (dp.X_WF[frame].p_WB - dm.X_WF[frame].p_WB) / 2e-6;
-      Jfd.col(k).tail<3>() = (LogSO3(dp.X_WF[frame].R_WB * R.transpose()) - LogSO3(dm.X_WF[frame].R_WB * R.transpose())) / 2e-6;
+      const Eigen::Matrix3d& R = d.X_WF[frame].rotation();
+      Jfd.col(k).head<3>() = (dp.X_WF[frame].translation() - dm.X_WF[frame].translation()) / 2e-6;
+      Jfd.col(k).tail<3>() = (LogSO3(dp.X_WF[frame].rotation() * R.transpose()) - LogSO3(dm.X_WF[frame].rotation() * R.transpose())) / 2e-6;
     }
     EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-8) << m.frame(frame).name;
   }
@@ -371,7 +371,7 @@ TEST(ChainModel, PrismaticAndTiltedAxesMatchCentralDifferences) {
   Matrix6Xd Jp(6, 2);
   PointJacobian(m, d, tip, p, Jp);
   FrameJacobian(m, d, tip, J);
-  const Eigen::Vector3d r = p - d.X_WF[tip].p_WB;
+  const Eigen::Vector3d r = p - d.X_WF[tip].translation();
   for (int k = 0; k < 2; ++k) {
     EXPECT_LT((Jp.col(k).head<3>() - (J.col(k).head<3>() + J.col(k).tail<3>().cross(r))).norm(), 1e-15);
   }
@@ -389,8 +389,8 @@ TEST(ChainModel, AxisZFastPathMatchesTheGeneralRotation) {
     for (double q : {0.0, 0.3, -2.1, 3.0}) {
       ForwardKinematics(fast, df, Eigen::VectorXd::Constant(1, q));
       ForwardKinematics(general, dg, Eigen::VectorXd::Constant(1, q));
-      EXPECT_LT((df.X_WF[1].R_WB - dg.X_WF[1].R_WB).cwiseAbs().maxCoeff(), 1e-15) << sign << " " << q;
-      EXPECT_LT((df.X_WF[1].R_WB - X.R_WB * Eigen::AngleAxisd(sign * q, Eigen::Vector3d::UnitZ()).toRotationMatrix())
+      EXPECT_LT((df.X_WF[1].rotation() - dg.X_WF[1].rotation()).cwiseAbs().maxCoeff(), 1e-15) << sign << " " << q;
+      EXPECT_LT((df.X_WF[1].rotation() - X.rotation() * Eigen::AngleAxisd(sign * q, Eigen::Vector3d::UnitZ()).toRotationMatrix())
                     .cwiseAbs()
                     .maxCoeff(),
                 1e-15);
@@ -438,7 +438,7 @@ TEST(ChainModel, RejectsBadInput) {
             std::string::npos);
   j.limits = {};
   Pose skew;
-  skew.R_WB(0, 1) = 0.1;
+  skew.rotation()(0, 1) = 0.1;
   EXPECT_NE(ErrorOf([&] { m.AddJointFrame("a", 0, skew, j); }).find("X_PJ must be a rotation"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { m.AddFixedFrame("base", 0, Pose()); }).find("frame \"base\" already exists"),
             std::string::npos);

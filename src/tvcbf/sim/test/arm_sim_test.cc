@@ -70,8 +70,8 @@ TEST(MujocoPlant, GeneratedModelMatchesTheKinematics) {
     const std::vector<Pose> mj = MujocoFramePoses(s, q);
     ASSERT_EQ(mj.size(), d.chain.X_WF.size());
     for (size_t f = 0; f < mj.size(); ++f) {
-      EXPECT_LT((mj[f].p_WB - d.chain.X_WF[f].p_WB).norm(), 1e-9) << s.arm.model->chain.frame(static_cast<int>(f)).name;
-      EXPECT_LT((mj[f].R_WB - d.chain.X_WF[f].R_WB).norm(), 1e-9);
+      EXPECT_LT((mj[f].translation() - d.chain.X_WF[f].translation()).norm(), 1e-9) << s.arm.model->chain.frame(static_cast<int>(f)).name;
+      EXPECT_LT((mj[f].rotation() - d.chain.X_WF[f].rotation()).norm(), 1e-9);
     }
   }
 }
@@ -153,7 +153,7 @@ TEST(ArmScenarioDesign, BoardsLeaveAnEscapeNearQbar) {
       ForwardKinematics(*s.arm.model, d, q);
       bool ok = true;
       for (int i = 0; ok && i < s.arm.model->num_primitives(); ++i) {
-        const double rel = d.X_WP[i].p_WB[c.axis] - board.X_WO.p_WB[c.axis];
+        const double rel = d.X_WP[i].translation()[c.axis] - board.X_WO.translation()[c.axis];
         ok = c.side * rel > 0 &&
              ComputeScaling(s.arm.model->shapes[i], d.X_WP[i], s.obstacles[0].shapes[0], board.X_WO).alpha > 1.1;
       }

@@ -87,7 +87,7 @@ TEST(Faults, DropoutCoastsCovarianceGrowsAndDangerPoseFollows) {
     const ObstacleState& o = in.obstacles[0];
     const PairBarrier pb = EvaluatePair(s.robot.shapes[0], robot, s.obstacles[0].shapes[0], o, opt);
     ASSERT_EQ(pb.status, PairStatus::kOk);
-    const Eigen::Vector3d e = pb.p_D - o.X_WO.p_WB;
+    const Eigen::Vector3d e = pb.p_D - o.X_WO.translation();
     EXPECT_NEAR(e.dot(o.Sigma_p.llt().solve(e)), s.controller.params.k * s.controller.params.k, 1e-6);
     EXPECT_GT(e.norm(), last_offset) << "t = " << r.log.at(i, 0);
     last_offset = e.norm();
@@ -119,7 +119,7 @@ TEST(Faults, TenSigmaOutliersAreRejectedByTheGate) {
     int n = 0;
     for (int i = Row(r.log, 0.5); i < r.log.rows(); ++i) {
       const double t = r.log.at(i, 0);
-      const Eigen::Vector3d truth = Evaluate(s.obstacles[0].motion, t + s.dt).X_WO.p_WB;  // predicted one tick ahead
+      const Eigen::Vector3d truth = Evaluate(s.obstacles[0].motion, t + s.dt).X_WO.translation();  // predicted one tick ahead
       const Eigen::Vector3d est(Col(r.log, i, "obs0_est_x"), Col(r.log, i, "obs0_est_y"), Col(r.log, i, "obs0_est_z"));
       sum += (est - truth).squaredNorm();
       ++n;

@@ -174,14 +174,14 @@ TEST(Motion, VelocityIsTheDerivativeOfPosition) {
     for (double t : {0.25, 0.9, 1.7, 2.6}) {
       const double h = 1e-6;
       const MotionState s = Evaluate(*m, t);
-      const Eigen::Vector3d fd = (Evaluate(*m, t + h).X_WO.p_WB - Evaluate(*m, t - h).X_WO.p_WB) / (2 * h);
+      const Eigen::Vector3d fd = (Evaluate(*m, t + h).X_WO.translation() - Evaluate(*m, t - h).X_WO.translation()) / (2 * h);
       EXPECT_LT((fd - s.v_WO).norm(), 1e-6) << "t = " << t;
     }
   }
-  EXPECT_LT((Evaluate(wp, 2.0).X_WO.p_WB - Eigen::Vector3d(2, 2, 0)).norm(), 1e-12);
-  EXPECT_LT((Evaluate(wp, 10.0).X_WO.p_WB - Eigen::Vector3d(2, 4, 0)).norm(), 1e-12);  // holds the last point
+  EXPECT_LT((Evaluate(wp, 2.0).X_WO.translation() - Eigen::Vector3d(2, 2, 0)).norm(), 1e-12);
+  EXPECT_LT((Evaluate(wp, 10.0).X_WO.translation() - Eigen::Vector3d(2, 4, 0)).norm(), 1e-12);  // holds the last point
   // Rotation: yaw of 0.8 rad/s after 1 s.
-  const Eigen::Matrix3d R = Evaluate(sn, 1.0).X_WO.R_WB;
+  const Eigen::Matrix3d R = Evaluate(sn, 1.0).X_WO.rotation();
   EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), 0.8, 1e-12);
 }
 
