@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::python {
 namespace {
@@ -24,9 +25,9 @@ std::string ShapeString(const Array& a) {
 }
 
 Array Ensure(py::handle obj, const std::string& field) {
-  if (obj.is_none()) throw std::invalid_argument(field + " must be an array of numbers, got None");
+  if (obj.is_none()) throw InputError(field + " must be an array of numbers, got None");
   Array a = Array::ensure(obj);
-  if (!a) throw std::invalid_argument(field + " must be an array of numbers, got " + Repr(obj));
+  if (!a) throw InputError(field + " must be an array of numbers, got " + Repr(obj));
   return a;
 }
 
@@ -37,7 +38,7 @@ Eigen::VectorXd ToVector(py::handle obj, const std::string& field, int n) {
   const bool vector_like = a.ndim() == 1 || (a.ndim() == 2 && (a.shape(0) == 1 || a.shape(1) == 1));
   if (!vector_like || (n >= 0 && a.size() != n)) {
     const std::string want = n >= 0 ? "a vector of " + std::to_string(n) + " numbers" : "a 1-D array of numbers";
-    throw std::invalid_argument(field + " must be " + want + ", got shape " + ShapeString(a));
+    throw InputError(field + " must be " + want + ", got shape " + ShapeString(a));
   }
   Eigen::VectorXd v(a.size());
   for (py::ssize_t i = 0; i < a.size(); ++i) v[i] = a.data()[i];
@@ -52,7 +53,7 @@ Eigen::MatrixXd ToMatrix(py::handle obj, const std::string& field, int rows, int
       want = "a " + (rows >= 0 ? std::to_string(rows) : std::string("n")) + " x " +
              (cols >= 0 ? std::to_string(cols) : std::string("n")) + " matrix";
     }
-    throw std::invalid_argument(field + " must be " + want + ", got shape " + ShapeString(a));
+    throw InputError(field + " must be " + want + ", got shape " + ShapeString(a));
   }
   Eigen::MatrixXd M(a.shape(0), a.shape(1));
   for (py::ssize_t r = 0; r < a.shape(0); ++r) {

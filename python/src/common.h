@@ -22,6 +22,7 @@
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/common/enum_names.h"
 #include "tvcbf/geometry/pose.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::python {
 
@@ -118,7 +119,7 @@ E ParseEnum(const std::string& value, const std::string& field) {
   const auto& table = NamesOf(E{});
   std::array<std::string_view, std::tuple_size_v<std::decay_t<decltype(table)>>> names;
   for (size_t i = 0; i < names.size(); ++i) names[i] = table[i].name;
-  throw std::invalid_argument(field + " must be one of " + QuotedChoices(names.data(), names.size()) + ", got \"" +
+  throw InputError(field + " must be one of " + QuotedChoices(names.data(), names.size()) + ", got \"" +
                               value + "\"");
 }
 
@@ -129,7 +130,7 @@ E ParseEnum(const std::string& value, const AliasTable<E, N>& table, const std::
   }
   std::array<std::string_view, N> names;
   for (size_t i = 0; i < N; ++i) names[i] = table[i].first;
-  throw std::invalid_argument(field + " must be one of " + QuotedChoices(names.data(), N) + ", got \"" + value + "\"");
+  throw InputError(field + " must be one of " + QuotedChoices(names.data(), N) + ", got \"" + value + "\"");
 }
 
 template <class E, size_t N>

@@ -6,6 +6,7 @@
 
 #include "common.h"
 #include "tvcbf/filter/safety_filter.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::python {
 namespace {
@@ -29,17 +30,17 @@ void CheckStepSizes(const SafetyFilter& f, int num_robot_shapes, int num_obstacl
                     const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles) {
   const int n = f.config().num_inputs;
   if (static_cast<int>(robot.size()) != num_robot_shapes) {
-    throw std::invalid_argument("robot must have one RobotPrimitiveState per robot shape (" +
+    throw InputError("robot must have one RobotPrimitiveState per robot shape (" +
                                 std::to_string(num_robot_shapes) + "), got " + std::to_string(robot.size()));
   }
   for (size_t i = 0; i < robot.size(); ++i) {
     if (robot[i].J.cols() != n) {
-      throw std::invalid_argument("robot[" + std::to_string(i) + "].jacobian must be 6 x num_inputs = 6 x " +
+      throw InputError("robot[" + std::to_string(i) + "].jacobian must be 6 x num_inputs = 6 x " +
                                   std::to_string(n) + ", got 6 x " + std::to_string(robot[i].J.cols()));
     }
   }
   if (static_cast<int>(obstacles.size()) != num_obstacles) {
-    throw std::invalid_argument("obstacles must have one ObstacleState per obstacle model (" +
+    throw InputError("obstacles must have one ObstacleState per obstacle model (" +
                                 std::to_string(num_obstacles) + "), got " + std::to_string(obstacles.size()));
   }
 }
@@ -380,7 +381,7 @@ of U nearest to zero) on failure.
         CheckStepSizes(f.filter, f.num_robot, f.num_obstacles, robot, obstacles);
         const Eigen::VectorXd ur = ToVector(u_ref, "u_ref", n);
         if (u_min.is_none() != u_max.is_none()) {
-          throw std::invalid_argument("u_min and u_max must be given together");
+          throw InputError("u_min and u_max must be given together");
         }
         if (u_min.is_none()) return FilterOutput(f.filter.Step(robot, obstacles, ur));
         return FilterOutput(

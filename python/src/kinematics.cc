@@ -6,6 +6,7 @@
 #include "common.h"
 #include "tvcbf/kinematics/serial_chain.h"
 #include "tvcbf/io/robot_file.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::python {
 namespace {
@@ -14,7 +15,7 @@ int FrameArg(const RobotModel& model, const std::variant<int, std::string>& fram
   if (const auto* name = std::get_if<std::string>(&frame)) return model.chain.FrameIndex(*name);
   const int f = std::get<int>(frame);
   if (f < 0 || f >= model.chain.num_frames()) {
-    throw std::invalid_argument("frame must be in [0, " + std::to_string(model.chain.num_frames()) + "), got " +
+    throw InputError("frame must be in [0, " + std::to_string(model.chain.num_frames()) + "), got " +
                                 std::to_string(f));
   }
   return f;

@@ -8,6 +8,7 @@
 #include "tvcbf/io/run_output.h"
 #include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/run.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::python {
 namespace {
@@ -146,7 +147,7 @@ summary.json (non-finite numbers as None).
           try {
             result = sim::RunScenario(s.scenario);
           } catch (const std::invalid_argument& e) {
-            throw std::invalid_argument(s.file + ": " + e.what());
+            throw InputError(s.file + ": " + e.what());
           }
         }
         PyRunResult out;

@@ -1,4 +1,6 @@
 #include "tvcbf/barrier/barrier.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 #include <cmath>
 #include <sstream>
@@ -9,14 +11,6 @@
 namespace tvcbf {
 namespace {
 
-void Require(bool ok, const char* where, const char* field, double value, const char* what) {
-  if (ok) return;
-  std::ostringstream os;
-  os.precision(17);
-  os << where << "." << field << " " << what << ", got " << value;
-  throw std::invalid_argument(os.str());
-}
-
 // h at the obstacle position p (orientation of the mean), with inflation s.
 ScalingResult At(const Shape& robot, const Pose& X_WR, const Shape& obstacle, const Pose& X_WO,
                  const Eigen::Vector3d& p, double s, const ScalingSettings& settings) {
@@ -26,10 +20,10 @@ ScalingResult At(const Shape& robot, const Pose& X_WR, const Shape& obstacle, co
 }  // namespace
 
 void Validate(const BarrierParams& p, const char* where) {
-  Require(std::isfinite(p.gamma) && p.gamma > 0, where, "gamma", p.gamma, "must be finite and > 0");
-  Require(std::isfinite(p.beta) && p.beta > 0, where, "beta", p.beta, "must be finite and > 0");
-  Require(std::isfinite(p.k) && p.k >= 0, where, "k", p.k, "must be finite and >= 0");
-  Require(std::isfinite(p.b) && p.b >= 0, where, "b", p.b, "must be finite and >= 0");
+  TVCBF_THROW_UNLESS(std::isfinite(p.gamma) && p.gamma > 0, std::string(where) + ".gamma", "must be finite and > 0, got " + FormatNumber(p.gamma));
+  TVCBF_THROW_UNLESS(std::isfinite(p.beta) && p.beta > 0, std::string(where) + ".beta", "must be finite and > 0, got " + FormatNumber(p.beta));
+  TVCBF_THROW_UNLESS(std::isfinite(p.k) && p.k >= 0, std::string(where) + ".k", "must be finite and >= 0, got " + FormatNumber(p.k));
+  TVCBF_THROW_UNLESS(std::isfinite(p.b) && p.b >= 0, std::string(where) + ".b", "must be finite and >= 0, got " + FormatNumber(p.b));
 }
 
 double ApproachSpeed(const Eigen::Vector3d& p_r, const Eigen::Vector3d& v_r, const Eigen::Vector3d& p_o,

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 namespace tvcbf::baselines {
 namespace {
@@ -20,20 +22,14 @@ CircularCbf::CircularCbf(const CbfQpSettings& qp, double robot_radius, double ga
       gamma_(gamma),
       obstacles_(std::move(obstacles)),
       qp_(static_cast<int>(qp.u_min.size()), CountCircles(obstacles_), qp, "circular_cbf") {
-  if (!std::isfinite(robot_radius) || !(robot_radius > 0)) {
-    throw std::invalid_argument("circular_cbf.robot_radius must be finite and > 0, got " + std::to_string(robot_radius));
-  }
-  if (!std::isfinite(gamma) || !(gamma > 0)) {
-    throw std::invalid_argument("circular_cbf.gamma must be finite and > 0, got " + std::to_string(gamma));
-  }
+  TVCBF_THROW_UNLESS(std::isfinite(robot_radius) && robot_radius > 0, "circular_cbf.robot_radius",
+                     "must be finite and > 0, got " + FormatNumber(robot_radius));
+  TVCBF_THROW_UNLESS(std::isfinite(gamma) && gamma > 0, "circular_cbf.gamma", "must be finite and > 0, got " + FormatNumber(gamma));
   for (size_t j = 0; j < obstacles_.size(); ++j) {
     const std::string where = "circular_cbf.circles[" + std::to_string(j) + "]";
-    if (!std::isfinite(obstacles_[j].radius) || !(obstacles_[j].radius > 0)) {
-      throw std::invalid_argument(where + ".radius must be finite and > 0, got " + std::to_string(obstacles_[j].radius));
-    }
-    for (const auto& c : obstacles_[j].centres) {
-      if (!c.allFinite()) throw std::invalid_argument(where + ".centres must be finite");
-    }
+    const double r = obstacles_[j].radius;
+    TVCBF_THROW_UNLESS(std::isfinite(r) && r > 0, where + ".radius", "must be finite and > 0, got " + FormatNumber(r));
+    for (const auto& c : obstacles_[j].centres) TVCBF_THROW_UNLESS(c.allFinite(), where + ".centres", "must be finite");
   }
   const int m = CountCircles(obstacles_);
   C_ = Eigen::MatrixXd::Zero(m, qp_.num_inputs());

@@ -1,8 +1,11 @@
 #include "tvcbf/baselines/mpc.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -17,31 +20,17 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Knot counts above this are rejected (the dense QP would not fit anyway).
 constexpr double kMaxKnots = 10000;
 
-void Require(bool ok, const char* where, const char* field, double value, const char* what) {
-  if (ok) return;
-  std::ostringstream os;
-  os.precision(17);
-  os << where << "." << field << " " << what << ", got " << value;
-  throw std::invalid_argument(os.str());
-}
-
-void RequirePositive(const char* where, const char* field, double value) {
-  Require(std::isfinite(value) && value > 0, where, field, value, "must be finite and > 0");
-}
-
 // Validates the constructor's arguments before any member is built from them.
 const MpcSettings& CheckArguments(const MpcSettings& settings, double robot_radius, int num_obstacles,
                                   const Eigen::Vector2d& u_min, const Eigen::Vector2d& u_max) {
   Validate(settings, "mpc");
-  RequirePositive("PlanarMpc", "robot_radius", robot_radius);
-  Require(num_obstacles >= 0, "PlanarMpc", "num_obstacles", num_obstacles, "must be >= 0");
+  TVCBF_THROW_UNLESS(std::isfinite(robot_radius) && robot_radius > 0, "PlanarMpc.robot_radius",
+                     "must be finite and > 0, got " + FormatNumber(robot_radius));
+  TVCBF_THROW_UNLESS(num_obstacles >= 0, "PlanarMpc.num_obstacles", "must be >= 0, got " + FormatNumber(num_obstacles));
   for (int a = 0; a < 2; ++a) {
     if (std::isfinite(u_min[a]) && std::isfinite(u_max[a]) && u_min[a] <= u_max[a]) continue;
-    std::ostringstream os;
-    os.precision(17);
-    os << "PlanarMpc.u_min[" << a << "] must be finite and <= u_max[" << a << "] (finite), got u_min = " << u_min[a]
-       << ", u_max = " << u_max[a];
-    throw std::invalid_argument(os.str());
+    ThrowInputError("PlanarMpc.u_min[" + std::to_string(a) + "]", "must be finite and <= u_max[" + std::to_string(a) +
+                    "] (finite), got u_min = " + FormatNumber(u_min[a]) + ", u_max = " + FormatNumber(u_max[a]));
   }
   return settings;
 }
@@ -72,15 +61,18 @@ double SphereSignedDistance(const fcl::Sphered& robot, const Eigen::Vector2d& pb
 std::string_view MpcStatusName(MpcStatus status) { return EnumName(status); }
 
 void Validate(const MpcSettings& s, const char* where) {
-  RequirePositive(where, "horizon", s.horizon);
-  RequirePositive(where, "step", s.step);
-  Require(s.step <= s.horizon, where, "step", s.step, "must be <= horizon");
-  Require(s.horizon / s.step <= kMaxKnots, where, "horizon", s.horizon, "must be <= 10000 steps");
-  RequirePositive(where, "d_risk", s.d_risk);
-  RequirePositive(where, "d_obs", s.d_obs);
-  RequirePositive(where, "w_target", s.w_target);
-  RequirePositive(where, "w_effort", s.w_effort);
-  RequirePositive(where, "w_avoid", s.w_avoid);
+  const auto positive = [&](const char* field, double v) {
+    TVCBF_THROW_UNLESS(std::isfinite(v) && v > 0, std::string(where) + "." + field, "must be finite and > 0, got " + FormatNumber(v));
+  };
+  positive("horizon", s.horizon);
+  positive("step", s.step);
+  TVCBF_THROW_UNLESS(s.step <= s.horizon, std::string(where) + ".step", "must be <= horizon, got " + FormatNumber(s.step));
+  TVCBF_THROW_UNLESS(s.horizon / s.step <= kMaxKnots, std::string(where) + ".horizon",
+                     "must be <= 10000 steps, got " + FormatNumber(s.horizon));
+  for (const auto& [field, v] : {std::pair<const char*, double>{"d_risk", s.d_risk}, {"d_obs", s.d_obs},
+                                 {"w_target", s.w_target}, {"w_effort", s.w_effort}, {"w_avoid", s.w_avoid}}) {
+    positive(field, v);
+  }
 }
 
 PlanarMpc::PlanarMpc(const MpcSettings& settings, double robot_radius, int num_obstacles,

@@ -2,13 +2,13 @@
 
 namespace tvcbf {
 
-void ThrowInputError(std::string_view field, std::string_view what) {
+std::string InputErrorMessage(std::string_view field, std::string_view what) {
   std::string msg;
   msg.reserve(field.size() + 1 + what.size());
   msg.append(field);
   if (!field.empty() && !what.empty()) msg.push_back(' ');
   msg.append(what);
-  throw InputError(msg);
+  return msg;
 }
 
 }  // namespace tvcbf

@@ -25,8 +25,15 @@ class InputError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Throws InputError("<field> <what>") (or "<what>" for an empty field).
-[[noreturn]] void ThrowInputError(std::string_view field, std::string_view what);
+/// "<field> <what>" (or either alone when the other is empty).
+std::string InputErrorMessage(std::string_view field, std::string_view what);
+
+/// Throws Error("<field> <what>"): InputError, or one of the io module's
+/// errors derived from it (io/errors.h).
+template <class Error = InputError>
+[[noreturn]] void ThrowInputError(std::string_view field, std::string_view what) {
+  throw Error(InputErrorMessage(field, what));
+}
 
 }  // namespace tvcbf
 

@@ -26,8 +26,9 @@ std::string FormatVector(const Eigen::Ref<const Eigen::VectorXd>& v) {
 std::string FormatMatrix(const Eigen::Ref<const Eigen::MatrixXd>& M) {
   std::string s = "[";
   for (Eigen::Index r = 0; r < M.rows(); ++r) {
-    if (r > 0) s += ",";
-    s += FormatVector(M.row(r).transpose());
+    s += r > 0 ? ", [" : "[";
+    for (Eigen::Index c = 0; c < M.cols(); ++c) s += (c > 0 ? ", " : "") + FormatNumber(M(r, c) + 0.0);  // + 0.0: no "-0"
+    s += "]";
   }
   return s + "]";
 }

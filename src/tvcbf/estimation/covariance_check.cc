@@ -1,4 +1,6 @@
 #include "tvcbf/estimation/covariance_check.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 #include <cmath>
 #include <sstream>
@@ -8,57 +10,31 @@
 #include <Eigen/Eigenvalues>
 
 namespace tvcbf::internal {
-namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-std::string Format(const Eigen::Matrix3d& M) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "[";
-  for (int i = 0; i < 3; ++i) {
-    os << (i ? ", [" : "[");
-    for (int j = 0; j < 3; ++j) os << (j ? ", " : "") << M(i, j) + 0.0;  // + 0.0: no "-0"
-    os << "]";
-  }
-  os << "]";
-  return os.str();
-}
-
-}  // namespace
-
 Eigen::Matrix3d ValidateCovariance(std::string_view prefix, std::string_view field, const Eigen::Matrix3d& M,
                                    bool definite) {
   const auto fail = [&](const std::string& f, const std::string& what) {
-    std::ostringstream os;
-    os << prefix << "." << f << " " << what;
-    throw std::invalid_argument(os.str());
+    ThrowInputError(std::string(prefix) + "." + f, what);
   };
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
       if (!std::isfinite(M(i, j))) {
         fail(std::string(field) + "(" + std::to_string(i) + "," + std::to_string(j) + ")",
-             "must be finite, got " + Num(M(i, j)));
+             "must be finite, got " + FormatNumber(M(i, j)));
       }
     }
   }
   const double scale = M.cwiseAbs().maxCoeff();
   const double asym = (M - M.transpose()).cwiseAbs().maxCoeff();
   if (asym > 1e-9 * scale) {
-    fail(std::string(field), "must be symmetric, got max |M - M^T| = " + Num(asym) + " in " + Format(M));
+    fail(std::string(field), "must be symmetric, got max |M - M^T| = " + FormatNumber(asym) + " in " + FormatMatrix(M));
   }
   const Eigen::Matrix3d S = 0.5 * (M + M.transpose());
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
   if (definite && !(lmin > 0)) {
-    fail(std::string(field), "must be positive definite, got smallest eigenvalue " + Num(lmin) + " of " + Format(M));
+    fail(std::string(field), "must be positive definite, got smallest eigenvalue " + FormatNumber(lmin) + " of " + FormatMatrix(M));
   }
   if (!definite && !(lmin >= -1e-12 * scale)) {
-    fail(std::string(field), "must be positive semidefinite, got smallest eigenvalue " + Num(lmin) + " of " + Format(M));
+    fail(std::string(field), "must be positive semidefinite, got smallest eigenvalue " + FormatNumber(lmin) + " of " + FormatMatrix(M));
   }
   return S;
 }

@@ -9,24 +9,11 @@
 #include <Eigen/Eigenvalues>
 
 #include "tvcbf/estimation/covariance_check.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 namespace tvcbf {
 namespace {
-
-[[noreturn]] void Fail(std::string_view field, const std::string& what) {
-  std::ostringstream os;
-  os << "cv_kalman." << field << " " << what;
-  throw std::invalid_argument(os.str());
-}
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-std::string Got(double v) { return "got " + Num(v); }
 
 // Covariance settings: the shared check (tvcbf/estimation/covariance_check.h).
 Eigen::Matrix3d ValidateSymmetric(std::string_view field, const Eigen::Matrix3d& M, bool definite) {
@@ -72,10 +59,10 @@ CvKalmanFilter::CvKalmanFilter(const CvKalmanSettings& settings) : settings_(set
   settings_.process_noise_density =
       ValidateSymmetric("process_noise_density", settings.process_noise_density, /*definite=*/false);
   if (!std::isfinite(settings.initial_velocity_std) || !(settings.initial_velocity_std > 0)) {
-    Fail("initial_velocity_std", "must be finite and > 0, " + Got(settings.initial_velocity_std));
+    ThrowInputError("cv_kalman.initial_velocity_std", "must be finite and > 0, got " + FormatNumber(settings.initial_velocity_std));
   }
   if (!(settings.gate_chi2 > 0)) {
-    Fail("gate_chi2", "must be > 0 (or +inf to disable gating), " + Got(settings.gate_chi2));
+    ThrowInputError("cv_kalman.gate_chi2", "must be > 0 (or +inf to disable gating), got " + FormatNumber(settings.gate_chi2));
   }
 }
 

@@ -10,34 +10,21 @@
 #include <string_view>
 
 #include "tvcbf/estimation/covariance_check.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 namespace tvcbf {
 namespace {
 
 // ------------------------------------------------------------ settings validation
 // (Same checks and message format as cv_kalman.cc, prefix "pose_ekf.".)
-[[noreturn]] void Fail(std::string_view field, const std::string& what) {
-  std::ostringstream os;
-  os << "pose_ekf." << field << " " << what;
-  throw std::invalid_argument(os.str());
-}
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-std::string Got(double v) { return "got " + Num(v); }
-
 // Covariance settings: the shared check (tvcbf/estimation/covariance_check.h).
 Eigen::Matrix3d ValidateSymmetric(std::string_view field, const Eigen::Matrix3d& M, bool definite) {
   return internal::ValidateCovariance("pose_ekf", field, M, definite);
 }
 
 void ValidateStd(std::string_view field, double v) {
-  if (!std::isfinite(v) || !(v > 0)) Fail(field, "must be finite and > 0, " + Got(v));
+  if (!std::isfinite(v) || !(v > 0)) ThrowInputError("pose_ekf." + std::string(field), "must be finite and > 0, got " + FormatNumber(v));
 }
 
 // ------------------------------------------------------------ SO(3) helpers
@@ -257,7 +244,7 @@ PoseEkf::PoseEkf(const PoseEkfSettings& settings) : settings_(settings) {
   ValidateStd("initial_velocity_std", settings.initial_velocity_std);
   ValidateStd("initial_angular_velocity_std", settings.initial_angular_velocity_std);
   if (!(settings.gate_chi2 > 0)) {
-    Fail("gate_chi2", "must be > 0 (or +inf to disable gating), " + Got(settings.gate_chi2));
+    ThrowInputError("pose_ekf.gate_chi2", "must be > 0 (or +inf to disable gating), got " + FormatNumber(settings.gate_chi2));
   }
 }
 

@@ -14,6 +14,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
+#include "tvcbf/common/check.h"
 
 namespace tvcbf {
 
@@ -102,7 +103,7 @@ FclShape MakeFclShape(const Shape& s, double alpha) {
       break;
     }
     case ShapeType::kPaddedPolygon:
-      throw std::invalid_argument("MakeFclShape: padded polygons cannot be represented in FCL");
+      ThrowInputError("MakeFclShape:", "padded polygons cannot be represented in FCL");
   }
   out.geometry->computeLocalAABB();
   out.X_BF.linear() = R_BF;

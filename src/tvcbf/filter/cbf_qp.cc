@@ -1,4 +1,6 @@
 #include "tvcbf/filter/cbf_qp.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 #include <cmath>
 #include <limits>
@@ -11,19 +13,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-[[noreturn]] void Fail(const char* where, const std::string& field, const std::string& what) {
-  std::ostringstream os;
-  os << where << "." << field << " " << what;
-  throw std::invalid_argument(os.str());
-}
-
-std::string Str(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 std::string_view FilterStatusName(FilterStatus s) { return EnumName(s); }
@@ -34,26 +23,26 @@ CbfQp::CbfQp(int n, int m, const CbfQpSettings& settings, const char* where)
       settings_(settings),
       qp_(std::max(n, 1), std::max(m, 0), settings.qp),
       relaxed_(std::max(n, 1) + std::max(m, 0), std::max(m, 0), settings.qp) {
-  if (n < 1) Fail(where, "num_inputs", "must be >= 1, got " + std::to_string(n));
-  if (m < 0) Fail(where, "num_rows", "must be >= 0, got " + std::to_string(m));
-  if (settings_.u_min.size() != n) Fail(where, "u_min", "must have num_inputs = " + std::to_string(n) + " entries");
-  if (settings_.u_max.size() != n) Fail(where, "u_max", "must have num_inputs = " + std::to_string(n) + " entries");
+  if (n < 1) ThrowInputError(std::string(where) + "." + "num_inputs", "must be >= 1, got " + std::to_string(n));
+  if (m < 0) ThrowInputError(std::string(where) + "." + "num_rows", "must be >= 0, got " + std::to_string(m));
+  if (settings_.u_min.size() != n) ThrowInputError(std::string(where) + "." + "u_min", "must have num_inputs = " + std::to_string(n) + " entries");
+  if (settings_.u_max.size() != n) ThrowInputError(std::string(where) + "." + "u_max", "must have num_inputs = " + std::to_string(n) + " entries");
   if (settings_.weights.size() == 0) settings_.weights = Eigen::VectorXd::Ones(n);
-  if (settings_.weights.size() != n) Fail(where, "weights", "must have num_inputs = " + std::to_string(n) + " entries");
+  if (settings_.weights.size() != n) ThrowInputError(std::string(where) + "." + "weights", "must have num_inputs = " + std::to_string(n) + " entries");
   for (int i = 0; i < n; ++i) {
     std::ostringstream idx_os;
     idx_os << "[" << i << "]";
     const std::string idx = idx_os.str();
     if (std::isnan(settings_.u_min[i]) || std::isnan(settings_.u_max[i]) || settings_.u_min[i] > settings_.u_max[i]) {
-      Fail(where, "u_min" + idx,
-           "must satisfy u_min <= u_max, got u_min = " + Str(settings_.u_min[i]) + ", u_max = " + Str(settings_.u_max[i]));
+      ThrowInputError(std::string(where) + "." + "u_min" + idx,
+           "must satisfy u_min <= u_max, got u_min = " + FormatNumber(settings_.u_min[i]) + ", u_max = " + FormatNumber(settings_.u_max[i]));
     }
     if (!std::isfinite(settings_.weights[i]) || !(settings_.weights[i] > 0)) {
-      Fail(where, "weights" + idx, "must be finite and > 0, got " + Str(settings_.weights[i]));
+      ThrowInputError(std::string(where) + "." + "weights" + idx, "must be finite and > 0, got " + FormatNumber(settings_.weights[i]));
     }
   }
   if (!std::isfinite(settings_.relaxation_weight) || !(settings_.relaxation_weight > 0)) {
-    Fail(where, "relaxation_weight", "must be finite and > 0, got " + Str(settings_.relaxation_weight));
+    ThrowInputError(std::string(where) + "." + "relaxation_weight", "must be finite and > 0, got " + FormatNumber(settings_.relaxation_weight));
   }
   H_ = settings_.weights.asDiagonal();
   g_.resize(n);

@@ -1,4 +1,5 @@
 #include "tvcbf/filter/safety_filter.h"
+#include "tvcbf/common/check.h"
 
 #include <cmath>
 #include <limits>
@@ -8,10 +9,6 @@
 namespace tvcbf {
 namespace {
 
-
-[[noreturn]] void Fail(const std::string& field, const std::string& what) {
-  throw std::invalid_argument("safety_filter." + field + " " + what);
-}
 
 int CountPairs(const std::vector<Shape>& robot, const std::vector<ObstacleModel>& obstacles) {
   int n = 0;
@@ -48,7 +45,7 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     if (!obstacles_[j].params) obstacles_[j].params = config_.params;
     Validate(*obstacles_[j].params, where.c_str());
     if (!obstacles_[j].X_OP.empty() && obstacles_[j].X_OP.size() != obstacles_[j].shapes.size()) {
-      Fail(where + ".X_OP", "must be empty or have one pose per shape");
+      ThrowInputError("safety_filter." + where + ".X_OP", "must be empty or have one pose per shape");
     }
     obstacles_[j].X_OP.resize(obstacles_[j].shapes.size());  // empty -> identity poses
   }

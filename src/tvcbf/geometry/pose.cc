@@ -1,17 +1,15 @@
 #include "tvcbf/geometry/pose.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
+
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 namespace tvcbf {
 
 Pose Pose::FromPositionQuaternion(const Eigen::Vector3d& p, const Eigen::Vector4d& wxyz) {
-  if (!p.allFinite()) {
-    std::ostringstream os;
-    os << "position must be finite, got [" << p.transpose() << "]";
-    throw std::invalid_argument(os.str());
-  }
+  TVCBF_THROW_UNLESS(p.allFinite(), "position", "must be finite, got " + FormatVector(p));
   // Normalised robustly: divided by the largest |entry| first, so that the
   // norm of huge entries (e.g. 1e200) does not overflow to inf (which would
   // make every entry 0, the identity) and that of tiny ones does not
@@ -20,11 +18,7 @@ Pose Pose::FromPositionQuaternion(const Eigen::Vector3d& p, const Eigen::Vector4
   const double scale = wxyz.cwiseAbs().maxCoeff();
   const Eigen::Vector4d scaled = scale > 0 ? Eigen::Vector4d(wxyz / scale) : wxyz;
   const double norm = scale * scaled.norm();
-  if (!wxyz.allFinite() || !(norm > 1e-12)) {
-    std::ostringstream os;
-    os << "quaternion must be finite and non-zero, got [" << wxyz.transpose() << "]";
-    throw std::invalid_argument(os.str());
-  }
+  TVCBF_THROW_UNLESS(wxyz.allFinite() && norm > 1e-12, "quaternion", "must be finite and non-zero, got " + FormatVector(wxyz));
   const Eigen::Vector4d u = scaled / scaled.norm();
   const Eigen::Quaterniond q(u[0], u[1], u[2], u[3]);
   return Pose(p, q.toRotationMatrix());

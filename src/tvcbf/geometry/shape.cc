@@ -4,31 +4,21 @@
 #include <array>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
+
 namespace tvcbf {
 namespace {
 
-[[noreturn]] void Fail(std::string_view shape, std::string_view field, const std::string& what) {
-  std::ostringstream os;
-  os << shape << "." << field << " " << what;
-  throw std::invalid_argument(os.str());
-}
-
-std::string Got(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "got " << v;
-  return os.str();
-}
-
 void RequirePositive(std::string_view shape, std::string_view field, double v) {
-  if (!std::isfinite(v) || !(v > 0)) Fail(shape, field, "must be finite and > 0, " + Got(v));
+  TVCBF_THROW_UNLESS(std::isfinite(v) && v > 0, std::string(shape) + "." + std::string(field),
+                     "must be finite and > 0, got " + FormatNumber(v));
 }
 
 double SafeSign(double v) { return v >= 0 ? 1.0 : -1.0; }
@@ -89,7 +79,7 @@ Shape Shape::Cylinder(double radius, double length) {
 Shape Shape::Cone(double height, double half_angle) {
   RequirePositive("cone", "height", height);
   if (!std::isfinite(half_angle) || !(half_angle > 0) || !(half_angle < 0.5 * std::numbers::pi)) {
-    Fail("cone", "half_angle", "must be in (0, pi/2) rad, " + Got(half_angle));
+    ThrowInputError("cone.half_angle", "must be in (0, pi/2) rad, got " + FormatNumber(half_angle));
   }
   Shape s(ShapeType::kCone);
   s.height_ = height;
@@ -103,22 +93,22 @@ Shape Shape::Cone(double height, double half_angle) {
 Shape Shape::Ellipsoid(const Eigen::Vector3d& semi_axes) {
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(semi_axes[i]) || !(semi_axes[i] > 0)) {
-      Fail("ellipsoid", "semi_axes[" + std::to_string(i) + "]", "must be finite and > 0, " + Got(semi_axes[i]));
+      ThrowInputError("ellipsoid.semi_axes[" + std::to_string(i) + "]", "must be finite and > 0, got " + FormatNumber(semi_axes[i]));
     }
   }
   return EllipsoidFromMatrix(semi_axes.cwiseInverse().cwiseAbs2().asDiagonal());
 }
 
 Shape Shape::EllipsoidFromMatrix(const Eigen::Matrix3d& P) {
-  if (!P.allFinite()) Fail("ellipsoid", "P", "must be finite");
+  if (!P.allFinite()) ThrowInputError("ellipsoid.P", "must be finite");
   const double scale = P.cwiseAbs().maxCoeff();
-  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) Fail("ellipsoid", "P", "must be symmetric");
+  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) ThrowInputError("ellipsoid.P", "must be symmetric");
   const Eigen::Matrix3d Ps = 0.5 * (P + P.transpose());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Ps);
   const double lmin = eig.eigenvalues().minCoeff();
   const double lmax = eig.eigenvalues().maxCoeff();
   if (!(lmin > 1e-12 * lmax) || !(lmin > 0)) {
-    Fail("ellipsoid", "P", "must be positive definite, smallest eigenvalue " + Got(lmin));
+    ThrowInputError("ellipsoid.P", "must be positive definite, smallest eigenvalue got " + FormatNumber(lmin));
   }
   Shape s(ShapeType::kEllipsoid);
   s.P_ = Ps;
@@ -133,7 +123,7 @@ Shape Shape::EllipsoidFromMatrix(const Eigen::Matrix3d& P) {
 Shape Shape::Box(const Eigen::Vector3d& size) {
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(size[i]) || !(size[i] > 0)) {
-      Fail("box", "size[" + std::to_string(i) + "]", "must be finite and > 0, " + Got(size[i]));
+      ThrowInputError("box.size[" + std::to_string(i) + "]", "must be finite and > 0, got " + FormatNumber(size[i]));
     }
   }
   Shape s(ShapeType::kBox);
@@ -155,23 +145,23 @@ Shape Shape::Box(const Eigen::Vector3d& size) {
 }
 
 Shape Shape::Polytope(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
-  if (A.cols() != 3) Fail("polytope", "A", "rows must have 3 entries, got " + std::to_string(A.cols()));
+  if (A.cols() != 3) ThrowInputError("polytope.A", "rows must have 3 entries, got " + std::to_string(A.cols()));
   if (A.rows() != b.size()) {
-    Fail("polytope", "b", "must have one entry per row of A (" + std::to_string(A.rows()) + "), got " +
+    ThrowInputError("polytope.b", "must have one entry per row of A (" + std::to_string(A.rows()) + "), got " +
                               std::to_string(b.size()));
   }
   if (A.rows() < 4 || A.rows() > kMaxHalfspaces) {
-    Fail("polytope", "A", "must have between 4 and " + std::to_string(kMaxHalfspaces) + " rows, got " +
+    ThrowInputError("polytope.A", "must have between 4 and " + std::to_string(kMaxHalfspaces) + " rows, got " +
                               std::to_string(A.rows()));
   }
   Shape s(ShapeType::kPolytope);
   for (int i = 0; i < A.rows(); ++i) {
     const std::string row = "A[" + std::to_string(i) + "]";
-    if (!A.row(i).allFinite()) Fail("polytope", row, "must be finite");
-    if (!(A.row(i).norm() > 0)) Fail("polytope", row, "must be non-zero");
+    if (!A.row(i).allFinite()) ThrowInputError("polytope." + row, "must be finite");
+    if (!(A.row(i).norm() > 0)) ThrowInputError("polytope." + row, "must be non-zero");
     if (!std::isfinite(b[i]) || !(b[i] > 0)) {
-      Fail("polytope", "b[" + std::to_string(i) + "]",
-           "must be finite and > 0 (the origin must be strictly inside), " + Got(b[i]));
+      ThrowInputError("polytope.b[" + std::to_string(i) + "]",
+           "must be finite and > 0 (the origin must be strictly inside), got " + FormatNumber(b[i]));
     }
     // Rows are normalised: a^T x <= b and (a/|a|)^T x <= b/|a| are the same set.
     const double na = A.row(i).norm();
@@ -190,7 +180,7 @@ void Shape::FinishPolytope() {
   for (int i = 0; i < m; ++i) A.row(i) = normals_[i].transpose();
   Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
   lu.setThreshold(1e-9);
-  if (lu.rank() < 3) Fail("polytope", "A", "must describe a bounded set (its rows span fewer than 3 dimensions)");
+  if (lu.rank() < 3) ThrowInputError("polytope.A", "must describe a bounded set (its rows span fewer than 3 dimensions)");
   for (int i = 0; i < m; ++i) {
     for (int j = i + 1; j < m; ++j) {
       Eigen::Vector3d d = normals_[i].cross(normals_[j]);
@@ -198,9 +188,7 @@ void Shape::FinishPolytope() {
       d.normalize();
       for (double sign : {1.0, -1.0}) {
         if ((A * (sign * d)).maxCoeff() <= 1e-9) {
-          std::ostringstream os;
-          os << "must describe a bounded set (unbounded along [" << (sign * d).transpose() << "])";
-          Fail("polytope", "A", os.str());
+          ThrowInputError("polytope.A", "must describe a bounded set (unbounded along " + FormatVector(sign * d) + ")");
         }
       }
     }
@@ -230,21 +218,20 @@ void Shape::FinishPolytope() {
   // Offsets near the largest double overflow the vertex computation (no
   // vertex, or an infinite one); Support() needs the vertices.
   if (vertices_.size() < 4 || !std::isfinite(bounding_radius_)) {
-    std::ostringstream os;
-    os << "must give at least 4 finite vertices (offsets too large?), got " << vertices_.size()
-       << " with bounding radius " << bounding_radius_;
-    Fail("polytope", "b", os.str());
+    ThrowInputError("polytope.b", "must give at least 4 finite vertices (offsets too large?), got " +
+                                      std::to_string(vertices_.size()) + " with bounding radius " +
+                                      FormatNumber(bounding_radius_));
   }
 }
 
 Shape Shape::PaddedPolygon(const Eigen::MatrixXd& C, const Eigen::VectorXd& d, double radius) {
-  if (C.cols() != 2) Fail("padded_polygon", "C", "rows must have 2 entries, got " + std::to_string(C.cols()));
+  if (C.cols() != 2) ThrowInputError("padded_polygon.C", "rows must have 2 entries, got " + std::to_string(C.cols()));
   if (C.rows() != d.size()) {
-    Fail("padded_polygon", "d", "must have one entry per row of C (" + std::to_string(C.rows()) + "), got " +
+    ThrowInputError("padded_polygon.d", "must have one entry per row of C (" + std::to_string(C.rows()) + "), got " +
                                     std::to_string(d.size()));
   }
   if (C.rows() < 3 || C.rows() > kMaxHalfspaces) {
-    Fail("padded_polygon", "C", "must have between 3 and " + std::to_string(kMaxHalfspaces) + " rows, got " +
+    ThrowInputError("padded_polygon.C", "must have between 3 and " + std::to_string(kMaxHalfspaces) + " rows, got " +
                                     std::to_string(C.rows()));
   }
   RequirePositive("padded_polygon", "radius", radius);
@@ -252,11 +239,11 @@ Shape Shape::PaddedPolygon(const Eigen::MatrixXd& C, const Eigen::VectorXd& d, d
   s.radius_ = radius;
   for (int i = 0; i < C.rows(); ++i) {
     const std::string row = "C[" + std::to_string(i) + "]";
-    if (!C.row(i).allFinite()) Fail("padded_polygon", row, "must be finite");
-    if (!(C.row(i).norm() > 0)) Fail("padded_polygon", row, "must be non-zero");
+    if (!C.row(i).allFinite()) ThrowInputError("padded_polygon." + row, "must be finite");
+    if (!(C.row(i).norm() > 0)) ThrowInputError("padded_polygon." + row, "must be non-zero");
     if (!std::isfinite(d[i]) || !(d[i] > 0)) {
-      Fail("padded_polygon", "d[" + std::to_string(i) + "]",
-           "must be finite and > 0 (the origin must be strictly inside), " + Got(d[i]));
+      ThrowInputError("padded_polygon.d[" + std::to_string(i) + "]",
+           "must be finite and > 0 (the origin must be strictly inside), got " + FormatNumber(d[i]));
     }
     const double nc = C.row(i).norm();
     s.normals_.emplace_back(C(i, 0) / nc, C(i, 1) / nc, 0.0);
@@ -275,16 +262,15 @@ void Shape::FinishPolygon() {
       spans = std::abs(normals_[i].x() * normals_[j].y() - normals_[i].y() * normals_[j].x()) > 1e-9;
     }
   }
-  if (!spans) Fail("padded_polygon", "C", "must describe a bounded polygon (its rows are all parallel)");
+  if (!spans) ThrowInputError("padded_polygon.C", "must describe a bounded polygon (its rows are all parallel)");
   for (int i = 0; i < m; ++i) {
     const Eigen::Vector2d perp(-normals_[i].y(), normals_[i].x());
     for (double sign : {1.0, -1.0}) {
       double worst = -1e300;
       for (int l = 0; l < m; ++l) worst = std::max(worst, sign * (normals_[l].head<2>().dot(perp)));
       if (worst <= 1e-9) {
-        std::ostringstream os;
-        os << "must describe a bounded polygon (unbounded along [" << (sign * perp).transpose() << "])";
-        Fail("padded_polygon", "C", os.str());
+        ThrowInputError("padded_polygon.C",
+                        "must describe a bounded polygon (unbounded along " + FormatVector(sign * perp) + ")");
       }
     }
   }
@@ -311,10 +297,9 @@ void Shape::FinishPolygon() {
   for (const auto& v : vertices_) bounding_radius_ = std::max(bounding_radius_, v.norm());
   bounding_radius_ += radius_;
   if (vertices_.size() < 3 || !std::isfinite(bounding_radius_)) {  // as for polytopes
-    std::ostringstream os;
-    os << "must give at least 3 finite vertices (offsets or radius too large?), got " << vertices_.size()
-       << " with bounding radius " << bounding_radius_;
-    Fail("padded_polygon", "d", os.str());
+    ThrowInputError("padded_polygon.d", "must give at least 3 finite vertices (offsets or radius too large?), got " +
+                                            std::to_string(vertices_.size()) + " with bounding radius " +
+                                            FormatNumber(bounding_radius_));
   }
 }
 

@@ -17,12 +17,10 @@ std::string Join(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
 
-[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw JsonInputError(path + " " + what); }
-
 std::string RequireString(const json& obj, const std::string& path, std::string_view key) {
   const json& v = RequireMember(obj, path, key);
   if (!v.is_string() || v.get_ref<const std::string&>().empty()) {
-    Fail(Join(path, key), "must be a non-empty string, got " + DescribeJson(v));
+    ThrowInputError<JsonInputError>(Join(path, key), "must be a non-empty string, got " + DescribeJson(v));
   }
   return v.get<std::string>();
 }
@@ -30,7 +28,7 @@ std::string RequireString(const json& obj, const std::string& path, std::string_
 std::string OptionalString(const json& obj, const std::string& path, std::string_view key) {
   const auto it = obj.find(key);
   if (it == obj.end()) return {};
-  if (!it->is_string()) Fail(Join(path, key), "must be a string, got " + DescribeJson(*it));
+  if (!it->is_string()) ThrowInputError<JsonInputError>(Join(path, key), "must be a string, got " + DescribeJson(*it));
   return it->get<std::string>();
 }
 
@@ -68,7 +66,7 @@ RobotModel ParseRobotFile(const json& doc, const std::string& file) {
     }
 
     const json& prims = RequireMember(doc, "", "primitives");
-    if (!prims.is_array()) Fail("primitives", "must be a list, got " + DescribeJson(prims));
+    if (!prims.is_array()) ThrowInputError<JsonInputError>("primitives", "must be a list, got " + DescribeJson(prims));
     for (size_t i = 0; i < prims.size(); ++i) {
       static constexpr std::array<std::string_view, 4> kOther = {"name", "link", "position", "quaternion"};
       const std::string p = "primitives." + std::to_string(i);
@@ -76,7 +74,7 @@ RobotModel ParseRobotFile(const json& doc, const std::string& file) {
       const Shape shape = ParseShape(e, p, kOther);
       const std::string link = RequireString(e, p, "link");
       if (!robot.chain.HasFrame(link)) {
-        Fail(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain " + base_link + " -> " + tip_link +
+        ThrowInputError<JsonInputError>(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain " + base_link + " -> " + tip_link +
                                   " (links: " + FrameList(robot.chain) + ")");
       }
       json placed = e;

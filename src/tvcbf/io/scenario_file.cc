@@ -21,8 +21,6 @@ std::string Join(const std::string& path, std::string_view key) {
 }
 std::string At(const std::string& path, size_t i) { return path + "." + std::to_string(i); }
 
-[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw JsonInputError(path + " " + what); }
-
 // ------------------------------------------------------------------ field readers
 
 double Number(const json& obj, const std::string& path, std::string_view key, double fallback) {
@@ -34,10 +32,10 @@ int Integer(const json& obj, const std::string& path, std::string_view key, int 
   const auto it = obj.find(key);
   if (it == obj.end()) return fallback;
   if (!it->is_number_integer() && !it->is_number_unsigned()) {
-    Fail(Join(path, key), "must be an integer, got " + DescribeJson(*it));
+    ThrowInputError<JsonInputError>(Join(path, key), "must be an integer, got " + DescribeJson(*it));
   }
   const long long v = it->get<long long>();
-  if (v < lo || v > hi) Fail(Join(path, key), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+  if (v < lo || v > hi) ThrowInputError<JsonInputError>(Join(path, key), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
   return static_cast<int>(v);
 }
 
@@ -50,14 +48,14 @@ Eigen::Vector2d Vec2(const json& obj, const std::string& path, std::string_view 
   const auto it = obj.find(key);
   if (it == obj.end()) return fallback;
   const Eigen::VectorXd v = ParseVectorX(*it, Join(path, key));
-  if (v.size() != 2) Fail(Join(path, key), "must have 2 entries, got " + std::to_string(v.size()));
+  if (v.size() != 2) ThrowInputError<JsonInputError>(Join(path, key), "must have 2 entries, got " + std::to_string(v.size()));
   return v;
 }
 
 std::string String(const json& obj, const std::string& path, std::string_view key, const std::string& fallback) {
   const auto it = obj.find(key);
   if (it == obj.end()) return fallback;
-  if (!it->is_string()) Fail(Join(path, key), "must be a string, got " + DescribeJson(*it));
+  if (!it->is_string()) ThrowInputError<JsonInputError>(Join(path, key), "must be a string, got " + DescribeJson(*it));
   return it->get<std::string>();
 }
 
@@ -69,7 +67,7 @@ E Enum(const json& obj, const std::string& path, std::string_view key, E fallbac
   if (it->is_string()) {
     if (const std::optional<E> v = EnumFromName<E>(it->get<std::string>())) return *v;
   }
-  Fail(Join(path, key), "must be one of " + EnumNameList<E>() + "; got " + DescribeJson(*it));
+  ThrowInputError<JsonInputError>(Join(path, key), "must be one of " + EnumNameList<E>() + "; got " + DescribeJson(*it));
 }
 
 const json& Object(const json& obj, const std::string& path, std::string_view key) {
@@ -84,10 +82,10 @@ const json& Array(const json& obj, const std::string& path, std::string_view key
   static const json kEmpty = json::array();
   const auto it = obj.find(key);
   if (it == obj.end()) {
-    if (required) Fail(Join(path, key), "is required");
+    if (required) ThrowInputError<JsonInputError>(Join(path, key), "is required");
     return kEmpty;
   }
-  if (!it->is_array()) Fail(Join(path, key), "must be a list, got " + DescribeJson(*it));
+  if (!it->is_array()) ThrowInputError<JsonInputError>(Join(path, key), "must be a list, got " + DescribeJson(*it));
   return *it;
 }
 
@@ -123,7 +121,7 @@ Eigen::VectorXd JointVector(const json& obj, const std::string& path, std::strin
   if (it->is_number()) return Eigen::VectorXd::Constant(n, ParseNumber(*it, Join(path, key)));
   const Eigen::VectorXd v = ParseVectorX(*it, Join(path, key));
   if (v.size() != n) {
-    Fail(Join(path, key), "must have " + std::to_string(n) + " entries (one per joint) or be one number, got " +
+    ThrowInputError<JsonInputError>(Join(path, key), "must have " + std::to_string(n) + " entries (one per joint) or be one number, got " +
                               std::to_string(v.size()));
   }
   return v;
@@ -133,16 +131,16 @@ void ParseArm(const json& r, const std::string& base_dir, sim::ArmSpec* arm) {
   const std::string p = "robot";
   Keys(r, p, {"type", "model", "q0", "qbar", "kp", "kd", "qdot_max", "qddot_max", "lag", "joint_limit_gain", "servo_kp", "servo_kd"});
   const std::string model = String(r, p, "model", "");
-  if (model.empty()) Fail(Join(p, "model"), "is required for an arm (a robot file, e.g. ../models/fr3/collision.yaml)");
+  if (model.empty()) ThrowInputError<JsonInputError>(Join(p, "model"), "is required for an arm (a robot file, e.g. ../models/fr3/collision.yaml)");
   const std::string file = model.front() == '/' || base_dir.empty() ? model : base_dir + "/" + model;
   try {
     arm->model = std::make_shared<const RobotModel>(LoadRobotFile(file));
   } catch (const std::exception& e) {
-    Fail(Join(p, "model"), std::string("could not be loaded: ") + e.what());
+    ThrowInputError<JsonInputError>(Join(p, "model"), std::string("could not be loaded: ") + e.what());
   }
   arm->model_file = file;
   const int n = arm->model->chain.nq();
-  if (!r.contains("qbar")) Fail(Join(p, "qbar"), "is required for an arm");
+  if (!r.contains("qbar")) ThrowInputError<JsonInputError>(Join(p, "qbar"), "is required for an arm");
   arm->qbar = JointVector(r, p, "qbar", n, Eigen::VectorXd());
   // Keys left out stay empty: their defaults are the struct's (sim::CompleteDefaults).
   arm->q0 = JointVector(r, p, "q0", n, arm->q0);
@@ -164,7 +162,7 @@ void ParseReference(const json& r, sim::ReferenceSpec* ref) {
   ref->goal = Vec3(r, p, "goal", ref->goal);
   ref->kp = Number(r, p, "kp", ref->kp);
   ref->goal_tolerance = Number(r, p, "goal_tolerance", ref->goal_tolerance);
-  if (ref->type == sim::ReferenceType::kGoal && !r.contains("goal")) Fail(Join(p, "goal"), "is required for type goal");
+  if (ref->type == sim::ReferenceType::kGoal && !r.contains("goal")) ThrowInputError<JsonInputError>(Join(p, "goal"), "is required for type goal");
 }
 
 sim::Motion ParseMotion(const json& m, const std::string& p) {
@@ -205,7 +203,7 @@ sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p) {
     spec.X_OP.push_back(ParsePose(placed, pp));
   }
   const auto it = o.find("motion");
-  if (it == o.end()) Fail(Join(p, "motion"), "is required");
+  if (it == o.end()) ThrowInputError<JsonInputError>(Join(p, "motion"), "is required");
   spec.motion = ParseMotion(*it, Join(p, "motion"));
   return spec;
 }
@@ -300,19 +298,19 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
                  "obstacles", "sensor", "estimator", "controller"});
   sim::Scenario s;
   s.name = String(doc, "", "name", "");
-  if (s.name.empty()) Fail("name", "is required (a non-empty string)");
+  if (s.name.empty()) ThrowInputError<JsonInputError>("name", "is required (a non-empty string)");
   s.description = String(doc, "", "description", "");
   s.dt = Number(doc, "", "dt", s.dt);
   s.plant_substeps = Integer(doc, "", "plant_substeps", s.plant_substeps, 1, 10000);
   s.duration = Number(doc, "", "duration", s.duration);
   if (const auto it = doc.find("seed"); it != doc.end()) {
     if (!it->is_number_unsigned() && !(it->is_number_integer() && it->get<long long>() >= 0)) {
-      Fail("seed", "must be a non-negative integer, got " + DescribeJson(*it));
+      ThrowInputError<JsonInputError>("seed", "must be a non-negative integer, got " + DescribeJson(*it));
     }
     s.seed = it->get<std::uint64_t>();
   }
   const auto robot = doc.find("robot");
-  if (robot == doc.end()) Fail("robot", "is required");
+  if (robot == doc.end()) ThrowInputError<JsonInputError>("robot", "is required");
   RequireObject(*robot, "robot");
   s.robot_type = Enum(*robot, "robot", "type", s.robot_type);
   if (s.robot_type == sim::RobotType::kArm) {
@@ -334,7 +332,7 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   for (size_t i = 0; i < dropouts.size(); ++i) {
     const std::string p = At("sensor.dropouts", i);
     const Eigen::VectorXd v = ParseVectorX(dropouts[i], p);
-    if (v.size() != 2) Fail(p, "must be [start, end] (2 entries), got " + std::to_string(v.size()) + " entries");
+    if (v.size() != 2) ThrowInputError<JsonInputError>(p, "must be [start, end] (2 entries), got " + std::to_string(v.size()) + " entries");
     s.sensor.dropouts.emplace_back(v[0], v[1]);
   }
   s.sensor.outlier_probability = Number(sensor, "sensor", "outlier_probability", s.sensor.outlier_probability);

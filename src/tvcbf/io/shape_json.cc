@@ -24,10 +24,6 @@ std::string Quote(std::string_view s) {
   return json(std::string(s)).dump(-1, ' ', /*ensure_ascii=*/true, json::error_handler_t::replace);
 }
 
-[[noreturn]] void Fail(const std::string& path, const std::string& what) {
-  throw JsonInputError(path + " " + what);
-}
-
 // Re-throws a library validation message with `path` in front. Shape messages
 // read "<type>.<field> <what>", Pose messages "<field> <what>".
 [[noreturn]] void Rethrow(const std::invalid_argument& e, const std::string& path, std::string_view strip) {
@@ -37,9 +33,9 @@ std::string Quote(std::string_view s) {
 }
 
 Eigen::VectorXd ParseFixed(const json& j, const std::string& path, int n) {
-  if (!j.is_array()) Fail(path, "must be an array of " + std::to_string(n) + " numbers, got " + DescribeJson(j));
+  if (!j.is_array()) ThrowInputError<JsonInputError>(path, "must be an array of " + std::to_string(n) + " numbers, got " + DescribeJson(j));
   if (j.size() != static_cast<std::size_t>(n)) {
-    Fail(path, "must have " + std::to_string(n) + " entries, got " + std::to_string(j.size()));
+    ThrowInputError<JsonInputError>(path, "must have " + std::to_string(n) + " entries, got " + std::to_string(j.size()));
   }
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) v[i] = ParseNumber(j[static_cast<std::size_t>(i)], Index(path, i));
@@ -99,7 +95,7 @@ std::string DescribeJson(const json& j) {
 }
 
 void RequireObject(const json& j, const std::string& path) {
-  if (!j.is_object()) Fail(path.empty() ? "input" : path, "must be an object, got " + DescribeJson(j));
+  if (!j.is_object()) ThrowInputError<JsonInputError>(path.empty() ? "input" : path, "must be an object, got " + DescribeJson(j));
 }
 
 void RequireKnownKeys(const json& j, const std::string& path, std::span<const std::string_view> allowed,
@@ -123,7 +119,7 @@ const json& RequireMember(const json& j, const std::string& path, std::string_vi
 }
 
 double ParseNumber(const json& j, const std::string& path) {
-  if (!j.is_number()) Fail(path, "must be a number, got " + DescribeJson(j));
+  if (!j.is_number()) ThrowInputError<JsonInputError>(path, "must be a number, got " + DescribeJson(j));
   return j.get<double>();
 }
 
@@ -132,7 +128,7 @@ Eigen::Vector3d ParseVector3(const json& j, const std::string& path) { return Pa
 Eigen::Vector4d ParseVector4(const json& j, const std::string& path) { return ParseFixed(j, path, 4); }
 
 Eigen::VectorXd ParseVectorX(const json& j, const std::string& path) {
-  if (!j.is_array()) Fail(path, "must be an array of numbers, got " + DescribeJson(j));
+  if (!j.is_array()) ThrowInputError<JsonInputError>(path, "must be an array of numbers, got " + DescribeJson(j));
   Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
   for (std::size_t i = 0; i < j.size(); ++i) v[static_cast<Eigen::Index>(i)] = ParseNumber(j[i], Index(path, i));
   return v;
@@ -140,7 +136,7 @@ Eigen::VectorXd ParseVectorX(const json& j, const std::string& path) {
 
 Eigen::MatrixXd ParseMatrixRows(const json& j, const std::string& path, int cols) {
   if (!j.is_array()) {
-    Fail(path, "must be an array of rows (each an array of " + std::to_string(cols) + " numbers), got " +
+    ThrowInputError<JsonInputError>(path, "must be an array of rows (each an array of " + std::to_string(cols) + " numbers), got " +
                    DescribeJson(j));
   }
   Eigen::MatrixXd M(static_cast<Eigen::Index>(j.size()), cols);
@@ -154,7 +150,7 @@ ShapeType ParseShapeType(const json& name, const std::string& path) {
   if (name.is_string()) {
     if (const auto t = EnumFromName<ShapeType>(name.get_ref<const std::string&>())) return *t;
   }
-  Fail(path, "must be one of " + EnumNameList<ShapeType>(", ", "\"") + ", got " + DescribeJson(name));
+  ThrowInputError<JsonInputError>(path, "must be one of " + EnumNameList<ShapeType>(", ", "\"") + ", got " + DescribeJson(name));
 }
 
 Shape ParseShape(const json& j, const std::string& path, std::span<const std::string_view> other_keys) {
@@ -206,7 +202,7 @@ Shape ParseShape(const json& j, const std::string& path, std::span<const std::st
   } catch (const std::invalid_argument& e) {
     Rethrow(e, path, type_name + ".");
   }
-  Fail(Join(path, "type"), "is not supported, got " + Quote(type_name));
+  ThrowInputError<JsonInputError>(Join(path, "type"), "is not supported, got " + Quote(type_name));
 }
 
 Pose ParsePose(const json& j, const std::string& path) {

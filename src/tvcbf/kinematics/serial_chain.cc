@@ -5,33 +5,27 @@
 #include <stdexcept>
 #include <utility>
 
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
+
 namespace tvcbf {
 namespace {
 
-[[noreturn]] void Fail(const std::string& what) { throw std::invalid_argument(what); }
-
 std::string Quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 // R is a rotation (orthonormal, det +1) and p finite, to within rounding.
 void RequireRigid(const Pose& X, const std::string& what) {
-  if (!X.translation().allFinite() || !X.rotation().allFinite()) Fail(what + " must be finite");
+  if (!X.translation().allFinite() || !X.rotation().allFinite()) ThrowInputError({}, what + " must be finite");
   const double err = (X.rotation().transpose() * X.rotation() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!(err < 1e-9) || !(X.rotation().determinant() > 0)) {
-    Fail(what + " must be a rotation (orthonormal, determinant +1), got an error of " + Num(err));
+    ThrowInputError({}, what + " must be a rotation (orthonormal, determinant +1), got an error of " + FormatNumber(err));
   }
 }
 
 void RequireInertial(const LinkInertial& I, const std::string& what) {
-  if (!std::isfinite(I.mass) || I.mass < 0) Fail(what + ".mass must be finite and >= 0, got " + Num(I.mass));
-  if (!I.com.allFinite()) Fail(what + ".com must be finite");
-  if (!I.inertia.allFinite()) Fail(what + ".inertia must be finite");
+  if (!std::isfinite(I.mass) || I.mass < 0) ThrowInputError({}, what + ".mass must be finite and >= 0, got " + FormatNumber(I.mass));
+  if (!I.com.allFinite()) ThrowInputError({}, what + ".com must be finite");
+  if (!I.inertia.allFinite()) ThrowInputError({}, what + ".inertia must be finite");
 }
 
 // exp([a]x t) for a unit axis a: c I + s [a]x + (1 - c) a a^T.
@@ -47,7 +41,7 @@ Eigen::Matrix3d AxisRotation(const Eigen::Vector3d& a, double t) {
 void RequireData(const ChainModel& model, const ChainData& data) {
   if (data.X_WF.size() != static_cast<size_t>(model.num_frames()) ||
       data.axis_W.size() != static_cast<size_t>(model.nq()) || data.q.size() != model.nq()) {
-    Fail("data was made for a different model (" + std::to_string(data.X_WF.size()) + " frames, " +
+    ThrowInputError({}, "data was made for a different model (" + std::to_string(data.X_WF.size()) + " frames, " +
          std::to_string(data.axis_W.size()) + " joints; the model has " + std::to_string(model.num_frames()) +
          " frames, " + std::to_string(model.nq()) + " joints)");
   }
@@ -55,13 +49,13 @@ void RequireData(const ChainModel& model, const ChainData& data) {
 
 void RequireFrame(const ChainModel& model, int frame) {
   if (frame < 0 || frame >= model.num_frames()) {
-    Fail("frame must be in [0, " + std::to_string(model.num_frames()) + "), got " + std::to_string(frame));
+    ThrowInputError({}, "frame must be in [0, " + std::to_string(model.num_frames()) + "), got " + std::to_string(frame));
   }
 }
 
 void RequireJacobian(const ChainModel& model, const Eigen::Ref<Matrix6Xd>& J) {
   if (J.cols() != model.nq()) {
-    Fail("J must have " + std::to_string(model.nq()) + " columns (one per joint), got " + std::to_string(J.cols()));
+    ThrowInputError({}, "J must have " + std::to_string(model.nq()) + " columns (one per joint), got " + std::to_string(J.cols()));
   }
 }
 
@@ -80,8 +74,8 @@ ChainModel::ChainModel(std::string base_frame, const LinkInertial& base_inertial
 
 int ChainModel::AddFrame(ChainFrame frame) {
   const std::string what = "frame " + Quoted(frame.name);
-  if (frame.name.empty()) Fail("frame name must not be empty (frame " + std::to_string(frames_.size()) + ")");
-  if (HasFrame(frame.name)) Fail(what + " already exists");
+  if (frame.name.empty()) ThrowInputError({}, "frame name must not be empty (frame " + std::to_string(frames_.size()) + ")");
+  if (HasFrame(frame.name)) ThrowInputError({}, what + " already exists");
   RequireInertial(frame.inertial, what + ".inertial");
   const int index = num_frames();
   index_.emplace(frame.name, index);
@@ -92,32 +86,32 @@ int ChainModel::AddFrame(ChainFrame frame) {
 int ChainModel::AddJointFrame(std::string name, int parent, const Pose& X_PJ, ChainJoint joint,
                               const LinkInertial& inertial) {
   const std::string what = "joint " + Quoted(joint.name) + " (frame " + Quoted(name) + ")";
-  if (joint.name.empty()) Fail("joint name must not be empty (frame " + Quoted(name) + ")");
+  if (joint.name.empty()) ThrowInputError({}, "joint name must not be empty (frame " + Quoted(name) + ")");
   for (const ChainJoint& j : joints_) {
-    if (j.name == joint.name) Fail("joint " + Quoted(joint.name) + " already exists");
+    if (j.name == joint.name) ThrowInputError({}, "joint " + Quoted(joint.name) + " already exists");
   }
   if (parent < 0 || parent >= num_frames()) {
-    Fail(what + ": parent must be in [0, " + std::to_string(num_frames()) + "), got " + std::to_string(parent));
+    ThrowInputError({}, what + ": parent must be in [0, " + std::to_string(num_frames()) + "), got " + std::to_string(parent));
   }
   if (frames_[static_cast<size_t>(parent)].num_supporting != nq()) {
-    Fail(what + ": the parent frame " + Quoted(frames_[static_cast<size_t>(parent)].name) + " is moved by " +
+    ThrowInputError({}, what + ": the parent frame " + Quoted(frames_[static_cast<size_t>(parent)].name) + " is moved by " +
          std::to_string(frames_[static_cast<size_t>(parent)].num_supporting) + " of the " + std::to_string(nq()) +
          " earlier joints; the joints must form a single chain");
   }
   RequireRigid(X_PJ, what + ": X_PJ");
   const double norm = joint.axis.norm();
   if (!joint.axis.allFinite() || !(norm > 1e-9)) {
-    Fail(what + ": axis must be finite and non-zero, got [" + Num(joint.axis.x()) + ", " + Num(joint.axis.y()) + ", " +
-         Num(joint.axis.z()) + "]");
+    ThrowInputError({}, what + ": axis must be finite and non-zero, got [" + FormatNumber(joint.axis.x()) + ", " + FormatNumber(joint.axis.y()) + ", " +
+         FormatNumber(joint.axis.z()) + "]");
   }
   joint.axis /= norm;
   const JointLimits& L = joint.limits;
   if (std::isnan(L.q_min) || std::isnan(L.q_max) || !(L.q_min <= L.q_max) || L.q_min == INFINITY ||
       L.q_max == -INFINITY) {
-    Fail(what + ": limits must satisfy q_min <= q_max, got q_min = " + Num(L.q_min) + ", q_max = " + Num(L.q_max));
+    ThrowInputError({}, what + ": limits must satisfy q_min <= q_max, got q_min = " + FormatNumber(L.q_min) + ", q_max = " + FormatNumber(L.q_max));
   }
-  if (!(L.v_max > 0)) Fail(what + ": limits.v_max must be > 0, got " + Num(L.v_max));
-  if (!(L.effort > 0)) Fail(what + ": limits.effort must be > 0, got " + Num(L.effort));
+  if (!(L.v_max > 0)) ThrowInputError({}, what + ": limits.v_max must be > 0, got " + FormatNumber(L.v_max));
+  if (!(L.effort > 0)) ThrowInputError({}, what + ": limits.effort must be > 0, got " + FormatNumber(L.effort));
 
   ChainFrame f;
   f.name = std::move(name);
@@ -135,7 +129,7 @@ int ChainModel::AddJointFrame(std::string name, int parent, const Pose& X_PJ, Ch
 int ChainModel::AddFixedFrame(std::string name, int parent, const Pose& X_PF, const LinkInertial& inertial) {
   const std::string what = "frame " + Quoted(name);
   if (parent < 0 || parent >= num_frames()) {
-    Fail(what + ": parent must be in [0, " + std::to_string(num_frames()) + "), got " + std::to_string(parent));
+    ThrowInputError({}, what + ": parent must be in [0, " + std::to_string(num_frames()) + "), got " + std::to_string(parent));
   }
   RequireRigid(X_PF, what + ": X_PF");
   ChainFrame f;
@@ -157,7 +151,7 @@ int ChainModel::FrameIndex(std::string_view name) const {
   if (it != index_.end()) return it->second;
   std::string list;
   for (const ChainFrame& f : frames_) list += (list.empty() ? "" : ", ") + f.name;
-  Fail("frame " + Quoted(name) + " is not in the chain (frames: " + list + ")");
+  ThrowInputError({}, "frame " + Quoted(name) + " is not in the chain (frames: " + list + ")");
 }
 
 Eigen::VectorXd ChainModel::PositionLowerLimits() const {
@@ -191,12 +185,12 @@ ChainData::ChainData(const ChainModel& model)
 void ForwardKinematics(const ChainModel& model, ChainData& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
   RequireData(model, data);
   if (q.size() != model.nq()) {
-    Fail("q must have " + std::to_string(model.nq()) + " entries (one per joint), got " + std::to_string(q.size()));
+    ThrowInputError({}, "q must have " + std::to_string(model.nq()) + " entries (one per joint), got " + std::to_string(q.size()));
   }
   for (int i = 0; i < model.nq(); ++i) {
     if (!std::isfinite(q[i])) {
-      Fail("q[" + std::to_string(i) + "] (joint " + Quoted(model.joints()[static_cast<size_t>(i)].name) +
-           ") must be finite, got " + Num(q[i]));
+      ThrowInputError({}, "q[" + std::to_string(i) + "] (joint " + Quoted(model.joints()[static_cast<size_t>(i)].name) +
+           ") must be finite, got " + FormatNumber(q[i]));
     }
   }
   data.q = q;
@@ -267,7 +261,7 @@ void FrameJacobian(const ChainModel& model, const ChainData& data, int frame, Ei
 int RobotModel::AddPrimitive(const Shape& shape, int frame, const Pose& X_LP, std::string name) {
   const std::string what = "primitive " + std::to_string(shapes.size()) + (name.empty() ? "" : " (" + Quoted(name) + ")");
   if (frame < 0 || frame >= chain.num_frames()) {
-    Fail(what + ": frame must be in [0, " + std::to_string(chain.num_frames()) + "), got " + std::to_string(frame));
+    ThrowInputError({}, what + ": frame must be in [0, " + std::to_string(chain.num_frames()) + "), got " + std::to_string(frame));
   }
   RequireRigid(X_LP, what + ": X_LP");
   shapes.push_back(shape);
@@ -279,11 +273,11 @@ namespace {
 
 void RequireRobot(const RobotModel& model, const RobotData& data) {
   if (model.attachments.size() != model.shapes.size()) {
-    Fail("model has " + std::to_string(model.shapes.size()) + " shapes but " +
+    ThrowInputError({}, "model has " + std::to_string(model.shapes.size()) + " shapes but " +
          std::to_string(model.attachments.size()) + " attachments");
   }
   if (data.X_WP.size() != model.shapes.size()) {
-    Fail("data was made for a different model (" + std::to_string(data.X_WP.size()) + " primitives; the model has " +
+    ThrowInputError({}, "data was made for a different model (" + std::to_string(data.X_WP.size()) + " primitives; the model has " +
          std::to_string(model.shapes.size()) + ")");
   }
 }
@@ -318,7 +312,7 @@ void ForwardKinematics(const RobotModel& model, RobotData& data, const Eigen::Re
 void PrimitiveJacobian(const RobotModel& model, const RobotData& data, int i, Eigen::Ref<Matrix6Xd> J) {
   RequireRobot(model, data);
   if (i < 0 || i >= model.num_primitives()) {
-    Fail("primitive must be in [0, " + std::to_string(model.num_primitives()) + "), got " + std::to_string(i));
+    ThrowInputError({}, "primitive must be in [0, " + std::to_string(model.num_primitives()) + "), got " + std::to_string(i));
   }
   const PrimitiveAttachment& a = model.attachments[static_cast<size_t>(i)];
   RequireData(model.chain, data.chain);

@@ -1,4 +1,6 @@
 #include "tvcbf/qp/dense_qp.h"
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,20 +16,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 // H must be symmetric to this fraction of its largest entry.
 constexpr double kSymmetryTolerance = 1e-10;
-
-[[noreturn]] void Fail(std::string_view owner, std::string_view field, const std::string& what) {
-  std::ostringstream os;
-  os << owner << "." << field << " " << what;
-  throw std::invalid_argument(os.str());
-}
-
-template <typename T>
-std::string Got(T v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "got " << v;
-  return os.str();
-}
 
 // x * 0 is 0 for finite x and NaN otherwise; one vectorised reduction.
 template <typename Derived>
@@ -70,16 +58,16 @@ struct DenseQp::Problem {
 
 DenseQp::DenseQp(int n, int m, const QpSettings& settings)
     : n_(n), m_(m), settings_(settings), llt_(std::max(n, 0)) {
-  if (n < 1) Fail("DenseQp", "n", "must be >= 1, " + Got(n));
-  if (m < 0) Fail("DenseQp", "m", "must be >= 0, " + Got(m));
+  if (n < 1) ThrowInputError("DenseQp.n", "must be >= 1, got " + std::to_string(n));
+  if (m < 0) ThrowInputError("DenseQp.m", "must be >= 0, got " + std::to_string(m));
   if (!std::isfinite(settings.tolerance) || !(settings.tolerance > 0)) {
-    Fail("QpSettings", "tolerance", "must be finite and > 0, " + Got(settings.tolerance));
+    ThrowInputError("QpSettings.tolerance", "must be finite and > 0, got " + FormatNumber(settings.tolerance));
   }
   if (settings.max_iterations < 0) {
-    Fail("QpSettings", "max_iterations", "must be >= 0 (0: automatic), " + Got(settings.max_iterations));
+    ThrowInputError("QpSettings.max_iterations", "must be >= 0 (0: automatic), got " + FormatNumber(settings.max_iterations));
   }
   if (!(settings.dependence_tolerance > 0 && settings.dependence_tolerance < 1)) {
-    Fail("QpSettings", "dependence_tolerance", "must be in (0, 1), " + Got(settings.dependence_tolerance));
+    ThrowInputError("QpSettings.dependence_tolerance", "must be in (0, 1), got " + FormatNumber(settings.dependence_tolerance));
   }
   max_iterations_ = settings.max_iterations > 0 ? settings.max_iterations : 5 * (n + m) + 100;
   result_.x = Eigen::VectorXd::Zero(n);

@@ -9,6 +9,7 @@
 
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/sim/run_loop.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::sim {
 namespace {
@@ -88,7 +89,7 @@ ArmController::ArmController(const Scenario& scenario)
   const Scenario& s = s_;
   if (s.estimator.type == EstimatorType::kPoseEkf) ekf_.assign(s.obstacles.size(), PoseEkf(EkfSettings(s)));
   if (s.estimator.type == EstimatorType::kKalman) {
-    throw std::invalid_argument("estimator.type must be pose_ekf or truth for an arm, got kalman");
+    ThrowInputError("estimator.type", "must be pose_ekf or truth for an arm, got kalman");
   }
   const int n = model_->chain.nq();
   robot_.resize(model_->shapes.size());

@@ -15,6 +15,7 @@
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/sim/run_loop.h"
 #include "tvcbf/sim/sensor_faults.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::sim {
 namespace {
@@ -225,7 +226,7 @@ std::unique_ptr<Controller> MakeController(const Scenario& s) {
     case ControllerType::kMpc: return std::make_unique<MpcController>(s);
     case ControllerType::kNone: return std::make_unique<NoController>(s);
   }
-  throw std::invalid_argument("controller.type: unknown");
+  ThrowInputError("controller.type", "is unknown");
 }
 
 namespace {

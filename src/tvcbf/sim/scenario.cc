@@ -6,60 +6,40 @@
 #include <limits>
 #include <stdexcept>
 
+#include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
+
 namespace tvcbf::sim {
 namespace {
 
-// The shortest of %.15g, %.16g, %.17g that reads back as v (so 0.1 prints
-// as 0.1, not 0.10000000000000001); nan and +-inf as nan, inf, -inf.
-std::string Str(double v) {
-  if (std::isnan(v)) return "nan";
-  char buf[32];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (precision == 17 || std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
-// [a,b,c], as the parser shows a vector it was given.
-std::string Str(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i > 0 ? "," : "") + Str(v[i]);
-  return s + "]";
-}
-
-[[noreturn]] void Fail(const std::string& field, const std::string& what) {
-  throw std::invalid_argument(field + " " + what);
-}
-
 // Requires every entry of `v` to be finite.
 void Finite(const Eigen::VectorXd& v, const std::string& field) {
-  if (!v.allFinite()) Fail(field, "must be finite, got " + Str(v));
+  if (!v.allFinite()) ThrowInputError(field, "must be finite, got " + FormatVector(v));
 }
 
 void Positive(double v, const std::string& field) {
-  if (!std::isfinite(v) || !(v > 0)) Fail(field, "must be finite and > 0, got " + Str(v));
+  if (!std::isfinite(v) || !(v > 0)) ThrowInputError(field, "must be finite and > 0, got " + FormatNumber(v));
 }
 
 void NonNegative(double v, const std::string& field) {
-  if (!std::isfinite(v) || v < 0) Fail(field, "must be finite and >= 0, got " + Str(v));
+  if (!std::isfinite(v) || v < 0) ThrowInputError(field, "must be finite and >= 0, got " + FormatNumber(v));
 }
 
 
 void ValidateArm(const Scenario& s);
 
 void Sized(const Eigen::VectorXd& v, int n, const std::string& field) {
-  if (v.size() != n) Fail(field, "must have " + std::to_string(n) + " entries (one per joint), got " + std::to_string(v.size()));
+  if (v.size() != n) ThrowInputError(field, "must have " + std::to_string(n) + " entries (one per joint), got " + std::to_string(v.size()));
   for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) Fail(field + "[" + std::to_string(i) + "]", "must be finite, got " + Str(v[i]));
+    if (!std::isfinite(v[i])) ThrowInputError(field + "[" + std::to_string(i) + "]", "must be finite, got " + FormatNumber(v[i]));
   }
 }
 
 void ValidateArm(const Scenario& s) {
   const ArmSpec& a = s.arm;
-  if (!a.model) Fail("robot.model", "is required for an arm (a robot file, e.g. models/fr3/collision.yaml)");
+  if (!a.model) ThrowInputError("robot.model", "is required for an arm (a robot file, e.g. models/fr3/collision.yaml)");
   const int n = a.model->chain.nq();
-  if (a.model->num_primitives() < 1) Fail("robot.model", "has no collision primitives");
+  if (a.model->num_primitives() < 1) ThrowInputError("robot.model", "has no collision primitives");
   Sized(a.qbar, n, "robot.qbar");
   Sized(a.q0, n, "robot.q0");
   Sized(a.kp, n, "robot.kp");
@@ -69,15 +49,15 @@ void ValidateArm(const Scenario& s) {
   const Eigen::VectorXd lo = a.model->chain.PositionLowerLimits(), hi = a.model->chain.PositionUpperLimits();
   for (int i = 0; i < n; ++i) {
     const std::string idx = "[" + std::to_string(i) + "]";
-    if (a.kp[i] < 0) Fail("robot.kp" + idx, "must be >= 0, got " + Str(a.kp[i]));
-    if (a.kd[i] < 0) Fail("robot.kd" + idx, "must be >= 0, got " + Str(a.kd[i]));
-    if (!(a.qdot_max[i] > 0)) Fail("robot.qdot_max" + idx, "must be > 0, got " + Str(a.qdot_max[i]));
-    if (!(a.qddot_max[i] > 0)) Fail("robot.qddot_max" + idx, "must be > 0, got " + Str(a.qddot_max[i]));
+    if (a.kp[i] < 0) ThrowInputError("robot.kp" + idx, "must be >= 0, got " + FormatNumber(a.kp[i]));
+    if (a.kd[i] < 0) ThrowInputError("robot.kd" + idx, "must be >= 0, got " + FormatNumber(a.kd[i]));
+    if (!(a.qdot_max[i] > 0)) ThrowInputError("robot.qdot_max" + idx, "must be > 0, got " + FormatNumber(a.qdot_max[i]));
+    if (!(a.qddot_max[i] > 0)) ThrowInputError("robot.qddot_max" + idx, "must be > 0, got " + FormatNumber(a.qddot_max[i]));
     if (a.q0[i] < lo[i] || a.q0[i] > hi[i]) {
-      Fail("robot.q0" + idx, "must be within the joint limits [" + Str(lo[i]) + ", " + Str(hi[i]) + "], got " + Str(a.q0[i]));
+      ThrowInputError("robot.q0" + idx, "must be within the joint limits [" + FormatNumber(lo[i]) + ", " + FormatNumber(hi[i]) + "], got " + FormatNumber(a.q0[i]));
     }
     if (a.qbar[i] < lo[i] || a.qbar[i] > hi[i]) {
-      Fail("robot.qbar" + idx, "must be within the joint limits [" + Str(lo[i]) + ", " + Str(hi[i]) + "], got " + Str(a.qbar[i]));
+      ThrowInputError("robot.qbar" + idx, "must be within the joint limits [" + FormatNumber(lo[i]) + ", " + FormatNumber(hi[i]) + "], got " + FormatNumber(a.qbar[i]));
     }
   }
   Positive(a.lag, "robot.lag");
@@ -87,14 +67,14 @@ void ValidateArm(const Scenario& s) {
     Sized(a.servo_kd, n, "robot.servo_kd");
   }
   if (s.estimator.type == EstimatorType::kKalman) {
-    Fail("estimator.type", "must be pose_ekf or truth for an arm (kalman estimates positions only), got kalman");
+    ThrowInputError("estimator.type", "must be pose_ekf or truth for an arm (kalman estimates positions only), got kalman");
   }
   if (s.controller.type != ControllerType::kTvcbf && s.controller.type != ControllerType::kNone) {
-    Fail("controller.type", "must be tvcbf or none for an arm, got " + ControllerName(s.controller));
+    ThrowInputError("controller.type", "must be tvcbf or none for an arm, got " + ControllerName(s.controller));
   }
   for (size_t i = 0; i < a.model->shapes.size(); ++i) {
     if (a.model->shapes[i].type() == ShapeType::kPaddedPolygon) {
-      Fail("robot.model", "has a padded polygon as primitives." + std::to_string(i) +
+      ThrowInputError("robot.model", "has a padded polygon as primitives." + std::to_string(i) +
                               ", which has no FCL form for the ground truth; use a polytope");
     }
   }
@@ -140,9 +120,9 @@ void Validate(const Scenario& s) {
   Positive(s.dt, "dt");
   Positive(s.duration, "duration");
   if (s.plant_substeps < 1 || s.plant_substeps > 10000) {
-    Fail("plant_substeps", "must be in [1, 10000], got " + std::to_string(s.plant_substeps));
+    ThrowInputError("plant_substeps", "must be in [1, 10000], got " + std::to_string(s.plant_substeps));
   }
-  if (s.duration / s.dt > 1e7) Fail("duration", "gives more than 1e7 ticks (duration / dt = " + Str(s.duration / s.dt) + ")");
+  if (s.duration / s.dt > 1e7) ThrowInputError("duration", "gives more than 1e7 ticks (duration / dt = " + FormatNumber(s.duration / s.dt) + ")");
   if (s.robot_type == RobotType::kArm) {
     ValidateArm(s);
   } else {
@@ -152,11 +132,11 @@ void Validate(const Scenario& s) {
   for (size_t j = 0; j < s.obstacles.size(); ++j) {
     const std::string w = "obstacles." + std::to_string(j);
     const ObstacleSpec& o = s.obstacles[j];
-    if (o.shapes.empty()) Fail(w + ".primitives", "must list at least one primitive");
-    if (!o.X_OP.empty() && o.X_OP.size() != o.shapes.size()) Fail(w + ".primitives", "poses must be given for every primitive or none");
+    if (o.shapes.empty()) ThrowInputError(w + ".primitives", "must list at least one primitive");
+    if (!o.X_OP.empty() && o.X_OP.size() != o.shapes.size()) ThrowInputError(w + ".primitives", "poses must be given for every primitive or none");
     for (size_t i = 0; i < o.shapes.size(); ++i) {
       if (o.shapes[i].type() == ShapeType::kPaddedPolygon) {
-        Fail(w + ".primitives." + std::to_string(i),
+        ThrowInputError(w + ".primitives." + std::to_string(i),
              "must not be a padded polygon (it has no FCL form for the ground truth); use a polytope");
       }
     }
@@ -169,20 +149,20 @@ void Validate(const Scenario& s) {
   for (size_t i = 0; i < s.sensor.dropouts.size(); ++i) {
     const auto [a, b] = s.sensor.dropouts[i];
     if (!std::isfinite(a) || !std::isfinite(b) || a < 0 || !(a < b)) {
-      Fail("sensor.dropouts." + std::to_string(i), "must be [start, end) with 0 <= start < end, both finite, got [" +
-                                                       Str(a) + ", " + Str(b) + "]");
+      ThrowInputError("sensor.dropouts." + std::to_string(i), "must be [start, end) with 0 <= start < end, both finite, got [" +
+                                                       FormatNumber(a) + ", " + FormatNumber(b) + "]");
     }
   }
   if (!(s.sensor.outlier_probability >= 0 && s.sensor.outlier_probability <= 1)) {
-    Fail("sensor.outlier_probability", "must be in [0, 1], got " + Str(s.sensor.outlier_probability));
+    ThrowInputError("sensor.outlier_probability", "must be in [0, 1], got " + FormatNumber(s.sensor.outlier_probability));
   }
   NonNegative(s.sensor.outlier_sigma, "sensor.outlier_sigma");
   if (s.sensor.delay_ticks < 0 || s.sensor.delay_ticks > 100) {
-    Fail("sensor.delay_ticks", "must be in [0, 100], got " + std::to_string(s.sensor.delay_ticks));
+    ThrowInputError("sensor.delay_ticks", "must be in [0, 100], got " + std::to_string(s.sensor.delay_ticks));
   }
   if (s.estimator.type == EstimatorType::kTruth &&
       (!s.sensor.dropouts.empty() || s.sensor.outlier_probability > 0 || s.sensor.delay_ticks > 0)) {
-    Fail("sensor", "faults (dropouts, outlier_probability, delay_ticks) need an estimator; estimator.type is truth, "
+    ThrowInputError("sensor", "faults (dropouts, outlier_probability, delay_ticks) need an estimator; estimator.type is truth, "
                    "which uses no measurements");
   }
   Positive(s.estimator.process_noise, "estimator.process_noise");
@@ -191,21 +171,21 @@ void Validate(const Scenario& s) {
   Positive(s.estimator.initial_angular_velocity_std, "estimator.initial_angular_velocity_std");
   NonNegative(s.estimator.gate_chi2, "estimator.gate_chi2");
   if (s.estimator.predict_steps < 0 || s.estimator.predict_steps > 100) {
-    Fail("estimator.predict_steps", "must be in [0, 100], got " + std::to_string(s.estimator.predict_steps));
+    ThrowInputError("estimator.predict_steps", "must be in [0, 100], got " + std::to_string(s.estimator.predict_steps));
   }
   Validate(s.controller.params, "controller");
   Positive(s.controller.relaxation_weight, "controller.relaxation_weight");
 }
 
 void ValidatePlanar(const Scenario& s) {
-  if (s.plant != PlantType::kKinematic) Fail("plant", "must be kinematic for a planar robot (mujoco needs an arm)");
+  if (s.plant != PlantType::kKinematic) ThrowInputError("plant", "must be kinematic for a planar robot (mujoco needs an arm)");
   if (s.estimator.type == EstimatorType::kPoseEkf) {
-    Fail("estimator.type", "pose_ekf is for arms; a planar robot uses kalman or truth");
+    ThrowInputError("estimator.type", "pose_ekf is for arms; a planar robot uses kalman or truth");
   }
   // Robot.
-  if (s.robot.shapes.empty()) Fail("robot.primitives", "must list at least one primitive");
+  if (s.robot.shapes.empty()) ThrowInputError("robot.primitives", "must list at least one primitive");
   if (!s.robot.offsets.empty() && s.robot.offsets.size() != s.robot.shapes.size()) {
-    Fail("robot.primitives", "offsets must be given for every primitive or none");
+    ThrowInputError("robot.primitives", "offsets must be given for every primitive or none");
   }
   for (size_t i = 0; i < s.robot.offsets.size(); ++i) {
     Finite(s.robot.offsets[i], "robot.primitives." + std::to_string(i) + ".offset");
@@ -216,8 +196,8 @@ void ValidatePlanar(const Scenario& s) {
     const double lo = s.robot.u_min[a], hi = s.robot.u_max[a];
     if (std::isnan(lo) || std::isnan(hi) || lo > hi || lo == std::numeric_limits<double>::infinity() ||
         hi == -std::numeric_limits<double>::infinity()) {
-      Fail("robot.u_min" + idx, "must satisfy u_min <= u_max (finite or outward infinite), got u_min = " + Str(lo) +
-                                    ", u_max = " + Str(hi));
+      ThrowInputError("robot.u_min" + idx, "must satisfy u_min <= u_max (finite or outward infinite), got u_min = " + FormatNumber(lo) +
+                                    ", u_max = " + FormatNumber(hi));
     }
   }
   // Reference.
@@ -230,30 +210,30 @@ void ValidatePlanar(const Scenario& s) {
   }
   for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
     if (s.robot.shapes[i].type() == ShapeType::kPaddedPolygon) {
-      Fail("robot.primitives." + std::to_string(i),
+      ThrowInputError("robot.primitives." + std::to_string(i),
            "must not be a padded polygon (it has no FCL form for the ground truth); use a polytope");
     }
   }
   if (s.controller.type == ControllerType::kCircularCbf) {
     if (s.controller.circles.size() != s.obstacles.size()) {
-      Fail("controller.circles", "must give one circle cover per obstacle (" + std::to_string(s.obstacles.size()) +
+      ThrowInputError("controller.circles", "must give one circle cover per obstacle (" + std::to_string(s.obstacles.size()) +
                                      "), got " + std::to_string(s.controller.circles.size()));
     }
     for (size_t j = 0; j < s.controller.circles.size(); ++j) {
       Positive(s.controller.circles[j].radius, "controller.circles." + std::to_string(j) + ".radius");
       if (s.controller.circles[j].centres.empty()) {
-        Fail("controller.circles." + std::to_string(j) + ".centres", "must list at least one centre");
+        ThrowInputError("controller.circles." + std::to_string(j) + ".centres", "must list at least one centre");
       }
     }
     if (s.robot.shapes.size() != 1 || s.robot.shapes[0].type() != ShapeType::kSphere) {
-      Fail("controller.type", "circular_cbf needs a robot made of one sphere");
+      ThrowInputError("controller.type", "circular_cbf needs a robot made of one sphere");
     }
   }
   if (s.controller.type == ControllerType::kMpc) {
     baselines::Validate(s.controller.mpc, "controller.mpc");
-    if (s.reference.type != ReferenceType::kGoal) Fail("controller.type", "mpc needs a reference with a goal");
+    if (s.reference.type != ReferenceType::kGoal) ThrowInputError("controller.type", "mpc needs a reference with a goal");
     if (s.robot.shapes.size() != 1 || s.robot.shapes[0].type() != ShapeType::kSphere) {
-      Fail("controller.type", "mpc needs a robot made of one sphere");
+      ThrowInputError("controller.type", "mpc needs a robot made of one sphere");
     }
   }
 }

@@ -24,7 +24,7 @@ TEST(FormatNumber, ShortestRoundTrip) {
     EXPECT_EQ(std::stod(FormatNumber(v)), v) << FormatNumber(v);
   }
   EXPECT_EQ(FormatVector(Eigen::Vector3d(1, 0.5, -2)), "[1,0.5,-2]");
-  EXPECT_EQ(FormatMatrix(Eigen::Matrix2d::Identity()), "[[1,0],[0,1]]");
+  EXPECT_EQ(FormatMatrix(-Eigen::Matrix2d::Identity()), "[[-1, 0], [0, -1]]");
 }
 
 TEST(ThrowUnless, ThrowsAnInputErrorNamingTheField) {

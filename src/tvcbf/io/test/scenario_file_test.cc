@@ -3,12 +3,17 @@
 #include "tvcbf/io/scenario_file.h"
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
+#include "tvcbf/barrier/barrier.h"
+#include "tvcbf/baselines/mpc.h"
+#include "tvcbf/estimation/cv_kalman.h"
 #include "tvcbf/io/shape_json.h"
+#include "tvcbf/qp/dense_qp.h"
 #include "tvcbf/sim/motion.h"
 
 namespace tvcbf::io {
@@ -253,6 +258,54 @@ TEST(ScenarioFile, EveryShippedScenarioLoads) {
     ++n;
   }
   EXPECT_GE(n, 12);
+}
+
+
+// One way to check inputs: every module rejects a bad value with an error
+// derived from InputError, and prints the same value the same way.
+TEST(InputErrors, OneBaseClassAndOneNumberFormatAcrossModules) {
+  const std::vector<std::pair<std::string, std::function<void()>>> cases = {
+      {"geometry", [] { Shape::Sphere(-0.1); }},
+      {"barrier", [] {
+         BarrierParams p;
+         p.gamma = -0.1;
+         Validate(p, "controller");
+       }},
+      {"estimation", [] {
+         CvKalmanSettings k;
+         k.initial_velocity_std = -0.1;
+         CvKalmanFilter f(k);
+       }},
+      {"qp", [] {
+         QpSettings q;
+         q.tolerance = -0.1;
+         DenseQp qp(2, 0, q);
+       }},
+      {"baselines", [] {
+         baselines::MpcSettings m;
+         m.d_risk = -0.1;
+         baselines::Validate(m);
+       }},
+      {"sim", [] {
+         sim::Scenario sc = Parse(kMinimal);
+         sc.dt = -0.1;
+         sim::Validate(sc);
+       }},
+      {"io (shape JSON)", [] { ParseShape(nlohmann::json{{"type", "sphere"}, {"radius", -0.1}}, "s"); }},
+      {"io (scenario file)", [] { Parse(kMinimal, {"robot.primitives.0.radius=-0.1"}); }},
+  };
+  for (const auto& [module, f] : cases) {
+    try {
+      f();
+      ADD_FAILURE() << module << ": no error";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("got -0.1"), std::string::npos) << module << ": " << what;
+      EXPECT_EQ(what.find("0.10000000000000001"), std::string::npos) << module << ": " << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << module << ": not an InputError: " << e.what();
+    }
+  }
 }
 
 }  // namespace
