@@ -3,6 +3,7 @@
 // plus the counter's self-check, which every test binary that includes this
 // header runs (so a zero count elsewhere cannot come from a broken counter).
 
+#include <cmath>
 #include <cstdlib>
 #include <vector>
 
@@ -33,4 +34,22 @@ TEST(AllocationCounter, CountsHeapAllocations) {
   std::free(raw);
   EXPECT_EQ(g_allocations.load(), 1);
 #endif
+}
+
+// The per-tick allocation check of a stateful object (an estimator): with
+// counting on, track(i, sum) runs track i of three (adding its results to the
+// checksum sum) and filter.Reset() follows each. Expects no heap allocation
+// and a finite checksum (so the work is neither optimised away nor NaN).
+template <class Filter, class Track>
+void ExpectNoHeapAllocationOverTracks(Filter& filter, Track track) {
+  double sum = 0;
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 3; ++i) {
+    track(i, sum);
+    filter.Reset();
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }

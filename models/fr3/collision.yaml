@@ -1,6 +1,6 @@
 # Collision model of the Franka Research 3 for tvcbf: the primitives the
 # paper's authors attached to the FR3 (facts.md section 3). Loaded by
-# tools/tvcbf/robot_file.h (LoadRobotFile); schema:
+# src/tvcbf/io/robot_file.h (LoadRobotFile); schema:
 #
 #   urdf:       the robot description, relative to this file
 #   base_link:  first link of the chain (its frame is placed at base_pose)

@@ -49,32 +49,19 @@ Eigen::Vector4d ToVec4(py::handle obj, const std::string& field);
 Vector6d ToVec6(py::handle obj, const std::string& field);
 Eigen::Matrix3d ToMat3(py::handle obj, const std::string& field);
 
-/// Conversion by target type (used by EigenProperty).
+/// Conversion by target type (used by EigenProperty): fixed sizes are
+/// checked, dynamic ones take any size.
 template <class M>
-M FromPython(py::handle obj, const std::string& field);
-template <>
-inline Eigen::Vector3d FromPython<Eigen::Vector3d>(py::handle obj, const std::string& field) {
-  return ToVec3(obj, field);
-}
-template <>
-inline Eigen::Vector4d FromPython<Eigen::Vector4d>(py::handle obj, const std::string& field) {
-  return ToVec4(obj, field);
-}
-template <>
-inline Vector6d FromPython<Vector6d>(py::handle obj, const std::string& field) {
-  return ToVec6(obj, field);
-}
-template <>
-inline Eigen::Matrix3d FromPython<Eigen::Matrix3d>(py::handle obj, const std::string& field) {
-  return ToMat3(obj, field);
-}
-template <>
-inline Eigen::VectorXd FromPython<Eigen::VectorXd>(py::handle obj, const std::string& field) {
-  return ToVector(obj, field);
-}
-template <>
-inline Eigen::MatrixXd FromPython<Eigen::MatrixXd>(py::handle obj, const std::string& field) {
-  return ToMatrix(obj, field);
+M FromPython(py::handle obj, const std::string& field) {
+  if constexpr (M::ColsAtCompileTime == 1 && M::RowsAtCompileTime == Eigen::Dynamic) {
+    return ToVector(obj, field);
+  } else if constexpr (M::ColsAtCompileTime == 1) {
+    return ToVector(obj, field, M::RowsAtCompileTime);
+  } else if constexpr (M::RowsAtCompileTime == Eigen::Dynamic) {
+    return ToMatrix(obj, field);
+  } else {
+    return ToMatrix(obj, field, M::RowsAtCompileTime, M::ColsAtCompileTime);
+  }
 }
 
 /// A read-write attribute for an Eigen member: the getter returns a copy (a
@@ -121,6 +108,14 @@ E ParseEnum(const std::string& value, const std::string& field) {
   for (size_t i = 0; i < names.size(); ++i) names[i] = table[i].name;
   throw InputError(field + " must be one of " + QuotedChoices(names.data(), names.size()) + ", got \"" +
                               value + "\"");
+}
+
+/// A read-write string attribute for an enum member, named by the core's table.
+template <class C, class E, class... Options>
+void EnumProperty(py::class_<C, Options...>& cls, const char* name, E C::*member, const char* doc) {
+  cls.def_property(
+      name, [member](const C& c) { return std::string(tvcbf::EnumName(c.*member)); },
+      [member, name](C& c, const std::string& v) { c.*member = ParseEnum<E>(v, name); }, doc);
 }
 
 template <class E, size_t N>

@@ -147,18 +147,9 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
            "PairOptions(params=BarrierParams(), dhdt='analytic', danger='paper', inflation='right_hand_side', "
            "exact_iterations=8, scaling=ScalingSettings()).");
   opts.def_readwrite("params", &PairOptions::params, "BarrierParams.");
-  opts.def_property(
-      "dhdt", [](const PairOptions& o) { return std::string(tvcbf::EnumName(o.dhdt)); },
-      [](PairOptions& o, const std::string& v) { o.dhdt = ParseEnum<DhDtMode>(v, "dhdt"); },
-      "\"analytic\" (grad_B . twist), \"finite_difference\" (over pose_next) or \"static\" (0).");
-  opts.def_property(
-      "danger", [](const PairOptions& o) { return std::string(tvcbf::EnumName(o.danger)); },
-      [](PairOptions& o, const std::string& v) { o.danger = ParseEnum<DangerMode>(v, "danger"); },
-      "\"paper\" (eq:p_danger) or \"exact\" (iterative worst case over the k-ellipsoid).");
-  opts.def_property(
-      "inflation", [](const PairOptions& o) { return std::string(tvcbf::EnumName(o.inflation)); },
-      [](PairOptions& o, const std::string& v) { o.inflation = ParseEnum<InflationMode>(v, "inflation"); },
-      "\"right_hand_side\" (s_a only in -gamma h, the paper's wording) or \"whole_constraint\".");
+  EnumProperty(opts, "dhdt", &PairOptions::dhdt, "\"analytic\" (grad_B . twist), \"finite_difference\" (over pose_next) or \"static\" (0).");
+  EnumProperty(opts, "danger", &PairOptions::danger, "\"paper\" (eq:p_danger) or \"exact\" (iterative worst case over the k-ellipsoid).");
+  EnumProperty(opts, "inflation", &PairOptions::inflation, "\"right_hand_side\" (s_a only in -gamma h, the paper's wording) or \"whole_constraint\".");
   opts.def_readwrite("exact_iterations", &PairOptions::exact_iterations, "danger='exact': refinement iterations.");
   opts.def_readwrite("scaling", &PairOptions::scaling, "ScalingSettings of the alpha* solves.");
   Copyable(opts);
@@ -271,18 +262,9 @@ which raises ValueError naming the field ("safety_filter.u_min[0] ...").
   EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
   EigenProperty(cfg, "u_max", &SafetyFilterConfig::u_max, "u_max", "Upper input bounds (num_inputs,).");
   EigenProperty(cfg, "weights", &SafetyFilterConfig::weights, "weights", "Diagonal of W (> 0); empty: all ones.");
-  cfg.def_property(
-      "dhdt", [](const SafetyFilterConfig& c) { return std::string(tvcbf::EnumName(c.dhdt)); },
-      [](SafetyFilterConfig& c, const std::string& v) { c.dhdt = ParseEnum<DhDtMode>(v, "dhdt"); },
-      "\"analytic\", \"finite_difference\" or \"static\".");
-  cfg.def_property(
-      "danger", [](const SafetyFilterConfig& c) { return std::string(tvcbf::EnumName(c.danger)); },
-      [](SafetyFilterConfig& c, const std::string& v) { c.danger = ParseEnum<DangerMode>(v, "danger"); },
-      "\"paper\" or \"exact\".");
-  cfg.def_property(
-      "inflation", [](const SafetyFilterConfig& c) { return std::string(tvcbf::EnumName(c.inflation)); },
-      [](SafetyFilterConfig& c, const std::string& v) { c.inflation = ParseEnum<InflationMode>(v, "inflation"); },
-      "\"right_hand_side\" or \"whole_constraint\".");
+  EnumProperty(cfg, "dhdt", &SafetyFilterConfig::dhdt, "\"analytic\", \"finite_difference\" or \"static\".");
+  EnumProperty(cfg, "danger", &SafetyFilterConfig::danger, "\"paper\" or \"exact\".");
+  EnumProperty(cfg, "inflation", &SafetyFilterConfig::inflation, "\"right_hand_side\" or \"whole_constraint\".");
   cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
   cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");
   cfg.def_readwrite("qp", &SafetyFilterConfig::qp, "QpSettings.");

@@ -42,9 +42,6 @@ struct PyRunResult {
   }
 };
 
-std::string RobotTypeName(sim::RobotType t) { return t == sim::RobotType::kArm ? "arm" : "planar"; }
-std::string PlantName(sim::PlantType t) { return t == sim::PlantType::kMujoco ? "mujoco" : "kinematic"; }
-
 }  // namespace
 
 void BindScenario(py::module_& m) {
@@ -53,22 +50,21 @@ A validated scenario (docs/scenarios.md), as loaded by load_scenario. Read-only;
 change it with overrides (load_scenario(file, ["controller.k=2"])).
 )doc");
   sc.def_readonly("file", &PyScenario::file, "The scenario file.");
+  // Plain fields of the scenario, read-only.
+  const auto field = [&sc](const char* name, auto member, const char* doc) {
+    sc.def_property_readonly(name, [member](const PyScenario& s) { return s.scenario.*member; }, doc);
+  };
+  field("name", &sim::Scenario::name, "name.");
+  field("description", &sim::Scenario::description, "description.");
+  field("dt", &sim::Scenario::dt, "Control period (s).");
+  field("duration", &sim::Scenario::duration, "Duration (s).");
+  field("plant_substeps", &sim::Scenario::plant_substeps, "Plant steps per period.");
+  field("seed", &sim::Scenario::seed, "Seed of the sensor noise.");
   sc.def_property_readonly(
-      "name", [](const PyScenario& s) { return s.scenario.name; }, "name.");
+      "robot_type", [](const PyScenario& s) { return std::string(tvcbf::EnumName(s.scenario.robot_type)); },
+      "\"planar\" or \"arm\".");
   sc.def_property_readonly(
-      "description", [](const PyScenario& s) { return s.scenario.description; }, "description.");
-  sc.def_property_readonly(
-      "dt", [](const PyScenario& s) { return s.scenario.dt; }, "Control period (s).");
-  sc.def_property_readonly(
-      "duration", [](const PyScenario& s) { return s.scenario.duration; }, "Duration (s).");
-  sc.def_property_readonly(
-      "plant_substeps", [](const PyScenario& s) { return s.scenario.plant_substeps; }, "Plant steps per period.");
-  sc.def_property_readonly(
-      "seed", [](const PyScenario& s) { return s.scenario.seed; }, "Seed of the sensor noise.");
-  sc.def_property_readonly(
-      "robot_type", [](const PyScenario& s) { return RobotTypeName(s.scenario.robot_type); }, "\"planar\" or \"arm\".");
-  sc.def_property_readonly(
-      "plant", [](const PyScenario& s) { return PlantName(s.scenario.plant); }, "\"kinematic\" or \"mujoco\".");
+      "plant", [](const PyScenario& s) { return std::string(tvcbf::EnumName(s.scenario.plant)); }, "\"kinematic\" or \"mujoco\".");
   sc.def_property_readonly(
       "controller", [](const PyScenario& s) { return sim::ControllerName(s.scenario.controller); },
       "\"tvcbf\", \"static_cbf\", \"circular_cbf\", \"mpc\" or \"none\".");

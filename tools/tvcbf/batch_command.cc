@@ -12,24 +12,11 @@
 #include "tvcbf/batch_runner.h"
 
 namespace tvcbf::tool {
-namespace {
-
-// Strict unsigned decimal: digits only, no sign, no spaces, no overflow.
-std::optional<std::uint64_t> ParseU64(std::string_view s) {
-  if (s.empty() || s.front() < '0' || s.front() > '9') return std::nullopt;
-  std::uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return v;
-}
-
-}  // namespace
-
 bool ParseShard(const std::string& text, std::uint64_t* index, std::uint64_t* count) {
   const size_t slash = text.find('/');
   if (slash == std::string::npos) return false;
-  const auto i = ParseU64(std::string_view(text).substr(0, slash));
-  const auto n = ParseU64(std::string_view(text).substr(slash + 1));
+  const auto i = ParseUnsigned(std::string_view(text).substr(0, slash));
+  const auto n = ParseUnsigned(std::string_view(text).substr(slash + 1));
   if (!i || !n || *n == 0 || *i >= *n) return false;
   *index = *i;
   *count = *n;
@@ -114,16 +101,16 @@ Command AddBatchCommand(CLI::App& app) {
                    if (o.file.empty()) return fail("FILE is required (the scenario file)");
                    if (seeds->count() == 0) return fail("--seeds is required");
                    if (out->count() == 0) return fail("--out is required");
-                   const auto n = ParseU64(st->seeds);
+                   const auto n = ParseUnsigned(st->seeds);
                    if (!n || *n == 0) return fail("--seeds must be an integer >= 1, got " + st->seeds);
                    o.seeds = *n;
                    if (first->count() > 0) {
-                     const auto s = ParseU64(st->first_seed);
+                     const auto s = ParseUnsigned(st->first_seed);
                      if (!s) return fail("--first-seed must be an integer in [0, 2^64 - 1], got " + st->first_seed);
                      o.first_seed = *s;
                    }
                    if (threads->count() > 0) {
-                     const auto t = ParseU64(st->threads);
+                     const auto t = ParseUnsigned(st->threads);
                      if (!t || *t == 0 || *t > kMaxThreads) {
                        return fail("--threads must be an integer in [1, " + std::to_string(kMaxThreads) + "], got " +
                                    st->threads);

@@ -22,17 +22,6 @@ namespace {
 
 using nlohmann::ordered_json;
 
-// A seed on the command line: decimal digits only, within 2^64 - 1 (a sign,
-// spaces, a fraction or an out-of-range value are rejected, never wrapped or
-// clamped).
-std::optional<std::uint64_t> ParseSeed(std::string_view s) {
-  if (s.empty() || s.front() < '0' || s.front() > '9') return std::nullopt;
-  std::uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return v;
-}
-
 }  // namespace
 
 int RunRunCommand(const RunOptions& o) {
@@ -93,7 +82,7 @@ Command AddRunCommand(CLI::App& app) {
   sub->add_flag("--viewer", *viewer, "Also write DIR/replay.html, the 3D replay page (as `tvcbf view DIR`)");
   return Command{sub, [opts, seed, seed_opt, viewer] {
                    if (seed_opt->count() > 0) {
-                     const auto s = ParseSeed(*seed);
+                     const auto s = ParseUnsigned(*seed);
                      if (!s) {
                        std::cerr << "tvcbf run: --seed must be an integer in [0, 2^64 - 1], got " << *seed
                                  << "\nRun 'tvcbf run --help' for more information.\n";

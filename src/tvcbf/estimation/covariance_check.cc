@@ -39,4 +39,14 @@ Eigen::Matrix3d ValidateCovariance(std::string_view prefix, std::string_view fie
   return S;
 }
 
+void ValidateStd(std::string_view prefix, std::string_view field, double v) {
+  TVCBF_THROW_UNLESS(std::isfinite(v) && v > 0, std::string(prefix) + "." + std::string(field),
+                     "must be finite and > 0, got " + FormatNumber(v));
+}
+
+void ValidateGate(std::string_view prefix, double gate_chi2) {
+  TVCBF_THROW_UNLESS(gate_chi2 > 0, std::string(prefix) + ".gate_chi2",
+                     "must be > 0 (or +inf to disable gating), got " + FormatNumber(gate_chi2));
+}
+
 }  // namespace tvcbf::internal

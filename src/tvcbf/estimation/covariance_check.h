@@ -14,4 +14,10 @@ namespace tvcbf::internal {
 Eigen::Matrix3d ValidateCovariance(std::string_view prefix, std::string_view field, const Eigen::Matrix3d& M,
                                    bool definite);
 
+/// A standard deviation: finite and > 0, or InputError "<prefix>.<field> must be finite and > 0, got v".
+void ValidateStd(std::string_view prefix, std::string_view field, double v);
+
+/// A Mahalanobis gate: > 0 (+inf disables gating), or InputError "<prefix>.gate_chi2 ...".
+void ValidateGate(std::string_view prefix, double gate_chi2);
+
 }  // namespace tvcbf::internal

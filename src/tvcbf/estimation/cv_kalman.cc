@@ -58,12 +58,8 @@ CvKalmanFilter::CvKalmanFilter(const CvKalmanSettings& settings) : settings_(set
       ValidateSymmetric("measurement_covariance", settings.measurement_covariance, /*definite=*/true);
   settings_.process_noise_density =
       ValidateSymmetric("process_noise_density", settings.process_noise_density, /*definite=*/false);
-  if (!std::isfinite(settings.initial_velocity_std) || !(settings.initial_velocity_std > 0)) {
-    ThrowInputError("cv_kalman.initial_velocity_std", "must be finite and > 0, got " + FormatNumber(settings.initial_velocity_std));
-  }
-  if (!(settings.gate_chi2 > 0)) {
-    ThrowInputError("cv_kalman.gate_chi2", "must be > 0 (or +inf to disable gating), got " + FormatNumber(settings.gate_chi2));
-  }
+  internal::ValidateStd("cv_kalman", "initial_velocity_std", settings.initial_velocity_std);
+  internal::ValidateGate("cv_kalman", settings.gate_chi2);
 }
 
 void CvKalmanFilter::Reset() {

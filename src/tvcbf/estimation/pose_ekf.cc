@@ -23,10 +23,6 @@ Eigen::Matrix3d ValidateSymmetric(std::string_view field, const Eigen::Matrix3d&
   return internal::ValidateCovariance("pose_ekf", field, M, definite);
 }
 
-void ValidateStd(std::string_view field, double v) {
-  if (!std::isfinite(v) || !(v > 0)) ThrowInputError("pose_ekf." + std::string(field), "must be finite and > 0, got " + FormatNumber(v));
-}
-
 // ------------------------------------------------------------ SO(3) helpers
 Eigen::Matrix3d Hat(const Eigen::Vector3d& v) {
   Eigen::Matrix3d K;
@@ -241,11 +237,9 @@ PoseEkf::PoseEkf(const PoseEkfSettings& settings) : settings_(settings) {
       ValidateSymmetric("acceleration_noise_density", settings.acceleration_noise_density, /*definite=*/false);
   settings_.angular_acceleration_noise_density = ValidateSymmetric(
       "angular_acceleration_noise_density", settings.angular_acceleration_noise_density, /*definite=*/false);
-  ValidateStd("initial_velocity_std", settings.initial_velocity_std);
-  ValidateStd("initial_angular_velocity_std", settings.initial_angular_velocity_std);
-  if (!(settings.gate_chi2 > 0)) {
-    ThrowInputError("pose_ekf.gate_chi2", "must be > 0 (or +inf to disable gating), got " + FormatNumber(settings.gate_chi2));
-  }
+  internal::ValidateStd("pose_ekf", "initial_velocity_std", settings.initial_velocity_std);
+  internal::ValidateStd("pose_ekf", "initial_angular_velocity_std", settings.initial_angular_velocity_std);
+  internal::ValidateGate("pose_ekf", settings.gate_chi2);
 }
 
 void PoseEkf::Reset() {

@@ -1,7 +1,7 @@
 #pragma once
 // Rigid poses and the small-rotation conventions used throughout tvcbf.
 //
-// Conventions (DEVELOPERS.md):
+// Conventions (docs/architecture.md):
 //  * positions in metres, world frame W;
 //  * quaternions as [w, x, y, z];
 //  * a pose derivative is a 6-vector [d/dp (3), d/dtheta (3)] where theta is a

@@ -85,9 +85,7 @@ RobotModel ParseRobotFile(const json& doc, const std::string& file) {
     return robot;
   } catch (const RobotFileError&) {
     throw;
-  } catch (const JsonInputError& e) {
-    throw RobotFileError(file + ": " + e.what());
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument& e) {  // JsonInputError and the library's InputError
     throw RobotFileError(file + ": " + e.what());
   }
 }

@@ -108,12 +108,18 @@ ordered_json ShapeParams(const Shape& sh) {
   return p;
 }
 
-ordered_json ArmGeometry(const sim::Scenario& s, const sim::RunLog& log) {
+// geometry.json without the obstacles, pairs and h_ctrl (which Finish adds).
+ordered_json Header(const sim::Scenario& s, ordered_json goal) {
   ordered_json g;
   g["scenario"] = s.name;
   g["controller"] = sim::ControllerName(s.controller);
   g["dt"] = s.dt;
-  g["goal"] = nullptr;
+  g["goal"] = std::move(goal);
+  return g;
+}
+
+// The robot's primitives of an arm: parameters, name and link.
+ordered_json ArmRobot(const sim::Scenario& s) {
   ordered_json robot;
   robot["type"] = "arm";
   robot["model"] = s.arm.model_file;
@@ -125,38 +131,11 @@ ordered_json ArmGeometry(const sim::Scenario& s, const sim::RunLog& log) {
     p["link"] = m.chain.frame(m.attachments[i].frame).name;
     robot["primitives"].push_back(p);
   }
-  g["robot"] = robot;
-  g["obstacles"] = ordered_json::array();
-  for (const sim::ObstacleSpec& o : s.obstacles) {
-    ordered_json prims = ordered_json::array();
-    for (size_t l = 0; l < o.shapes.size(); ++l) {
-      const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
-      ordered_json p = ShapeParams(o.shapes[l]);
-      const Eigen::Quaterniond q(X.rotation());
-      p["position"] = Vec(X.translation());
-      p["quaternion"] = ordered_json::array({q.w(), q.x(), q.y(), q.z()});
-      prims.push_back(p);
-    }
-    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
-  }
-  g["pairs"] = sim::PairNames(s);
-  ordered_json hc = ordered_json::array();
-  for (const auto& c : log.columns) {
-    if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));
-  }
-  g["h_ctrl"] = hc;
-  return g;
+  return robot;
 }
 
-}  // namespace
-
-ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
-  if (s.robot_type == sim::RobotType::kArm) return ArmGeometry(s, log);
-  ordered_json g;
-  g["scenario"] = s.name;
-  g["controller"] = sim::ControllerName(s.controller);
-  g["dt"] = s.dt;
-  g["goal"] = s.reference.type == sim::ReferenceType::kGoal ? Vec(s.reference.goal) : ordered_json(nullptr);
+// The planar robot's primitives as outlines.
+ordered_json PlanarRobot(const sim::Scenario& s) {
   ordered_json robot;
   robot["type"] = "planar";
   robot["start"] = Vec(s.robot.start);
@@ -166,13 +145,31 @@ ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
     robot["primitives"].push_back({{"type", std::string(s.robot.shapes[i].type_name())},
                                    {"outline_xy", Outline(s.robot.shapes[i], off, Eigen::Matrix3d::Identity())}});
   }
-  g["robot"] = robot;
+  return robot;
+}
+
+}  // namespace
+
+ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
+  const bool arm = s.robot_type == sim::RobotType::kArm;
+  ordered_json g = Header(s, !arm && s.reference.type == sim::ReferenceType::kGoal ? Vec(s.reference.goal)
+                                                                                    : ordered_json(nullptr));
+  g["robot"] = arm ? ArmRobot(s) : PlanarRobot(s);
   g["obstacles"] = ordered_json::array();
   for (const sim::ObstacleSpec& o : s.obstacles) {
     ordered_json prims = ordered_json::array();
     for (size_t l = 0; l < o.shapes.size(); ++l) {
       const Pose X = o.X_OP.empty() ? Pose() : o.X_OP[l];
-      prims.push_back({{"type", std::string(o.shapes[l].type_name())}, {"outline_xy", Outline(o.shapes[l], X.translation(), X.rotation())}});
+      if (arm) {  // parameters and pose, for the 3D replay
+        ordered_json p = ShapeParams(o.shapes[l]);
+        const Eigen::Quaterniond q(X.rotation());
+        p["position"] = Vec(X.translation());
+        p["quaternion"] = ordered_json::array({q.w(), q.x(), q.y(), q.z()});
+        prims.push_back(p);
+      } else {  // outlines, for the planar plots
+        prims.push_back({{"type", std::string(o.shapes[l].type_name())},
+                         {"outline_xy", Outline(o.shapes[l], X.translation(), X.rotation())}});
+      }
     }
     g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
   }

@@ -374,9 +374,7 @@ sim::Scenario LoadScenario(const std::string& file, const std::vector<std::strin
     return s;
   } catch (const ScenarioError&) {
     throw;
-  } catch (const JsonInputError& e) {
-    throw ScenarioError(file + ": " + e.what());
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument& e) {  // JsonInputError and the library's InputError
     throw ScenarioError(file + ": " + e.what());
   }
 }

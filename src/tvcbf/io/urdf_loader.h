@@ -1,6 +1,6 @@
 #pragma once
 // URDF -> ChainModel (urdfdom). The only part of tvcbf that touches urdfdom;
-// it lives in the tvcbf_robot library, not in the core.
+// it lives in the io module (tvcbf::io), not in the core.
 //
 // The chain is the URDF path from base_link to tip_link: every joint on it
 // becomes a frame named after its child link (revolute and prismatic joints

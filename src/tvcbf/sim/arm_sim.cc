@@ -299,12 +299,7 @@ class ArmHarness final : public internal::RobotHarness {
           last_meas_[j] = z.p;  // logged, not used
           continue;
         }
-        ++counts_.taken;
-        if (faults_.Dropped(z.t)) {
-          ++counts_.dropped;
-          continue;
-        }
-        if (faults_.any_outliers() && outlier.squaredNorm() > 0) ++counts_.outliers;
+        if (!faults_.Admit(z.t, outlier, &counts_)) continue;
         z.p += outlier;
         in_flight_.Push(faults_.DeliveryTime(z.t), z);
       }

@@ -275,12 +275,7 @@ class PlanarHarness final : public internal::RobotHarness {
         meas_[j] = robot_frame ? Eigen::Vector3d(z + p_) : z;
         continue;
       }
-      ++counts_.taken;
-      if (faults_.Dropped(t)) {
-        ++counts_.dropped;
-        continue;
-      }
-      if (faults_.any_outliers() && outlier.squaredNorm() > 0) ++counts_.outliers;
+      if (!faults_.Admit(t, outlier, &counts_)) continue;
       const Eigen::Vector3d zf = z + outlier;
       in_flight_.Push(faults_.DeliveryTime(t), InFlight{j, t, zf, robot_frame ? Eigen::Vector3d(zf + p_) : zf});
     }

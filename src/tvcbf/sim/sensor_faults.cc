@@ -33,6 +33,16 @@ bool SensorFaults::Dropped(double t) const {
   return false;
 }
 
+bool SensorFaults::Admit(double t, const Eigen::Vector3d& outlier, MeasurementCounts* counts) const {
+  ++counts->taken;
+  if (Dropped(t)) {
+    ++counts->dropped;
+    return false;
+  }
+  if (any_outliers() && outlier.squaredNorm() > 0) ++counts->outliers;
+  return true;
+}
+
 Eigen::Vector3d SensorFaults::Outlier(bool planar) {
   if (spec_.outlier_probability <= 0) return Eigen::Vector3d::Zero();
   const double u = uniform_(rng_);

@@ -44,6 +44,9 @@ class SensorFaults {
   /// The outlier displacement for the next measurement (zero for a normal
   /// one); planar: in the x-y plane. Always consumes the same number of draws.
   Eigen::Vector3d Outlier(bool planar);
+  /// Books a measurement taken at t with the outlier displacement drawn for
+  /// it (Outlier) in `counts` (taken, dropped, outliers); false if it is lost.
+  bool Admit(double t, const Eigen::Vector3d& outlier, MeasurementCounts* counts) const;
   /// Delivery time of a measurement taken at t.
   double DeliveryTime(double t) const { return t + delay_; }
   bool any_outliers() const { return spec_.outlier_probability > 0; }

@@ -10,8 +10,9 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import unittest
+
+from cli_test_support import TempDirTestCase
 
 TOOL = None
 SRC = None
@@ -38,13 +39,7 @@ def scenario(name):
     return os.path.join(SRC, "scenarios", name + ".yaml")
 
 
-class RunCommand(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-
-    def out(self, name):
-        return os.path.join(self.tmp.name, name)
+class RunCommand(TempDirTestCase):
 
     def test_outputs_and_summary_contract(self):
         d = self.out("circles")

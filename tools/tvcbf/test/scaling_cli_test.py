@@ -67,6 +67,17 @@ def unit_cube_polytope(position, half=1.0):
     }
 
 
+def padded_square(position, radius=0.5):
+    """The square |x|, |y| <= 1 of the body xy plane, padded by radius."""
+    return {
+        "type": "padded_polygon",
+        "C": [[1, 0], [-1, 0], [0, 1], [0, -1]],
+        "d": [1, 1, 1, 1],
+        "radius": radius,
+        "position": list(position),
+    }
+
+
 # One shape of every type at the origin, with the closed-form alpha against a
 # unit sphere centred at `probe` (all on symmetry axes, where the Minkowski
 # sum's radial extent is the sum of the two extents along the axis).
@@ -88,28 +99,9 @@ EVERY_TYPE = [
     ({"type": "box", "size": [2.0, 4.0, 6.0], "position": [0, 0, 0]}, [5, 0, 0], 5 / 2),
     ({"type": "box", "size": [2.0, 4.0, 6.0], "position": [0, 0, 0]}, [0, 8, 0], 8 / 3),
     (unit_cube_polytope([0, 0, 0]), [5, 0, 0], 5 / 2),
-    (
-        {
-            "type": "padded_polygon",
-            "C": [[1, 0], [-1, 0], [0, 1], [0, -1]],
-            "d": [1, 1, 1, 1],
-            "radius": 0.5,
-            "position": [0, 0, 0],
-        },
-        [5, 0, 0],
-        5 / 2.5,
-    ),
-    (
-        {
-            "type": "padded_polygon",
-            "C": [[1, 0], [-1, 0], [0, 1], [0, -1]],
-            "d": [1, 1, 1, 1],
-            "radius": 0.5,
-            "position": [0, 0, 0],
-        },
-        [0, 0, 3],
-        3 / 1.5,
-    ),
+    # padded square, half size 1 in body x and y, radius 0.5
+    (padded_square([0, 0, 0]), [5, 0, 0], 5 / 2.5),
+    (padded_square([0, 0, 0]), [0, 0, 3], 3 / 1.5),
 ]
 
 

@@ -22,6 +22,8 @@ import tempfile
 import unittest
 import zlib
 
+from cli_test_support import TempDirTestCase
+
 TOOL = None
 SRC = None
 CHROMIUM = None
@@ -165,13 +167,7 @@ def page_problems(stderr):
     return bad
 
 
-class ViewerTest(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-
-    def out(self, name):
-        return os.path.join(self.tmp.name, name)
+class ViewerTest(TempDirTestCase):
 
     def run_with_viewer(self, name, *extra):
         d = self.out(name)

@@ -4,15 +4,24 @@
 
 #include <gtest/gtest.h>
 
+#include "shape_pair_checks.h"
 #include "test_shapes.h"
 
 namespace tvcbf {
 namespace {
 
-using testing::AllTestShapes;
+using testing::ForEachShapePair;
+using testing::NamedShape;
 using testing::PoseSampler;
 
 Pose At(double x, double y, double z) { return Pose(Eigen::Vector3d(x, y, z), Eigen::Matrix3d::Identity()); }
+
+// The obstacle's estimated twist over time dt, [v dt; w dt].
+Vector6d TwistStep(const ObstacleState& os, double dt) {
+  Vector6d step;
+  step << os.v_WO * dt, os.w_WO * dt;
+  return step;
+}
 
 TEST(Barrier, ApproachSpeedAndInflation) {
   // Paper's moving circles: robot at (-5, -0.5), obstacle at (5, 0) moving at -4 m/s.
@@ -59,38 +68,32 @@ TEST(Barrier, ApproachSpeedAndInflation) {
 
 // psi_D lies on the k-ellipsoid, lowers h, and the exact option lowers it further.
 TEST(Barrier, DangerPoseOnEllipsoidAndDecreasesH) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(21);
   int strict_improvements = 0, cases = 0;
-  for (const auto& R : shapes) {
-    for (const auto& O : shapes) {
-      SCOPED_TRACE(R.name + " vs " + O.name);
-      for (int t = 0; t < 4; ++t) {
-        PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
-        ObstacleState os;
-        os.X_WO = rng.Random(Eigen::Vector3d(1.5, 0, 0), 0.5);
-        Eigen::Matrix3d L = Eigen::Matrix3d::Random() * 0.1;
-        os.Sigma_p = L * L.transpose() + 0.002 * Eigen::Matrix3d::Identity();
-        PairOptions opt;
-        const PairBarrier mean = EvaluatePair(R.shape, rs, O.shape, os, opt);
-        opt.params.k = 2.0;
-        const PairBarrier paper = EvaluatePair(R.shape, rs, O.shape, os, opt);
-        opt.danger = DangerMode::kExact;
-        const PairBarrier exact = EvaluatePair(R.shape, rs, O.shape, os, opt);
-        ASSERT_EQ(mean.status, PairStatus::kOk);
-        ASSERT_EQ(paper.status, PairStatus::kOk);
-        ASSERT_EQ(exact.status, PairStatus::kOk);
-        const Eigen::Vector3d e = paper.p_D - os.X_WO.translation();
-        EXPECT_NEAR(std::sqrt(e.dot(os.Sigma_p.ldlt().solve(e))), 2.0, 1e-9);
-        const Eigen::Vector3d ex = exact.p_D - os.X_WO.translation();
-        EXPECT_LE(std::sqrt(ex.dot(os.Sigma_p.ldlt().solve(ex))), 2.0 + 1e-9);
-        EXPECT_LE(paper.h, mean.h + 1e-12);
-        EXPECT_LE(exact.h, paper.h + 1e-12);
-        strict_improvements += exact.h < paper.h - 1e-9;
-        ++cases;
-      }
-    }
-  }
+  ForEachShapePair(4, [&](const NamedShape& R, const NamedShape& O, int) {
+    PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
+    ObstacleState os;
+    os.X_WO = rng.Random(Eigen::Vector3d(1.5, 0, 0), 0.5);
+    Eigen::Matrix3d L = Eigen::Matrix3d::Random() * 0.1;
+    os.Sigma_p = L * L.transpose() + 0.002 * Eigen::Matrix3d::Identity();
+    PairOptions opt;
+    const PairBarrier mean = EvaluatePair(R.shape, rs, O.shape, os, opt);
+    opt.params.k = 2.0;
+    const PairBarrier paper = EvaluatePair(R.shape, rs, O.shape, os, opt);
+    opt.danger = DangerMode::kExact;
+    const PairBarrier exact = EvaluatePair(R.shape, rs, O.shape, os, opt);
+    ASSERT_EQ(mean.status, PairStatus::kOk);
+    ASSERT_EQ(paper.status, PairStatus::kOk);
+    ASSERT_EQ(exact.status, PairStatus::kOk);
+    const Eigen::Vector3d e = paper.p_D - os.X_WO.translation();
+    EXPECT_NEAR(std::sqrt(e.dot(os.Sigma_p.ldlt().solve(e))), 2.0, 1e-9);
+    const Eigen::Vector3d ex = exact.p_D - os.X_WO.translation();
+    EXPECT_LE(std::sqrt(ex.dot(os.Sigma_p.ldlt().solve(ex))), 2.0 + 1e-9);
+    EXPECT_LE(paper.h, mean.h + 1e-12);
+    EXPECT_LE(exact.h, paper.h + 1e-12);
+    strict_improvements += exact.h < paper.h - 1e-9;
+    ++cases;
+  });
   // The exact worst case is found strictly lower on anisotropic covariances.
   EXPECT_GT(strict_improvements, cases / 10);
 }
@@ -111,45 +114,38 @@ TEST(Barrier, DangerDirectionMovesObstacleTowardsRobot) {
 // dh/dt from the estimated twist matches a finite difference of h along the
 // obstacle's motion, for translation and rotation, on every pair.
 TEST(Barrier, AnalyticDhDtMatchesMotion) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(8);
-  for (const auto& R : shapes) {
-    for (const auto& O : shapes) {
-      SCOPED_TRACE(R.name + " vs " + O.name);
-      PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
-      ObstacleState os;
-      os.X_WO = rng.Random(Eigen::Vector3d(1.2, 0.3, 0), 0.3);
-      os.v_WO = rng.Gaussian3(1.0);
-      os.w_WO = rng.Gaussian3(1.0);
-      PairOptions opt;
-      opt.scaling.tolerance = 1e-14;
-      const PairBarrier pb = EvaluatePair(R.shape, rs, O.shape, os, opt);
-      ASSERT_EQ(pb.status, PairStatus::kOk);
-      const double dt = 1e-6;
-      Vector6d step;
-      step << os.v_WO * dt, os.w_WO * dt;
-      ObstacleState fwd = os, bwd = os;
-      fwd.X_WO = os.X_WO.Perturbed(step);
-      bwd.X_WO = os.X_WO.Perturbed(-step);
-      const double fd = (EvaluatePair(R.shape, rs, O.shape, fwd, opt).h - EvaluatePair(R.shape, rs, O.shape, bwd, opt).h) /
-                        (2 * dt);
-      EXPECT_NEAR(pb.dhdt, fd, 1e-4 * (1 + std::abs(fd)));
+  ForEachShapePair([&](const NamedShape& R, const NamedShape& O) {
+    PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
+    ObstacleState os;
+    os.X_WO = rng.Random(Eigen::Vector3d(1.2, 0.3, 0), 0.3);
+    os.v_WO = rng.Gaussian3(1.0);
+    os.w_WO = rng.Gaussian3(1.0);
+    PairOptions opt;
+    opt.scaling.tolerance = 1e-14;
+    const PairBarrier pb = EvaluatePair(R.shape, rs, O.shape, os, opt);
+    ASSERT_EQ(pb.status, PairStatus::kOk);
+    // h with the obstacle moved along its estimated twist for time s.
+    const auto h_after = [&](double s) {
+      ObstacleState moved = os;
+      moved.X_WO = os.X_WO.Perturbed(TwistStep(os, s));
+      return EvaluatePair(R.shape, rs, O.shape, moved, opt).h;
+    };
+    const double fd = testing::CentralDifference(h_after, 1e-6);
+    EXPECT_NEAR(pb.dhdt, fd, 1e-4 * (1 + std::abs(fd)));
 
-      // The finite-difference mode over the prediction agrees too.
-      PairOptions fdo = opt;
-      fdo.dhdt = DhDtMode::kFiniteDifference;
-      ObstacleState pred = os;
-      pred.fd_dt = 1e-5;
-      Vector6d s2;
-      s2 << os.v_WO * pred.fd_dt, os.w_WO * pred.fd_dt;
-      pred.X_WO_next = os.X_WO.Perturbed(s2);
-      EXPECT_NEAR(EvaluatePair(R.shape, rs, O.shape, pred, fdo).dhdt, pb.dhdt, 1e-3 * (1 + std::abs(pb.dhdt)));
+    // The finite-difference mode over the prediction agrees too.
+    PairOptions fdo = opt;
+    fdo.dhdt = DhDtMode::kFiniteDifference;
+    ObstacleState pred = os;
+    pred.fd_dt = 1e-5;
+    pred.X_WO_next = os.X_WO.Perturbed(TwistStep(os, pred.fd_dt));
+    EXPECT_NEAR(EvaluatePair(R.shape, rs, O.shape, pred, fdo).dhdt, pb.dhdt, 1e-3 * (1 + std::abs(pb.dhdt)));
 
-      PairOptions st = opt;
-      st.dhdt = DhDtMode::kStatic;
-      EXPECT_EQ(EvaluatePair(R.shape, rs, O.shape, os, st).dhdt, 0.0);
-    }
-  }
+    PairOptions st = opt;
+    st.dhdt = DhDtMode::kStatic;
+    EXPECT_EQ(EvaluatePair(R.shape, rs, O.shape, os, st).dhdt, 0.0);
+  });
 }
 
 TEST(Barrier, ParamsValidation) {

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "alloc_counter.h"
+#include "expect_invalid.h"
 #include "tvcbf/baselines/mpc.h"
 
 namespace tvcbf::baselines {
@@ -443,14 +444,7 @@ TEST(Mpc, ResetForgetsThePlan) {
   for (int k = 0; k < mpc.num_knots(); ++k) EXPECT_EQ(mpc.linearization_points().col(k), Eigen::Vector2d(3, 4));
 }
 
-void ExpectThrowsWith(const std::string& needle, auto&& f) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception, expected one mentioning '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+void ExpectThrowsWith(const std::string& needle, auto&& f) { testing::ExpectInvalidArgument(f, {needle}); }
 
 TEST(Mpc, ValidateNamesTheField) {
   EXPECT_NO_THROW(Validate(MpcSettings{}));

@@ -8,12 +8,15 @@
 
 #include <gtest/gtest.h>
 
+#include "shape_pair_checks.h"
 #include "test_shapes.h"
 
 namespace tvcbf {
 namespace {
 
 using testing::AllTestShapes;
+using testing::ForEachShapePair;
+using testing::NamedShape;
 using testing::PoseSampler;
 
 // Default settings (the accuracy the checks below hold the library to), with
@@ -143,69 +146,57 @@ TEST_P(ScalingMethodTest, NonFinitePoseIsReported) {
 // A's origin scales alpha* by the same factor. This gives touching (alpha = 1)
 // and deep-overlap configurations with known answers for every pair.
 TEST_P(ScalingMethodTest, HomogeneityTouchingAndDeepOverlap) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(7);
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 20; ++t) {
-        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1);
-        Pose XB = rng.Random(Eigen::Vector3d::Zero(), 1);
-        const auto r0 = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
-        ASSERT_EQ(r0.status, ScalingStatus::kSolved);
-        for (double target : {1.0, 0.01, 100.0}) {
-          Pose XB2 = XB;
-          XB2.translation() = XA.translation() + (XB.translation() - XA.translation()) * (target / r0.alpha);
-          const auto r = ComputeScaling(A.shape, XA, B.shape, XB2, Settings(GetParam()));
-          ASSERT_EQ(r.status, ScalingStatus::kSolved) << "target " << target;
-          EXPECT_LT(RelErr(r.alpha, target), 1e-8) << "target " << target;
-        }
-      }
+  ForEachShapePair(20, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1);
+    Pose XB = rng.Random(Eigen::Vector3d::Zero(), 1);
+    const auto r0 = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
+    ASSERT_EQ(r0.status, ScalingStatus::kSolved);
+    for (double target : {1.0, 0.01, 100.0}) {
+      Pose XB2 = XB;
+      XB2.translation() = XA.translation() + (XB.translation() - XA.translation()) * (target / r0.alpha);
+      const auto r = ComputeScaling(A.shape, XA, B.shape, XB2, Settings(GetParam()));
+      ASSERT_EQ(r.status, ScalingStatus::kSolved) << "target " << target;
+      EXPECT_LT(RelErr(r.alpha, target), 1e-8) << "target " << target;
     }
-  }
+  });
 }
 
 TEST_P(ScalingMethodTest, WitnessInsideBothAndInvariances) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(11);
   const ScalingSettings st = Settings(GetParam());
   int samples = 0, mismatches = 0;
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 25; ++t) {
-        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1.2), XB = rng.Random(Eigen::Vector3d::Zero(), 1.2);
-        const auto r = ComputeScaling(A.shape, XA, B.shape, XB, st);
-        ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        EXPECT_LE(Inside(A.shape, XA, r.p_W, r.alpha), 1 + 1e-8);
-        EXPECT_LE(Inside(B.shape, XB, r.p_W, r.alpha), 1 + 1e-8);
-        // Euler's identity for the homogeneous gauge: n . (r_B - r_A) = alpha.
-        EXPECT_LT(std::abs(r.n_W.dot(XB.translation() - XA.translation()) - r.alpha), 1e-5 * r.alpha);
+  ForEachShapePair(25, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1.2), XB = rng.Random(Eigen::Vector3d::Zero(), 1.2);
+    const auto r = ComputeScaling(A.shape, XA, B.shape, XB, st);
+    ASSERT_EQ(r.status, ScalingStatus::kSolved);
+    EXPECT_LE(Inside(A.shape, XA, r.p_W, r.alpha), 1 + 1e-8);
+    EXPECT_LE(Inside(B.shape, XB, r.p_W, r.alpha), 1 + 1e-8);
+    // Euler's identity for the homogeneous gauge: n . (r_B - r_A) = alpha.
+    EXPECT_LT(std::abs(r.n_W.dot(XB.translation() - XA.translation()) - r.alpha), 1e-5 * r.alpha);
 
-        // Swapping A and B.
-        const auto rs = ComputeScaling(B.shape, XB, A.shape, XA, st);
-        ASSERT_EQ(rs.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-8);
+    // Swapping A and B.
+    const auto rs = ComputeScaling(B.shape, XB, A.shape, XA, st);
+    ASSERT_EQ(rs.status, ScalingStatus::kSolved);
+    EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-8);
 
-        // A common rigid motion, far from the origin.
-        const Pose T = rng.Random(Eigen::Vector3d(1e3, -1e3, 5e2), 1);
-        const Pose XA2 = T * XA, XB2 = T * XB;
-        const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, st);
-        ASSERT_EQ(rt.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-8);
-        // Gradients rotate with the frame where alpha* is smooth (n unique);
-        // a mismatch is only allowed at a kink (non-unique normal), which
-        // random poses hit rarely.
-        const double scale = r.grad_B.head<3>().norm();
-        const Eigen::Vector3d gB = T.rotation() * r.grad_B.head<3>();
-        ++samples;
-        if ((rt.grad_B.head<3>() - gB).norm() > 1e-5 * scale) {
-          ++mismatches;
-          EXPECT_LT(std::abs(rt.n_W.dot(XB2.translation() - XA2.translation()) - rt.alpha), 1e-5 * rt.alpha);
-        }
-      }
+    // A common rigid motion, far from the origin.
+    const Pose T = rng.Random(Eigen::Vector3d(1e3, -1e3, 5e2), 1);
+    const Pose XA2 = T * XA, XB2 = T * XB;
+    const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, st);
+    ASSERT_EQ(rt.status, ScalingStatus::kSolved);
+    EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-8);
+    // Gradients rotate with the frame where alpha* is smooth (n unique);
+    // a mismatch is only allowed at a kink (non-unique normal), which
+    // random poses hit rarely.
+    const double scale = r.grad_B.head<3>().norm();
+    const Eigen::Vector3d gB = T.rotation() * r.grad_B.head<3>();
+    ++samples;
+    if ((rt.grad_B.head<3>() - gB).norm() > 1e-5 * scale) {
+      ++mismatches;
+      EXPECT_LT(std::abs(rt.n_W.dot(XB2.translation() - XA2.translation()) - rt.alpha), 1e-5 * rt.alpha);
     }
-  }
+  });
   EXPECT_LE(mismatches, samples / 50) << mismatches << " of " << samples << " gradients did not rotate with the frame";
 }
 
@@ -235,42 +226,36 @@ Shape Scaled(const Shape& S, double s) {
 }
 
 TEST_P(ScalingMethodTest, ScalingSizesAndDistanceTogether) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(5);
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (double s : {1e-3, 0.1, 37.0}) {
-        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
-        const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
-        const Pose XAs(s * XA.translation(), XA.rotation()), XBs(s * XB.translation(), XB.rotation());
-        const auto rs = ComputeScaling(Scaled(A.shape, s), XAs, Scaled(B.shape, s), XBs, Settings(GetParam()));
-        ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        ASSERT_EQ(rs.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-8) << "s = " << s;
-      }
+  ForEachShapePair([&](const NamedShape& A, const NamedShape& B) {
+    for (double s : {1e-3, 0.1, 37.0}) {
+      const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
+      const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
+      const Pose XAs(s * XA.translation(), XA.rotation()), XBs(s * XB.translation(), XB.rotation());
+      const auto rs = ComputeScaling(Scaled(A.shape, s), XAs, Scaled(B.shape, s), XBs, Settings(GetParam()));
+      ASSERT_EQ(r.status, ScalingStatus::kSolved);
+      ASSERT_EQ(rs.status, ScalingStatus::kSolved);
+      EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-8) << "s = " << s;
     }
-  }
+  });
 }
 
 // Scaling a shape through the scale arguments equals building the scaled shape.
 TEST_P(ScalingMethodTest, ScaleArgumentsMatchScaledShapes) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(17);
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (const auto& [sa, sb] : {std::pair{1.0, 2.5}, std::pair{0.4, 1.0}, std::pair{3.0, 0.7}}) {
-        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
-        const auto r = ComputeScaling(A.shape, XA, sa, B.shape, XB, sb, Settings(GetParam()));
-        const auto e = ComputeScaling(Scaled(A.shape, sa), XA, Scaled(B.shape, sb), XB, Settings(GetParam()));
-        ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        ASSERT_EQ(e.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(r.alpha, e.alpha), 1e-8) << sa << " " << sb;
-        EXPECT_LT((r.grad_B - e.grad_B).norm(), 1e-5 * e.grad_B.norm()) << sa << " " << sb;
-      }
+  ForEachShapePair([&](const NamedShape& A, const NamedShape& B) {
+    for (const auto& [sa, sb] : {std::pair{1.0, 2.5}, std::pair{0.4, 1.0}, std::pair{3.0, 0.7}}) {
+      const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
+      const auto r = ComputeScaling(A.shape, XA, sa, B.shape, XB, sb, Settings(GetParam()));
+      const auto e = ComputeScaling(Scaled(A.shape, sa), XA, Scaled(B.shape, sb), XB, Settings(GetParam()));
+      ASSERT_EQ(r.status, ScalingStatus::kSolved);
+      ASSERT_EQ(e.status, ScalingStatus::kSolved);
+      EXPECT_LT(RelErr(r.alpha, e.alpha), 1e-8) << sa << " " << sb;
+      EXPECT_LT((r.grad_B - e.grad_B).norm(), 1e-5 * e.grad_B.norm()) << sa << " " << sb;
     }
-  }
+  });
+  if (HasFatalFailure()) return;
+  const auto shapes = AllTestShapes();
   for (double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
     const auto r = ComputeScaling(shapes[0].shape, At(0, 0, 0), 1.0, shapes[1].shape, At(2, 0, 0), bad);
     EXPECT_EQ(r.status, ScalingStatus::kInvalidInput) << bad;
@@ -280,42 +265,29 @@ TEST_P(ScalingMethodTest, ScaleArgumentsMatchScaledShapes) {
 
 // Central finite differences of alpha* over the 12 pose coordinates.
 TEST_P(ScalingMethodTest, GradientsMatchFiniteDifferences) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(3);
   const ScalingSettings tight = Settings(GetParam(), 1e-14);
   int checked = 0, kinks = 0;
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 8; ++t) {
-        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
-        const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
-        ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        Eigen::Matrix<double, 12, 1> g, fd, fd2;
-        g << r.grad_A, r.grad_B;
-        const auto f = [&](int k, double h) {
-          Vector6d d = Vector6d::Zero();
-          d[k % 6] = h;
-          const Pose pa = k < 6 ? XA.Perturbed(d) : XA, pb = k < 6 ? XB : XB.Perturbed(d);
-          return ComputeScaling(A.shape, pa, B.shape, pb, tight).alpha;
-        };
-        const double h = 1e-5 * std::max(1.0, r.alpha);
-        for (int k = 0; k < 12; ++k) {
-          fd[k] = (f(k, h) - f(k, -h)) / (2 * h);
-          fd2[k] = (f(k, 2 * h) - f(k, -2 * h)) / (4 * h);
-        }
-        const double scale = g.norm();
-        // A kink (non-unique contact normal) shows as FD inconsistent between
-        // step sizes; such samples are counted, not checked.
-        if ((fd - fd2).norm() > 1e-6 * scale) {
-          ++kinks;
-          continue;
-        }
-        ++checked;
-        EXPECT_LT((g - fd).norm(), 1e-5 * scale) << "analytic " << g.transpose() << "\nfd " << fd.transpose();
-      }
+  ForEachShapePair(8, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1), XB = rng.Random(Eigen::Vector3d::Zero(), 1);
+    const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Settings(GetParam()));
+    ASSERT_EQ(r.status, ScalingStatus::kSolved);
+    const Eigen::Matrix<double, 12, 1> g = testing::StackedGradient(r);
+    const auto f = [&](int k, double s) {
+      const auto [pa, pb] = testing::PerturbedPair(XA, XB, k, s);
+      return ComputeScaling(A.shape, pa, B.shape, pb, tight).alpha;
+    };
+    const auto d = testing::CentralDifferencesTwoSteps<12>(f, 1e-5 * std::max(1.0, r.alpha));
+    const double scale = g.norm();
+    // A kink (non-unique contact normal) shows as FD inconsistent between
+    // step sizes; such samples are counted, not checked.
+    if ((d.fd - d.fd2).norm() > 1e-6 * scale) {
+      ++kinks;
+      return;
     }
-  }
+    ++checked;
+    EXPECT_LT((g - d.fd).norm(), 1e-5 * scale) << "analytic " << g.transpose() << "\nfd " << d.fd.transpose();
+  });
   EXPECT_GT(checked, 0);
   EXPECT_LT(kinks, checked / 20 + 1) << "too many non-smooth samples: " << kinks << " of " << kinks + checked;
 }
@@ -350,21 +322,15 @@ TEST(ScalingFallback, RaycastFailureFallsBackToInteriorPoint) {
 
 // The two methods agree on random poses of every ordered pair.
 TEST(ScalingMethods, InteriorPointAndRaycastAgree) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(13);
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 40; ++t) {
-        const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1.5), XB = rng.Random(Eigen::Vector3d::Zero(), 1.5);
-        const auto ri = ComputeScaling(A.shape, XA, B.shape, XB, Settings(ScalingMethod::kInteriorPoint));
-        const auto rr = ComputeScaling(A.shape, XA, B.shape, XB, Settings(ScalingMethod::kSupportRaycast));
-        ASSERT_EQ(ri.status, ScalingStatus::kSolved);
-        ASSERT_EQ(rr.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(rr.alpha, ri.alpha), 1e-8);
-      }
-    }
-  }
+  ForEachShapePair(40, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Eigen::Vector3d::Zero(), 1.5), XB = rng.Random(Eigen::Vector3d::Zero(), 1.5);
+    const auto ri = ComputeScaling(A.shape, XA, B.shape, XB, Settings(ScalingMethod::kInteriorPoint));
+    const auto rr = ComputeScaling(A.shape, XA, B.shape, XB, Settings(ScalingMethod::kSupportRaycast));
+    ASSERT_EQ(ri.status, ScalingStatus::kSolved);
+    ASSERT_EQ(rr.status, ScalingStatus::kSolved);
+    EXPECT_LT(RelErr(rr.alpha, ri.alpha), 1e-8);
+  });
 }
 
 }  // namespace

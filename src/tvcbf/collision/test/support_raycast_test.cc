@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "shape_pair_checks.h"
 #include "test_shapes.h"
 
 namespace tvcbf {
@@ -21,6 +22,7 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using testing::AllTestShapes;
+using testing::ForEachShapePair;
 using testing::NamedShape;
 using testing::PoseSampler;
 
@@ -79,6 +81,14 @@ void ExpectCertified(const Shape& A, const Pose& XA, const Shape& B, const Pose&
   EXPECT_LE(GaugeAt(A, XA, r.p_W), r.alpha * (1 + 1e-8));
   EXPECT_LE(GaugeAt(B, XB, r.p_W), r.alpha * (1 + 1e-8));
   EXPECT_LT(std::abs(r.n_W.dot(XB.translation() - XA.translation()) - r.alpha), 1e-12 * r.alpha);
+}
+
+// alpha*(i, s) of the ray cast (tolerance 1e-14) with B translated by s along
+// world axis i: its gradient in s is the normal n_W.
+auto AlphaAlongRB(const Shape& A, const Pose& XA, const Shape& B, const Pose& XB) {
+  return [&A, XA, &B, XB](int i, double s) {
+    return ComputeScaling(A, XA, B, testing::Translated(XB, i, s), Raycast(1e-14)).alpha;
+  };
 }
 
 // ------------------------------------------------------------ closed forms
@@ -203,33 +213,27 @@ TEST(SupportRaycast, ClosedForms) {
 // overlapping configurations (alpha* = 1.7, 1 and 0.01, built from one solve by
 // homogeneity), also 100 m apart: certified alpha and witness.
 TEST(SupportRaycast, CertifiedOnRandomPosesOfAllPairs) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(31);
   long total_iterations = 0, solves = 0;
   int worst_iterations = 0;
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 30; ++t) {
-        const Pose XA = rng.Random(Vector3d::Zero(), 1);
-        const Pose XB = rng.Random(Vector3d::Zero(), 1);
-        const auto r0 = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
-        ASSERT_NO_FATAL_FAILURE(ExpectCertified(A.shape, XA, B.shape, XB, r0));
-        // 100 m apart: alpha* = r0.alpha * 100 / |z0|.
-        const double far = r0.alpha * 100 / (XB.translation() - XA.translation()).norm();
-        for (double target : {1.7, 1.0, 0.01, far}) {
-          Pose XB2 = XB;
-          XB2.translation() = XA.translation() + (XB.translation() - XA.translation()) * (target / r0.alpha);
-          const auto r = ComputeScaling(A.shape, XA, B.shape, XB2, Raycast());
-          ASSERT_NO_FATAL_FAILURE(ExpectCertified(A.shape, XA, B.shape, XB2, r));
-          EXPECT_LT(RelErr(r.alpha, target), 1e-10) << "target " << target;
-          total_iterations += r.iterations;
-          worst_iterations = std::max(worst_iterations, r.iterations);
-          ++solves;
-        }
-      }
+  ForEachShapePair(30, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Vector3d::Zero(), 1);
+    const Pose XB = rng.Random(Vector3d::Zero(), 1);
+    const auto r0 = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
+    ASSERT_NO_FATAL_FAILURE(ExpectCertified(A.shape, XA, B.shape, XB, r0));
+    // 100 m apart: alpha* = r0.alpha * 100 / |z0|.
+    const double far = r0.alpha * 100 / (XB.translation() - XA.translation()).norm();
+    for (double target : {1.7, 1.0, 0.01, far}) {
+      Pose XB2 = XB;
+      XB2.translation() = XA.translation() + (XB.translation() - XA.translation()) * (target / r0.alpha);
+      const auto r = ComputeScaling(A.shape, XA, B.shape, XB2, Raycast());
+      ASSERT_NO_FATAL_FAILURE(ExpectCertified(A.shape, XA, B.shape, XB2, r));
+      EXPECT_LT(RelErr(r.alpha, target), 1e-10) << "target " << target;
+      total_iterations += r.iterations;
+      worst_iterations = std::max(worst_iterations, r.iterations);
+      ++solves;
     }
-  }
+  });
   RecordProperty("mean_iterations", std::to_string(double(total_iterations) / solves));
   RecordProperty("worst_iterations", worst_iterations);
   EXPECT_LT(double(total_iterations) / solves, 12);
@@ -239,66 +243,45 @@ TEST(SupportRaycast, CertifiedOnRandomPosesOfAllPairs) {
 // A common rigid motion to 1e3 m from the origin and swapping A and B leave
 // alpha* unchanged.
 TEST(SupportRaycast, InvariantUnderRigidMotionAndSwap) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(41);
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 10; ++t) {
-        const Pose XA = rng.Random(Vector3d::Zero(), 1.2), XB = rng.Random(Vector3d::Zero(), 1.2);
-        const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
-        ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        const auto rs = ComputeScaling(B.shape, XB, A.shape, XA, Raycast());
-        ASSERT_EQ(rs.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-11);
-        const Pose T = rng.Random(Vector3d(1e3, -1e3, 5e2), 1);
-        const Pose XA2 = T * XA, XB2 = T * XB;
-        const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, Raycast());
-        ASSERT_EQ(rt.status, ScalingStatus::kSolved);
-        EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-10);
-        EXPECT_LE(GaugeAt(A.shape, XA2, rt.p_W), rt.alpha * (1 + 1e-8));
-        EXPECT_LE(GaugeAt(B.shape, XB2, rt.p_W), rt.alpha * (1 + 1e-8));
-      }
-    }
-  }
+  ForEachShapePair(10, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Vector3d::Zero(), 1.2), XB = rng.Random(Vector3d::Zero(), 1.2);
+    const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
+    ASSERT_EQ(r.status, ScalingStatus::kSolved);
+    const auto rs = ComputeScaling(B.shape, XB, A.shape, XA, Raycast());
+    ASSERT_EQ(rs.status, ScalingStatus::kSolved);
+    EXPECT_LT(RelErr(rs.alpha, r.alpha), 1e-11);
+    const Pose T = rng.Random(Vector3d(1e3, -1e3, 5e2), 1);
+    const Pose XA2 = T * XA, XB2 = T * XB;
+    const auto rt = ComputeScaling(A.shape, XA2, B.shape, XB2, Raycast());
+    ASSERT_EQ(rt.status, ScalingStatus::kSolved);
+    EXPECT_LT(RelErr(rt.alpha, r.alpha), 1e-10);
+    EXPECT_LE(GaugeAt(A.shape, XA2, rt.p_W), rt.alpha * (1 + 1e-8));
+    EXPECT_LE(GaugeAt(B.shape, XB2, rt.p_W), rt.alpha * (1 + 1e-8));
+  });
 }
 
 // The normal is the gradient d alpha*/d r_B: central differences with two step
 // sizes; samples where they disagree (a kink: non-unique normal) are skipped.
 TEST(SupportRaycast, NormalIsTheGradient) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(51);
   int checked = 0, kinks = 0;
   double worst = 0;
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 8; ++t) {
-        const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
-        const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
-        ASSERT_EQ(r.status, ScalingStatus::kSolved);
-        const double h = 1e-5 * std::max(1.0, (XB.translation() - XA.translation()).norm());
-        Vector3d fd, fd2;
-        for (int i = 0; i < 3; ++i) {
-          const auto f = [&](double s) {
-            Pose X = XB;
-            X.translation()[i] += s;
-            return ComputeScaling(A.shape, XA, B.shape, X, Raycast(1e-14)).alpha;
-          };
-          fd[i] = (f(h) - f(-h)) / (2 * h);
-          fd2[i] = (f(2 * h) - f(-2 * h)) / (4 * h);
-        }
-        const double scale = r.n_W.norm();
-        if ((fd - fd2).norm() > 1e-6 * scale) {
-          ++kinks;
-          continue;
-        }
-        ++checked;
-        worst = std::max(worst, (r.n_W - fd).norm() / scale);
-        EXPECT_LT((r.n_W - fd).norm(), 1e-6 * scale) << "n_W " << r.n_W.transpose() << "\nfd  " << fd.transpose();
-      }
+  ForEachShapePair(8, [&](const NamedShape& A, const NamedShape& B, int) {
+    const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
+    const auto r = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
+    ASSERT_EQ(r.status, ScalingStatus::kSolved);
+    const double h = 1e-5 * std::max(1.0, (XB.translation() - XA.translation()).norm());
+    const auto d = testing::CentralDifferencesTwoSteps<3>(AlphaAlongRB(A.shape, XA, B.shape, XB), h);
+    const double scale = r.n_W.norm();
+    if ((d.fd - d.fd2).norm() > 1e-6 * scale) {
+      ++kinks;
+      return;
     }
-  }
+    ++checked;
+    worst = std::max(worst, (r.n_W - d.fd).norm() / scale);
+    EXPECT_LT((r.n_W - d.fd).norm(), 1e-6 * scale) << "n_W " << r.n_W.transpose() << "\nfd  " << d.fd.transpose();
+  });
   RecordProperty("worst_relative_error", std::to_string(worst));
   EXPECT_GT(checked, 10 * kinks);
 }
@@ -314,18 +297,13 @@ TEST(SupportRaycast, CurvedPairGradientsAreAccurate) {
     const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
     const auto r = ComputeScaling(A, XA, B, XB, Raycast());
     ASSERT_EQ(r.status, ScalingStatus::kSolved);
-    Eigen::Matrix<double, 12, 1> g, fd;
-    g << r.grad_A, r.grad_B;
-    const double h = 1e-5;
-    for (int k = 0; k < 12; ++k) {
-      const auto f = [&](double s) {
-        Vector6d d = Vector6d::Zero();
-        d[k % 6] = s;
-        const Pose pa = k < 6 ? XA.Perturbed(d) : XA, pb = k < 6 ? XB : XB.Perturbed(d);
-        return ComputeScaling(A, pa, B, pb, Raycast(1e-14)).alpha;
-      };
-      fd[k] = (f(h) - f(-h)) / (2 * h);
-    }
+    const Eigen::Matrix<double, 12, 1> g = testing::StackedGradient(r);
+    const auto fd = testing::CentralDifferences<12>(
+        [&](int k, double s) {
+          const auto [pa, pb] = testing::PerturbedPair(XA, XB, k, s);
+          return ComputeScaling(A, pa, B, pb, Raycast(1e-14)).alpha;
+        },
+        1e-5);
     EXPECT_LT((g - fd).norm(), 1e-7 * g.norm()) << "analytic " << g.transpose() << "\nfd " << fd.transpose();
   }
 }
@@ -357,50 +335,43 @@ TEST(SupportRaycast, ThinFarAndOverlapping) {
 }
 
 TEST(SupportRaycast, DegenerateInputsGiveFiniteResults) {
-  const auto shapes = AllTestShapes();
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      // Origins 1e-12 m apart (not coincident), and exactly aligned axes.
-      for (const Vector3d& z : {Vector3d(1e-12, 0, 0), Vector3d(0, 0, 2), Vector3d(0.3, 0.3, 0.3)}) {
-        const auto r = ComputeScaling(A.shape, At(0, 0, 0), B.shape, At(z), Raycast());
-        EXPECT_TRUE(std::isfinite(r.alpha) && r.p_W.allFinite() && r.n_W.allFinite() && r.grad_A.allFinite() &&
-                    r.grad_B.allFinite());
-        ASSERT_EQ(r.status, ScalingStatus::kSolved) << "z " << z.transpose();
-        const auto ri = ComputeScaling(A.shape, At(0, 0, 0), B.shape, At(z), Ipm());
-        if (ri.status == ScalingStatus::kSolved && z.norm() > 1e-6) {
-          EXPECT_LT(RelErr(r.alpha, ri.alpha), 1e-8);
-        }
-        EXPECT_LT(std::abs(r.n_W.dot(z) - r.alpha), 1e-10 * r.alpha);
+  ForEachShapePair([&](const NamedShape& A, const NamedShape& B) {
+    // Origins 1e-12 m apart (not coincident), and exactly aligned axes.
+    for (const Vector3d& z : {Vector3d(1e-12, 0, 0), Vector3d(0, 0, 2), Vector3d(0.3, 0.3, 0.3)}) {
+      const auto r = ComputeScaling(A.shape, At(0, 0, 0), B.shape, At(z), Raycast());
+      EXPECT_TRUE(std::isfinite(r.alpha) && r.p_W.allFinite() && r.n_W.allFinite() && r.grad_A.allFinite() &&
+                  r.grad_B.allFinite());
+      ASSERT_EQ(r.status, ScalingStatus::kSolved) << "z " << z.transpose();
+      const auto ri = ComputeScaling(A.shape, At(0, 0, 0), B.shape, At(z), Ipm());
+      if (ri.status == ScalingStatus::kSolved && z.norm() > 1e-6) {
+        EXPECT_LT(RelErr(r.alpha, ri.alpha), 1e-8);
       }
+      EXPECT_LT(std::abs(r.n_W.dot(z) - r.alpha), 1e-10 * r.alpha);
     }
-  }
+  });
 }
 
 TEST(SupportRaycast, IterationLimitIsHonest) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(81);
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
-      const auto ref = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
-      ASSERT_EQ(ref.status, ScalingStatus::kSolved);
-      for (int cap : {1, 2, 3, 5}) {
-        ScalingSettings s = Raycast();
-        s.max_iterations = cap;
-        const auto r = ComputeScaling(A.shape, XA, B.shape, XB, s);
-        EXPECT_TRUE(std::isfinite(r.alpha) && r.p_W.allFinite() && r.grad_A.allFinite() && r.grad_B.allFinite());
-        EXPECT_LE(r.iterations, cap);
-        if (r.status == ScalingStatus::kSolved) {
-          EXPECT_LT(RelErr(r.alpha, ref.alpha), 1e-10) << A.name << " vs " << B.name << " cap " << cap;
-        } else {
-          EXPECT_EQ(r.status, ScalingStatus::kMaxIterations) << A.name << " vs " << B.name << " cap " << cap;
-          // The MPR estimate is feasible: alpha >= alpha* (up to rounding).
-          EXPECT_GE(r.alpha, ref.alpha * (1 - 1e-12));
-        }
+  ForEachShapePair([&](const NamedShape& A, const NamedShape& B) {
+    const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
+    const auto ref = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
+    ASSERT_EQ(ref.status, ScalingStatus::kSolved);
+    for (int cap : {1, 2, 3, 5}) {
+      ScalingSettings s = Raycast();
+      s.max_iterations = cap;
+      const auto r = ComputeScaling(A.shape, XA, B.shape, XB, s);
+      EXPECT_TRUE(std::isfinite(r.alpha) && r.p_W.allFinite() && r.grad_A.allFinite() && r.grad_B.allFinite());
+      EXPECT_LE(r.iterations, cap);
+      if (r.status == ScalingStatus::kSolved) {
+        EXPECT_LT(RelErr(r.alpha, ref.alpha), 1e-10) << A.name << " vs " << B.name << " cap " << cap;
+      } else {
+        EXPECT_EQ(r.status, ScalingStatus::kMaxIterations) << A.name << " vs " << B.name << " cap " << cap;
+        // The MPR estimate is feasible: alpha >= alpha* (up to rounding).
+        EXPECT_GE(r.alpha, ref.alpha * (1 - 1e-12));
       }
     }
-  }
+  });
 }
 
 // ------------------------------------------------------------ vs the IPM
@@ -408,43 +379,27 @@ TEST(SupportRaycast, IterationLimitIsHonest) {
 // Random poses of every ordered pair: alpha to 1e-8 relative, gradients to
 // 1e-5 where alpha* is smooth (finite differences with two steps agree).
 TEST(SupportRaycast, AgreesWithInteriorPoint) {
-  const auto shapes = AllTestShapes();
   PoseSampler rng(91);
   double worst_alpha = 0, worst_grad = 0;
-  for (const auto& A : shapes) {
-    for (const auto& B : shapes) {
-      SCOPED_TRACE(A.name + " vs " + B.name);
-      for (int t = 0; t < 20; ++t) {
-        const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
-        const auto ri = ComputeScaling(A.shape, XA, B.shape, XB, Ipm());
-        if (ri.status != ScalingStatus::kSolved) GTEST_SKIP() << "interior-point method unavailable";
-        const auto rr = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
-        ASSERT_EQ(rr.status, ScalingStatus::kSolved);
-        const double ea = RelErr(rr.alpha, ri.alpha);
-        worst_alpha = std::max(worst_alpha, ea);
-        EXPECT_LT(ea, 1e-8) << "raycast " << rr.alpha << " ipm " << ri.alpha;
-        if (t % 4 != 0) continue;
-        // Smoothness test on alpha along r_B.
-        const double h = 1e-5;
-        bool smooth = true;
-        for (int i = 0; i < 3 && smooth; ++i) {
-          const auto f = [&](double s) {
-            Pose X = XB;
-            X.translation()[i] += s;
-            return ComputeScaling(A.shape, XA, B.shape, X, Raycast(1e-14)).alpha;
-          };
-          smooth = std::abs((f(h) - f(-h)) / (2 * h) - (f(2 * h) - f(-2 * h)) / (4 * h)) < 1e-7 * rr.n_W.norm();
-        }
-        if (!smooth) continue;
-        Eigen::Matrix<double, 12, 1> gi, gr;
-        gi << ri.grad_A, ri.grad_B;
-        gr << rr.grad_A, rr.grad_B;
-        const double eg = (gi - gr).norm() / gi.norm();
-        worst_grad = std::max(worst_grad, eg);
-        EXPECT_LT(eg, 1e-5) << "raycast " << gr.transpose() << "\nipm     " << gi.transpose();
-      }
-    }
-  }
+  ForEachShapePair(20, [&](const NamedShape& A, const NamedShape& B, int t) {
+    const Pose XA = rng.Random(Vector3d::Zero(), 1), XB = rng.Random(Vector3d::Zero(), 1);
+    const auto ri = ComputeScaling(A.shape, XA, B.shape, XB, Ipm());
+    if (ri.status != ScalingStatus::kSolved) GTEST_SKIP() << "interior-point method unavailable";
+    const auto rr = ComputeScaling(A.shape, XA, B.shape, XB, Raycast());
+    ASSERT_EQ(rr.status, ScalingStatus::kSolved);
+    const double ea = RelErr(rr.alpha, ri.alpha);
+    worst_alpha = std::max(worst_alpha, ea);
+    EXPECT_LT(ea, 1e-8) << "raycast " << rr.alpha << " ipm " << ri.alpha;
+    if (t % 4 != 0) return;
+    // Smoothness test on alpha along r_B.
+    const auto d = testing::CentralDifferencesTwoSteps<3>(AlphaAlongRB(A.shape, XA, B.shape, XB), 1e-5);
+    if (!d.Smooth(1e-7 * rr.n_W.norm())) return;
+    const Eigen::Matrix<double, 12, 1> gi = testing::StackedGradient(ri), gr = testing::StackedGradient(rr);
+    const double eg = (gi - gr).norm() / gi.norm();
+    worst_grad = std::max(worst_grad, eg);
+    EXPECT_LT(eg, 1e-5) << "raycast " << gr.transpose() << "\nipm     " << gi.transpose();
+  });
+  if (IsSkipped()) return;
   RecordProperty("worst_alpha_rel_err", std::to_string(worst_alpha));
   RecordProperty("worst_grad_rel_err", std::to_string(worst_grad));
 }

@@ -25,10 +25,7 @@ TEST(CvKalmanAllocation, NoHeapAllocationPerTick) {
   settings.gate_chi2 = 16.27;
   CvKalmanFilter filter(settings);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double sum = 0;
-  g_allocations = 0;
-  g_counting = true;
-  for (int track = 0; track < 3; ++track) {
+  ExpectNoHeapAllocationOverTracks(filter, [&](int track, double& sum) {
     // First tick initialises through Update (or Initialize with a velocity).
     if (track == 1) {
       filter.Initialize(0.0, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.2, 0, 0));
@@ -55,11 +52,7 @@ TEST(CvKalmanAllocation, NoHeapAllocationPerTick) {
       sum += filter.position().sum() + filter.velocity().sum() + filter.position_covariance().trace() +
              filter.covariance().trace() + filter.mean().sum() + filter.time();
     }
-    filter.Reset();
-  }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
-  EXPECT_TRUE(std::isfinite(sum));
+  });
 }
 
 }  // namespace

@@ -15,56 +15,23 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include "estimator_checks.h"
+
 namespace tvcbf {
 namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
+using testing::ChiSquareCdf;
+using testing::ChiSquareQuantile;
+using testing::DiscreteQ;
+using testing::Gaussian3;
+using testing::Rng;
+
 // ------------------------------------------------------------ chi-square
-// Regularised lower incomplete gamma P(a, x) (series for x < a + 1, Lentz
-// continued fraction for Q = 1 - P otherwise), accurate to ~1e-14 here.
-double RegularizedGammaP(double a, double x) {
-  if (x <= 0) return 0;
-  const double log_prefactor = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1) {
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 10000; ++n) {
-      term *= x / (a + n);
-      sum += term;
-      if (std::abs(term) < 1e-16 * std::abs(sum)) break;
-    }
-    return sum * std::exp(log_prefactor);
-  }
-  const double tiny = 1e-300;
-  double b = x + 1 - a, c = 1 / tiny, d = 1 / b, h = d;
-  for (int i = 1; i < 10000; ++i) {
-    const double an = -i * (i - a);
-    b += 2;
-    d = an * d + b;
-    if (std::abs(d) < tiny) d = tiny;
-    c = b + an / c;
-    if (std::abs(c) < tiny) c = tiny;
-    d = 1 / d;
-    const double delta = d * c;
-    h *= delta;
-    if (std::abs(delta - 1) < 1e-16) break;
-  }
-  return 1 - std::exp(log_prefactor) * h;
-}
-
-double ChiSquareCdf(double x, double dof) { return RegularizedGammaP(0.5 * dof, 0.5 * x); }
-
-// Quantile by bisection on the CDF (the exact bound used by the tests).
-double ChiSquareQuantile(double p, double dof) {
-  double lo = 0, hi = dof + 20 * std::sqrt(2 * dof) + 20;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (ChiSquareCdf(mid, dof) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
+// ChiSquareQuantile (tests/estimator_checks.h): bisection on the regularised
+// incomplete gamma.
 // Wilson-Hilferty: (X / k)^(1/3) ~ N(1 - 2/(9k), 2/(9k)). z: standard normal quantile.
 double ChiSquareQuantileWilsonHilferty(double z, double dof) {
   const double s = 2.0 / (9.0 * dof);
@@ -74,12 +41,7 @@ double ChiSquareQuantileWilsonHilferty(double z, double dof) {
 constexpr double kZ975 = 1.959963984540054;  // standard normal 97.5% quantile
 
 TEST(ChiSquare, QuantilesAgreeWithKnownValuesAndWilsonHilferty) {
-  // Tabulated values.
-  EXPECT_NEAR(ChiSquareQuantile(0.975, 3), 9.348404, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.025, 3), 0.2157953, 1e-6);
-  EXPECT_NEAR(ChiSquareQuantile(0.975, 6), 14.449375, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.025, 6), 1.237344, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.999, 3), 16.266236, 1e-5);
+  testing::ExpectChiSquareQuantilesMatchTables();
   // Wilson-Hilferty is within 0.1% at the Monte Carlo degrees of freedom.
   for (double dof : {300.0, 600.0}) {
     EXPECT_NEAR(ChiSquareQuantileWilsonHilferty(kZ975, dof) / ChiSquareQuantile(0.975, dof), 1, 1e-3);
@@ -88,13 +50,6 @@ TEST(ChiSquare, QuantilesAgreeWithKnownValuesAndWilsonHilferty) {
 }
 
 // ------------------------------------------------------------ helpers
-using Rng = std::mt19937_64;
-
-Vector3d Gaussian3(Rng& rng, const Matrix3d& L) {
-  std::normal_distribution<double> n01;
-  return L * Vector3d(n01(rng), n01(rng), n01(rng));
-}
-
 double Nees(const CvKalmanEstimate& est, const Vector6d& truth) {
   const Vector6d e = est.mean - truth;
   return e.dot(est.covariance.llt().solve(e));
@@ -103,13 +58,6 @@ double Nees(const CvKalmanEstimate& est, const Vector6d& truth) {
 bool SameState(const CvKalmanFilter& a, const CvKalmanFilter& b) {
   return a.initialized() == b.initialized() && a.time() == b.time() && (a.mean().array() == b.mean().array()).all() &&
          (a.covariance().array() == b.covariance().array()).all();
-}
-
-// Discrete process noise, written out independently of the library.
-Matrix6d DiscreteQ(double dt, const Matrix3d& q) {
-  Matrix6d Q;
-  Q << dt * dt * dt / 3 * q, dt * dt / 2 * q, dt * dt / 2 * q, dt * q;
-  return Q;
 }
 
 Matrix6d Transition(double dt) {
@@ -306,8 +254,7 @@ TEST_P(CvKalmanConsistency, NeesAndNisWithinChiSquareBounds) {
   const Matrix6d F = Transition(dt);
   const Vector3d v_prior(0.5, -0.3, 0.1);
 
-  std::vector<double> anees(kSteps + 1, 0.0), anis(kSteps + 1, 0.0);
-  std::vector<int> nis_count(kSteps + 1, 0);
+  testing::NeesNisStats stats(kRuns, kSteps);
   Rng rng(20240611 + static_cast<unsigned>(100 * c.sigma) + (c.correlated ? 7 : 0));
   std::normal_distribution<double> n01;
   for (int run = 0; run < kRuns; ++run) {
@@ -315,59 +262,18 @@ TEST_P(CvKalmanConsistency, NeesAndNisWithinChiSquareBounds) {
     Vector6d x;
     x << Vector3d(1.0, 2.0, 0.5), v_prior + Gaussian3(rng, s.initial_velocity_std * Matrix3d::Identity());
     ASSERT_EQ(f.Initialize(0.0, x.head<3>() + Gaussian3(rng, L_R), v_prior), MeasurementStatus::kAccepted);
-    anees[0] += Nees(f.estimate(), x) / kRuns;
+    stats.AddNees(0, Nees(f.estimate(), x));
     for (int k = 1; k <= kSteps; ++k) {
       Vector6d w;
       for (int i = 0; i < 6; ++i) w(i) = n01(rng);
       x = F * x + L_Q * w;
       const double t = k * dt;
-      if (k % 7 == 0) {
-        ASSERT_TRUE(f.Predict(t));
-      } else {
-        ASSERT_EQ(f.Update(t, x.head<3>() + Gaussian3(rng, L_R)), MeasurementStatus::kAccepted);
-        anis[k] += f.last_nis();
-        ++nis_count[k];
-      }
-      anees[k] += Nees(f.estimate(), x) / kRuns;
+      ASSERT_NO_FATAL_FAILURE(
+          stats.UpdateOrCoast(f, k, t, [&] { return f.Update(t, x.head<3>() + Gaussian3(rng, L_R)); }));
+      stats.AddNees(k, Nees(f.estimate(), x));
     }
   }
-  const double nees_lo = ChiSquareQuantile(0.025, 6.0 * kRuns) / kRuns;
-  const double nees_hi = ChiSquareQuantile(0.975, 6.0 * kRuns) / kRuns;
-  const double nis_lo = ChiSquareQuantile(0.025, 3.0 * kRuns) / kRuns;
-  const double nis_hi = ChiSquareQuantile(0.975, 3.0 * kRuns) / kRuns;
-  int nees_in = 0, nis_in = 0, nis_steps = 0;
-  double nees_mean = 0, nis_mean = 0, nees_min = 1e300, nees_max = 0, nis_min = 1e300, nis_max = 0;
-  for (int k = 0; k <= kSteps; ++k) {
-    nees_in += anees[k] >= nees_lo && anees[k] <= nees_hi;
-    nees_mean += anees[k] / (kSteps + 1);
-    nees_min = std::min(nees_min, anees[k]);
-    nees_max = std::max(nees_max, anees[k]);
-    if (nis_count[k] > 0) {
-      ASSERT_EQ(nis_count[k], kRuns);
-      const double v = anis[k] / kRuns;
-      ++nis_steps;
-      nis_in += v >= nis_lo && v <= nis_hi;
-      nis_mean += v;
-      nis_min = std::min(nis_min, v);
-      nis_max = std::max(nis_max, v);
-    }
-  }
-  nis_mean /= nis_steps;
-  const double nees_frac = static_cast<double>(nees_in) / (kSteps + 1);
-  const double nis_frac = static_cast<double>(nis_in) / nis_steps;
-  std::printf(
-      "[%s] %d runs: ANEES bounds [%.3f, %.3f], mean %.3f, range [%.3f, %.3f], %.0f%% of %d steps inside; "
-      "ANIS bounds [%.3f, %.3f], mean %.3f, range [%.3f, %.3f], %.0f%% of %d steps inside\n",
-      c.name, kRuns, nees_lo, nees_hi, nees_mean, nees_min, nees_max, 100 * nees_frac, kSteps + 1, nis_lo, nis_hi,
-      nis_mean, nis_min, nis_max, 100 * nis_frac, nis_steps);
-  // Each step is inside with probability 0.95 for a consistent filter.
-  EXPECT_GE(nees_frac, 0.90);
-  EXPECT_GE(nis_frac, 0.90);
-  // The time averages (over correlated steps, so only loosely) near 6 and 3.
-  EXPECT_GT(nees_mean, nees_lo);
-  EXPECT_LT(nees_mean, nees_hi);
-  EXPECT_GT(nis_mean, nis_lo);
-  EXPECT_LT(nis_mean, nis_hi);
+  stats.Check(c.name, 6, 3);
 }
 
 // ------------------------------------------------------------ coasting and PredictAt
@@ -399,21 +305,10 @@ TEST(CvKalman, PredictAtEqualsPredictOnACopy) {
   CvKalmanFilter f(Settings(0.05, 1.0));
   Rng rng(4);
   for (int k = 0; k <= 20; ++k) f.Update(0.05 * k, Vector3d(0.1 * k, 0, 0) + Gaussian3(rng, 0.05 * Matrix3d::Identity()));
-  const CvKalmanFilter before = f;
-  for (double ahead : {0.0, 0.001, 0.01, 0.5, 3.0}) {
-    const auto p = f.PredictAt(f.time() + ahead);
-    ASSERT_TRUE(p);
-    EXPECT_TRUE(SameState(f, before));  // PredictAt leaves the filter alone
-    CvKalmanFilter copy = f;
-    ASSERT_TRUE(copy.Predict(f.time() + ahead));
-    EXPECT_EQ(p->time, copy.time());
-    EXPECT_TRUE((p->mean.array() == copy.mean().array()).all());
-    EXPECT_TRUE((p->covariance.array() == copy.covariance().array()).all());
-  }
-  EXPECT_FALSE(f.PredictAt(f.time() - 1e-9));
-  EXPECT_FALSE(f.PredictAt(std::nan("")));
-  EXPECT_FALSE(f.PredictAt(std::numeric_limits<double>::infinity()));
-  EXPECT_FALSE(CvKalmanFilter().PredictAt(1.0));
+  testing::ExpectPredictAtEqualsPredictOnACopy(f, SameState, [](const CvKalmanEstimate& p, const CvKalmanFilter& copy, double) {
+    EXPECT_TRUE((p.mean.array() == copy.mean().array()).all());
+    EXPECT_TRUE((p.covariance.array() == copy.covariance().array()).all());
+  });
 }
 
 // ------------------------------------------------------------ runtime misuse
@@ -429,7 +324,6 @@ TEST(CvKalman, OutOfOrderAndInvalidMeasurementsLeaveStateUnchanged) {
 
   for (int k = 0; k <= 10; ++k) f.Update(0.1 * k, Vector3d(0.05 * k, 0.01 * k, 0));
   const CvKalmanFilter before = f;
-  const double nis_before = f.last_nis();
   EXPECT_EQ(f.Update(0.95, Vector3d(0.05, 0, 0)), MeasurementStatus::kRejectedOutOfOrder);
   EXPECT_EQ(f.Update(-5.0, Vector3d(0.05, 0, 0)), MeasurementStatus::kRejectedOutOfOrder);
   EXPECT_EQ(f.Update(1.1, Vector3d(nan, 0, 0)), MeasurementStatus::kRejectedInvalid);
@@ -437,14 +331,7 @@ TEST(CvKalman, OutOfOrderAndInvalidMeasurementsLeaveStateUnchanged) {
   EXPECT_EQ(f.Update(nan, Vector3d(0, 0, 0)), MeasurementStatus::kRejectedInvalid);
   EXPECT_EQ(f.Update(inf, Vector3d(0, 0, 0)), MeasurementStatus::kRejectedInvalid);
   EXPECT_EQ(f.Initialize(2.0, Vector3d(nan, 0, 0)), MeasurementStatus::kRejectedInvalid);
-  EXPECT_FALSE(f.Predict(0.99));
-  EXPECT_FALSE(f.Predict(nan));
-  EXPECT_FALSE(f.Predict(inf));
-  EXPECT_FALSE(f.Predict(1e308));  // overflows to a non-finite covariance
-  EXPECT_TRUE(SameState(f, before));
-  EXPECT_EQ(f.last_nis(), nis_before);
-  // A measurement at exactly the current time is fine.
-  EXPECT_TRUE(f.Predict(f.time()));
+  testing::ExpectRejectedPredictionsLeaveState(f, 0.99, before, SameState);
   EXPECT_EQ(f.Update(f.time(), f.position()), MeasurementStatus::kAccepted);
 }
 
@@ -459,31 +346,17 @@ TEST(CvKalman, GateRejectsTenSigmaOutlierAndAcceptsNormalMeasurements) {
   Rng rng(11);
   const Vector3d p0(1, 1, 1), v(0.3, 0.1, -0.2);
   const Matrix3d L = 0.05 * Matrix3d::Identity();
-  int accepted = 0;
-  double t = 0;
-  for (int k = 0; k <= 300; ++k) {
-    t = 0.02 * k;
-    accepted += gated.Update(t, p0 + t * v + Gaussian3(rng, L)) == MeasurementStatus::kAccepted;
-  }
-  EXPECT_EQ(accepted, 301);
-
   // 10-sigma outliers in several directions: y = 10 L_S u with |u| = 1, so NIS = 100.
   std::uniform_real_distribution<double> u01(-1, 1);
-  for (int trial = 0; trial < 10; ++trial) {
-    t += 0.02;
-    const auto pred = gated.PredictAt(t);
-    ASSERT_TRUE(pred);
-    const Matrix3d S = pred->position_covariance() + s.measurement_covariance;
-    const Matrix3d L_S = S.llt().matrixL();
-    const Vector3d u = Vector3d(u01(rng), u01(rng), u01(rng)).normalized();
-    const Vector3d outlier = pred->position() + 10 * L_S * u;
-    const CvKalmanFilter before = gated;
-    EXPECT_EQ(gated.Update(t, outlier), MeasurementStatus::kRejectedOutlier);
-    EXPECT_TRUE(SameState(gated, before));
-    EXPECT_NEAR(gated.last_nis(), 100.0, 1e-9);
-    // Then a normal measurement is accepted.
-    EXPECT_EQ(gated.Update(t, p0 + t * v + Gaussian3(rng, L)), MeasurementStatus::kAccepted);
-  }
+  testing::ExpectGateRejectsOutliers(
+      gated, 0.02, 10, SameState, [&](double t) { return gated.Update(t, p0 + t * v + Gaussian3(rng, L)); },
+      [&](int, double t, const CvKalmanEstimate& pred) {
+        const Matrix3d S = pred.position_covariance() + s.measurement_covariance;
+        const Matrix3d L_S = S.llt().matrixL();
+        const Vector3d u = Vector3d(u01(rng), u01(rng), u01(rng)).normalized();
+        return gated.Update(t, pred.position() + 10 * L_S * u);
+      },
+      1e-9);
 }
 
 TEST(CvKalman, WithoutGateOutlierIsAccepted) {
@@ -504,79 +377,16 @@ TEST(CvKalman, StatusNames) {
 }
 
 // ------------------------------------------------------------ settings validation
-void ExpectInvalid(const CvKalmanSettings& s, const std::vector<std::string>& fragments) {
-  try {
-    CvKalmanFilter f(s);
-    ADD_FAILURE() << "no exception; expected one mentioning " << fragments.front();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    for (const auto& fragment : fragments) EXPECT_NE(what.find(fragment), std::string::npos) << what;
-  }
-}
-
 TEST(CvKalmanSettings, ValidationNamesFieldAndValue) {
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   EXPECT_NO_THROW(CvKalmanFilter{});
-  {
-    CvKalmanSettings s;
-    s.measurement_covariance(1, 1) = nan;
-    ExpectInvalid(s, {"cv_kalman.measurement_covariance(1,1)", "finite", "got nan"});
-  }
-  {
-    CvKalmanSettings s;
-    s.measurement_covariance(0, 2) = inf;
-    ExpectInvalid(s, {"cv_kalman.measurement_covariance(0,2)", "got inf"});
-  }
-  {
-    CvKalmanSettings s;
-    s.measurement_covariance(0, 1) = 0.001;
-    ExpectInvalid(s, {"cv_kalman.measurement_covariance", "symmetric", "0.001"});
-  }
-  {
-    CvKalmanSettings s;
-    s.measurement_covariance = Vector3d(1, 1, 0).asDiagonal();
-    ExpectInvalid(s, {"cv_kalman.measurement_covariance", "positive definite", "smallest eigenvalue 0"});
-  }
-  {
-    CvKalmanSettings s;
-    s.measurement_covariance = Vector3d(1, -2, 1).asDiagonal();
-    ExpectInvalid(s, {"cv_kalman.measurement_covariance", "positive definite", "smallest eigenvalue -2"});
-  }
-  {
-    CvKalmanSettings s;
-    s.process_noise_density = -0.5 * Matrix3d::Identity();
-    ExpectInvalid(s, {"cv_kalman.process_noise_density", "positive semidefinite", "-0.5"});
-  }
-  {
-    CvKalmanSettings s;
-    s.process_noise_density(2, 0) = nan;
-    ExpectInvalid(s, {"cv_kalman.process_noise_density(2,0)", "got nan"});
-  }
-  {
-    CvKalmanSettings s;
-    s.process_noise_density << 1, 2, 0, 2, 1, 0, 0, 0, 1;  // symmetric, eigenvalue -1
-    ExpectInvalid(s, {"cv_kalman.process_noise_density", "semidefinite", "smallest eigenvalue -0.9", "[[1, 2, 0]"});
-  }
-  for (double bad : {0.0, -1.0, nan, inf}) {
-    CvKalmanSettings s;
-    s.initial_velocity_std = bad;
-    ExpectInvalid(s, {"cv_kalman.initial_velocity_std", "got"});
-  }
-  {
-    CvKalmanSettings s;
-    s.initial_velocity_std = -0.25;
-    ExpectInvalid(s, {"cv_kalman.initial_velocity_std", "got -0.25"});
-  }
-  for (double bad : {0.0, -3.0, nan}) {
-    CvKalmanSettings s;
-    s.gate_chi2 = bad;
-    ExpectInvalid(s, {"cv_kalman.gate_chi2", "got"});
-  }
-  {
-    CvKalmanSettings s;
-    s.gate_chi2 = -3.0;
-    ExpectInvalid(s, {"cv_kalman.gate_chi2", "got -3"});
-  }
+  using S = CvKalmanSettings;
+  using testing::Definiteness;
+  testing::ExpectCovarianceSettingValidated<CvKalmanFilter>(&S::measurement_covariance, "cv_kalman.measurement_covariance",
+                                                            Definiteness::kDefinite);
+  testing::ExpectCovarianceSettingValidated<CvKalmanFilter>(&S::process_noise_density, "cv_kalman.process_noise_density",
+                                                            Definiteness::kSemidefinite);
+  testing::ExpectStdSettingValidated<CvKalmanFilter>(&S::initial_velocity_std, "cv_kalman.initial_velocity_std");
+  testing::ExpectGateSettingValidated<CvKalmanFilter>(&S::gate_chi2, "cv_kalman");
   // Valid edge cases: q = 0 (exactly constant velocity), per-axis q, finite gate.
   CvKalmanSettings ok;
   ok.process_noise_density.setZero();
@@ -584,11 +394,6 @@ TEST(CvKalmanSettings, ValidationNamesFieldAndValue) {
   ok.process_noise_density = Vector3d(0.1, 0.0, 2.0).asDiagonal();
   ok.gate_chi2 = 16.27;
   EXPECT_NO_THROW(CvKalmanFilter{ok});
-  // Stored settings are the validated (symmetrised) ones.
-  CvKalmanSettings nearly;
-  nearly.measurement_covariance(0, 1) = 1e-14;
-  EXPECT_EQ(CvKalmanFilter(nearly).settings().measurement_covariance(0, 1),
-            CvKalmanFilter(nearly).settings().measurement_covariance(1, 0));
 }
 
 }  // namespace

@@ -29,10 +29,7 @@ TEST(PoseEkfAllocation, NoHeapAllocationPerTick) {
   PoseEkf filter(settings);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector3d w(0.6, -1.0, 1.6);
-  double sum = 0;
-  g_allocations = 0;
-  g_counting = true;
-  for (int track = 0; track < 3; ++track) {
+  ExpectNoHeapAllocationOverTracks(filter, [&](int track, double& sum) {
     if (track == 1) {
       filter.Initialize(0.0, Eigen::Vector3d(0, 0, 1), Eigen::Vector4d(1, 0, 0, 0), Eigen::Vector3d(0.2, 0, 0), w);
     } else {
@@ -63,11 +60,7 @@ TEST(PoseEkfAllocation, NoHeapAllocationPerTick) {
              filter.angular_velocity().sum() + filter.position_covariance().trace() + filter.covariance().trace() +
              filter.pose().translation().sum() + filter.time() + filter.estimate().rotation_covariance().trace();
     }
-    filter.Reset();
-  }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
-  EXPECT_TRUE(std::isfinite(sum));
+  });
 }
 
 }  // namespace

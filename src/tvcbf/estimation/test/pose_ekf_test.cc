@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "estimator_checks.h"
+
 namespace tvcbf {
 namespace {
 
@@ -31,65 +33,17 @@ using Vector12d = Eigen::Matrix<double, 12, 1>;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+using testing::ChiSquareCdf;
+using testing::DiscreteQ;
+using testing::Gaussian3;
+using testing::Rng;
+
 // ------------------------------------------------------------ chi-square
-// (As in cv_kalman_test.cc.) Regularised lower incomplete gamma P(a, x):
-// series for x < a + 1, Lentz continued fraction for Q = 1 - P otherwise.
-double RegularizedGammaP(double a, double x) {
-  if (x <= 0) return 0;
-  const double log_prefactor = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1) {
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 10000; ++n) {
-      term *= x / (a + n);
-      sum += term;
-      if (std::abs(term) < 1e-16 * std::abs(sum)) break;
-    }
-    return sum * std::exp(log_prefactor);
-  }
-  const double tiny = 1e-300;
-  double b = x + 1 - a, c = 1 / tiny, d = 1 / b, h = d;
-  for (int i = 1; i < 10000; ++i) {
-    const double an = -i * (i - a);
-    b += 2;
-    d = an * d + b;
-    if (std::abs(d) < tiny) d = tiny;
-    c = b + an / c;
-    if (std::abs(c) < tiny) c = tiny;
-    d = 1 / d;
-    const double delta = d * c;
-    h *= delta;
-    if (std::abs(delta - 1) < 1e-16) break;
-  }
-  return 1 - std::exp(log_prefactor) * h;
-}
-
-double ChiSquareCdf(double x, double dof) { return RegularizedGammaP(0.5 * dof, 0.5 * x); }
-
-double ChiSquareQuantile(double p, double dof) {
-  double lo = 0, hi = dof + 20 * std::sqrt(2 * dof) + 20;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (ChiSquareCdf(mid, dof) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 TEST(ChiSquare, QuantilesAgreeWithKnownValues) {
-  EXPECT_NEAR(ChiSquareQuantile(0.975, 6), 14.449375, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.025, 6), 1.237344, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.975, 12), 23.336664, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.025, 12), 4.403789, 1e-5);
-  EXPECT_NEAR(ChiSquareQuantile(0.999, 6), 22.457744, 1e-5);
+  testing::ExpectChiSquareQuantilesMatchTables();
 }
 
 // ------------------------------------------------------------ helpers
-using Rng = std::mt19937_64;
-
-Vector3d Gaussian3(Rng& rng, const Matrix3d& L) {
-  std::normal_distribution<double> n01;
-  return L * Vector3d(n01(rng), n01(rng), n01(rng));
-}
-
 Vector4d Wxyz(const Quaterniond& q) { return Vector4d(q.w(), q.x(), q.y(), q.z()); }
 
 // exp([phi]x) written independently of the library (axis-angle).
@@ -139,13 +93,6 @@ bool SameState(const PoseEkf& a, const PoseEkf& b) {
          (x.velocity.array() == y.velocity.array()).all() && (x.quaternion.array() == y.quaternion.array()).all() &&
          (x.angular_velocity.array() == y.angular_velocity.array()).all() &&
          (x.covariance.array() == y.covariance.array()).all();
-}
-
-// The constant-velocity discrete noise of one 3-axis (position, rate) pair.
-Matrix6d DiscreteQ(double dt, const Matrix3d& q) {
-  Matrix6d Q;
-  Q << dt * dt * dt / 3 * q, dt * dt / 2 * q, dt * dt / 2 * q, dt * q;
-  return Q;
 }
 
 // Gamma(s) = int_0^s Exp(w u) du in the axis frame (independent of the
@@ -565,8 +512,7 @@ TEST_P(PoseEkfConsistency, NeesAndNisWithinChiSquareBounds) {
   const Matrix6d L_rot = DiscreteQ(h, s.angular_acceleration_noise_density).llt().matrixL();
   const Vector3d v_prior(0.5, -0.3, 0.1), w_prior = c.speed * kTiltedAxis;
 
-  std::vector<double> anees(kSteps + 1, 0.0), anis(kSteps + 1, 0.0);
-  std::vector<int> nis_count(kSteps + 1, 0);
+  testing::NeesNisStats stats(kRuns, kSteps);
   Rng rng(20240611 + static_cast<unsigned>(1000 * c.dt) + (c.anisotropic ? 7 : 0));
   std::normal_distribution<double> n01;
   auto noise6 = [&](const Matrix6d& L) {
@@ -583,7 +529,7 @@ TEST_P(PoseEkfConsistency, NeesAndNisWithinChiSquareBounds) {
     x.w = w_prior + Gaussian3(rng, s.initial_angular_velocity_std * Matrix3d::Identity());
     ASSERT_EQ(f.Initialize(0.0, x.p + Gaussian3(rng, Lp), Wxyz(ExpQ(Gaussian3(rng, Lr)) * x.q), v_prior, w_prior),
               MeasurementStatus::kAccepted);
-    anees[0] += Nees(f.estimate(), x) / kRuns;
+    stats.AddNees(0, Nees(f.estimate(), x));
     for (int k = 1; k <= kSteps; ++k) {
       for (int j = 0; j < kSub; ++j) {
         const Vector6d nt = noise6(L_trans), nr = noise6(L_rot);
@@ -593,52 +539,13 @@ TEST_P(PoseEkfConsistency, NeesAndNisWithinChiSquareBounds) {
         x.w += nr.tail<3>();
       }
       const double t = k * c.dt;
-      if (k % 7 == 0) {
-        ASSERT_TRUE(f.Predict(t));
-      } else {
-        ASSERT_EQ(f.Update(t, x.p + Gaussian3(rng, Lp), Wxyz(ExpQ(Gaussian3(rng, Lr)) * x.q)),
-                  MeasurementStatus::kAccepted);
-        anis[k] += f.last_nis();
-        ++nis_count[k];
-      }
-      anees[k] += Nees(f.estimate(), x) / kRuns;
+      ASSERT_NO_FATAL_FAILURE(stats.UpdateOrCoast(f, k, t, [&] {
+        return f.Update(t, x.p + Gaussian3(rng, Lp), Wxyz(ExpQ(Gaussian3(rng, Lr)) * x.q));
+      }));
+      stats.AddNees(k, Nees(f.estimate(), x));
     }
   }
-  const double nees_lo = ChiSquareQuantile(0.025, 12.0 * kRuns) / kRuns;
-  const double nees_hi = ChiSquareQuantile(0.975, 12.0 * kRuns) / kRuns;
-  const double nis_lo = ChiSquareQuantile(0.025, 6.0 * kRuns) / kRuns;
-  const double nis_hi = ChiSquareQuantile(0.975, 6.0 * kRuns) / kRuns;
-  int nees_in = 0, nis_in = 0, nis_steps = 0;
-  double nees_mean = 0, nis_mean = 0, nees_min = 1e300, nees_max = 0, nis_min = 1e300, nis_max = 0;
-  for (int k = 0; k <= kSteps; ++k) {
-    nees_in += anees[k] >= nees_lo && anees[k] <= nees_hi;
-    nees_mean += anees[k] / (kSteps + 1);
-    nees_min = std::min(nees_min, anees[k]);
-    nees_max = std::max(nees_max, anees[k]);
-    if (nis_count[k] > 0) {
-      ASSERT_EQ(nis_count[k], kRuns);
-      const double v = anis[k] / kRuns;
-      ++nis_steps;
-      nis_in += v >= nis_lo && v <= nis_hi;
-      nis_mean += v;
-      nis_min = std::min(nis_min, v);
-      nis_max = std::max(nis_max, v);
-    }
-  }
-  nis_mean /= nis_steps;
-  const double nees_frac = static_cast<double>(nees_in) / (kSteps + 1);
-  const double nis_frac = static_cast<double>(nis_in) / nis_steps;
-  std::printf(
-      "[%s] %d runs: ANEES bounds [%.3f, %.3f], mean %.3f, range [%.3f, %.3f], %.0f%% of %d steps inside; "
-      "ANIS bounds [%.3f, %.3f], mean %.3f, range [%.3f, %.3f], %.0f%% of %d steps inside\n",
-      c.name, kRuns, nees_lo, nees_hi, nees_mean, nees_min, nees_max, 100 * nees_frac, kSteps + 1, nis_lo, nis_hi,
-      nis_mean, nis_min, nis_max, 100 * nis_frac, nis_steps);
-  EXPECT_GE(nees_frac, 0.90);
-  EXPECT_GE(nis_frac, 0.90);
-  EXPECT_GT(nees_mean, nees_lo);
-  EXPECT_LT(nees_mean, nees_hi);
-  EXPECT_GT(nis_mean, nis_lo);
-  EXPECT_LT(nis_mean, nis_hi);
+  stats.Check(c.name, 12, 6);
 }
 
 // ------------------------------------------------------------ sign ambiguity
@@ -680,21 +587,15 @@ TEST(PoseEkf, NegatedQuaternionGivesBitwiseTheSameResult) {
 TEST(PoseEkf, PredictAtEqualsPredictOnACopy) {
   Rng rng(4);
   const PoseEkf f = TumblingFilter(MocapSettings(), rng);
-  for (double ahead : {0.0, 0.001, 0.01, 0.5, 3.0}) {
-    const PoseEkf before = f;
-    const auto p = f.PredictAt(f.time() + ahead);
-    ASSERT_TRUE(p);
-    EXPECT_TRUE(SameState(f, before));
-    PoseEkf copy = f;
-    ASSERT_TRUE(copy.Predict(f.time() + ahead));
-    EXPECT_EQ(p->time, copy.time());
-    EXPECT_TRUE((p->position.array() == copy.position().array()).all());
-    EXPECT_TRUE((p->quaternion.array() == copy.quaternion().array()).all());
-    EXPECT_TRUE((p->covariance.array() == copy.covariance().array()).all());
-    if (ahead == 0.0) {
-      EXPECT_TRUE(SameState(copy, f));  // t == time(): a no-op
-    }
-  }
+  ASSERT_NO_FATAL_FAILURE(testing::ExpectPredictAtEqualsPredictOnACopy(
+      f, SameState, [&](const PoseEstimate& p, const PoseEkf& copy, double ahead) {
+        EXPECT_TRUE((p.position.array() == copy.position().array()).all());
+        EXPECT_TRUE((p.quaternion.array() == copy.quaternion().array()).all());
+        EXPECT_TRUE((p.covariance.array() == copy.covariance().array()).all());
+        if (ahead == 0.0) {
+          EXPECT_TRUE(SameState(copy, f));  // t == time(): a no-op
+        }
+      }));
   // The accessors agree with each other.
   const PoseEstimate& e = f.estimate();
   EXPECT_LT((e.pose().rotation() - e.rotation()).norm(), 1e-15);
@@ -702,10 +603,6 @@ TEST(PoseEkf, PredictAtEqualsPredictOnACopy) {
   EXPECT_LT((e.body_angular_velocity() - e.rotation().transpose() * e.angular_velocity).norm(), 1e-15);
   EXPECT_EQ(Matrix3d(e.pose_covariance().topRightCorner<3, 3>()), Matrix3d(e.covariance.block<3, 3>(0, 6)));
   EXPECT_EQ(Matrix3d(e.pose_covariance().bottomRightCorner<3, 3>()), e.rotation_covariance());
-  EXPECT_FALSE(f.PredictAt(f.time() - 1e-9));
-  EXPECT_FALSE(f.PredictAt(std::nan("")));
-  EXPECT_FALSE(f.PredictAt(std::numeric_limits<double>::infinity()));
-  EXPECT_FALSE(PoseEkf().PredictAt(1.0));
 }
 
 // ------------------------------------------------------------ runtime misuse
@@ -727,7 +624,6 @@ TEST(PoseEkf, InvalidAndOutOfOrderMeasurementsLeaveStateUnchanged) {
   Rng rng(6);
   f = TumblingFilter(MocapSettings(), rng, 50);  // time 0.5
   const PoseEkf before = f;
-  const double nis_before = f.last_nis();
   const Vector4d q = f.quaternion();
   EXPECT_EQ(f.Update(0.45, f.position(), q), MeasurementStatus::kRejectedOutOfOrder);
   EXPECT_EQ(f.Update(-5.0, f.position(), q), MeasurementStatus::kRejectedOutOfOrder);
@@ -742,14 +638,7 @@ TEST(PoseEkf, InvalidAndOutOfOrderMeasurementsLeaveStateUnchanged) {
   EXPECT_EQ(f.Update(inf, f.position(), q), MeasurementStatus::kRejectedInvalid);
   EXPECT_EQ(f.Initialize(2.0, Vector3d(nan, 0, 0), q), MeasurementStatus::kRejectedInvalid);
   EXPECT_EQ(f.Initialize(2.0, Vector3d::Zero(), Vector4d(0, 0, 0, 0)), MeasurementStatus::kRejectedInvalid);
-  EXPECT_FALSE(f.Predict(0.49));
-  EXPECT_FALSE(f.Predict(nan));
-  EXPECT_FALSE(f.Predict(inf));
-  EXPECT_FALSE(f.Predict(1e308));  // overflows to a non-finite covariance
-  EXPECT_TRUE(SameState(f, before));
-  EXPECT_EQ(f.last_nis(), nis_before);
-  // A measurement at exactly the current time is fine.
-  EXPECT_TRUE(f.Predict(f.time()));
+  testing::ExpectRejectedPredictionsLeaveState(f, 0.49, before, SameState);
   EXPECT_EQ(f.Update(f.time(), f.position(), f.quaternion()), MeasurementStatus::kAccepted);
   // Re-initialising at an earlier time starts a new track; Reset forgets.
   EXPECT_EQ(f.Initialize(0.0, Vector3d::Zero(), Vector4d(0, 1, 0, 0)), MeasurementStatus::kAccepted);
@@ -778,39 +667,28 @@ TEST(PoseEkf, GateRejectsTenSigmaOutlierAndAcceptsNormalMeasurements) {
     return std::pair<Vector3d, Vector4d>(p0 + t * v + Gaussian3(rng, Lp),
                                          Wxyz(ExpQ(Gaussian3(rng, Lr)) * ExpQ(t * w) * q0));
   };
-  int accepted = 0;
-  double t = 0;
-  for (int k = 0; k <= 300; ++k) {
-    t = 0.01 * k;
-    const auto [zp, zq] = measure(t);
-    accepted += gated.Update(t, zp, zq) == MeasurementStatus::kAccepted;
-  }
-  EXPECT_EQ(accepted, 301);
   // 10-sigma outliers in random 6-d directions: y = 10 L_S u, |u| = 1.
   std::uniform_real_distribution<double> u01(-1, 1);
-  for (int trial = 0; trial < 12; ++trial) {
-    t += 0.01;
-    const auto pred = gated.PredictAt(t);
-    ASSERT_TRUE(pred);
-    Matrix6d S = pred->pose_covariance();
-    S.topLeftCorner<3, 3>() += s.position_measurement_covariance;
-    S.bottomRightCorner<3, 3>() += s.rotation_measurement_covariance;
-    const Matrix6d L_S = S.llt().matrixL();
-    Vector6d u;
-    for (int i = 0; i < 6; ++i) u(i) = u01(rng);
-    if (trial == 0) u << 1, 0, 0, 0, 0, 0;  // pure position outlier
-    if (trial == 1) u << 0, 0, 0, 0, 0, 1;  // pure rotation outlier
-    u.normalize();
-    const Vector6d y = 10 * L_S * u;
-    const Vector3d zp = pred->position + y.head<3>();
-    const Vector4d zq = Wxyz(ExpQ(y.tail<3>()) * pred->rotation_quaternion());
-    const PoseEkf before = gated;
-    EXPECT_EQ(gated.Update(t, zp, zq), MeasurementStatus::kRejectedOutlier) << trial;
-    EXPECT_TRUE(SameState(gated, before));
-    EXPECT_NEAR(gated.last_nis(), 100.0, 1e-6);
-    const auto [zp_ok, zq_ok] = measure(t);
-    EXPECT_EQ(gated.Update(t, zp_ok, zq_ok), MeasurementStatus::kAccepted);
-  }
+  testing::ExpectGateRejectsOutliers(
+      gated, 0.01, 12, SameState,
+      [&](double t) {
+        const auto [zp, zq] = measure(t);
+        return gated.Update(t, zp, zq);
+      },
+      [&](int trial, double t, const PoseEstimate& pred) {
+        Matrix6d S = pred.pose_covariance();
+        S.topLeftCorner<3, 3>() += s.position_measurement_covariance;
+        S.bottomRightCorner<3, 3>() += s.rotation_measurement_covariance;
+        const Matrix6d L_S = S.llt().matrixL();
+        Vector6d u;
+        for (int i = 0; i < 6; ++i) u(i) = u01(rng);
+        if (trial == 0) u << 1, 0, 0, 0, 0, 0;  // pure position outlier
+        if (trial == 1) u << 0, 0, 0, 0, 0, 1;  // pure rotation outlier
+        u.normalize();
+        const Vector6d y = 10 * L_S * u;
+        return gated.Update(t, pred.position + y.head<3>(), Wxyz(ExpQ(y.tail<3>()) * pred.rotation_quaternion()));
+      },
+      1e-6);
 }
 
 TEST(PoseEkf, WithoutGateOutlierIsAccepted) {
@@ -825,93 +703,29 @@ TEST(PoseEkf, WithoutGateOutlierIsAccepted) {
 }
 
 // ------------------------------------------------------------ settings validation
-void ExpectInvalid(const PoseEkfSettings& s, const std::vector<std::string>& fragments) {
-  try {
-    PoseEkf f(s);
-    ADD_FAILURE() << "no exception; expected one mentioning " << fragments.front();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    for (const auto& fragment : fragments) EXPECT_NE(what.find(fragment), std::string::npos) << what;
-  }
-}
-
 TEST(PoseEkfSettings, ValidationNamesFieldAndValue) {
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   EXPECT_NO_THROW(PoseEkf{});
-  {
-    PoseEkfSettings s;
-    s.position_measurement_covariance(1, 1) = nan;
-    ExpectInvalid(s, {"pose_ekf.position_measurement_covariance(1,1)", "finite", "got nan"});
-  }
-  {
-    PoseEkfSettings s;
-    s.rotation_measurement_covariance(0, 2) = inf;
-    ExpectInvalid(s, {"pose_ekf.rotation_measurement_covariance(0,2)", "got inf"});
-  }
-  {
-    PoseEkfSettings s;
-    s.rotation_measurement_covariance(0, 1) = 0.001;
-    ExpectInvalid(s, {"pose_ekf.rotation_measurement_covariance", "symmetric", "0.001"});
-  }
-  {
-    PoseEkfSettings s;
-    s.rotation_measurement_covariance = Vector3d(1e-4, 1e-4, 0).asDiagonal();
-    ExpectInvalid(s, {"pose_ekf.rotation_measurement_covariance", "positive definite", "smallest eigenvalue 0"});
-  }
-  {
-    PoseEkfSettings s;
-    s.position_measurement_covariance = Vector3d(1, -2, 1).asDiagonal();
-    ExpectInvalid(s, {"pose_ekf.position_measurement_covariance", "positive definite", "smallest eigenvalue -2"});
-  }
-  {
-    PoseEkfSettings s;
-    s.acceleration_noise_density = -0.5 * Matrix3d::Identity();
-    ExpectInvalid(s, {"pose_ekf.acceleration_noise_density", "positive semidefinite", "-0.5"});
-  }
-  {
-    PoseEkfSettings s;
-    s.angular_acceleration_noise_density << 1, 2, 0, 2, 1, 0, 0, 0, 1;  // eigenvalue -1
-    ExpectInvalid(
-        s, {"pose_ekf.angular_acceleration_noise_density", "semidefinite", "smallest eigenvalue -0.9", "[[1, 2, 0]"});
-  }
-  {
-    PoseEkfSettings s;
-    s.angular_acceleration_noise_density(2, 0) = nan;
-    ExpectInvalid(s, {"pose_ekf.angular_acceleration_noise_density(2,0)", "got nan"});
-  }
-  for (double bad : {0.0, -1.0, nan, inf}) {
-    PoseEkfSettings s;
-    s.initial_velocity_std = bad;
-    ExpectInvalid(s, {"pose_ekf.initial_velocity_std", "got"});
-    PoseEkfSettings r;
-    r.initial_angular_velocity_std = bad;
-    ExpectInvalid(r, {"pose_ekf.initial_angular_velocity_std", "got"});
-  }
-  {
-    PoseEkfSettings s;
-    s.initial_angular_velocity_std = -0.25;
-    ExpectInvalid(s, {"pose_ekf.initial_angular_velocity_std", "got -0.25"});
-  }
-  for (double bad : {0.0, -3.0, nan}) {
-    PoseEkfSettings s;
-    s.gate_chi2 = bad;
-    ExpectInvalid(s, {"pose_ekf.gate_chi2", "got"});
-  }
-  {
-    PoseEkfSettings s;
-    s.gate_chi2 = -1.0;
-    ExpectInvalid(s, {"pose_ekf.gate_chi2 must be > 0 (or +inf to disable gating), got -1"});
-  }
+  // Each field under the contract of its kind (tests/estimator_checks.h).
+  using S = PoseEkfSettings;
+  using testing::Definiteness;
+  testing::ExpectCovarianceSettingValidated<PoseEkf>(&S::position_measurement_covariance,
+                                                     "pose_ekf.position_measurement_covariance", Definiteness::kDefinite);
+  testing::ExpectCovarianceSettingValidated<PoseEkf>(&S::rotation_measurement_covariance,
+                                                     "pose_ekf.rotation_measurement_covariance", Definiteness::kDefinite);
+  testing::ExpectCovarianceSettingValidated<PoseEkf>(&S::acceleration_noise_density, "pose_ekf.acceleration_noise_density",
+                                                     Definiteness::kSemidefinite);
+  testing::ExpectCovarianceSettingValidated<PoseEkf>(&S::angular_acceleration_noise_density,
+                                                     "pose_ekf.angular_acceleration_noise_density",
+                                                     Definiteness::kSemidefinite);
+  testing::ExpectStdSettingValidated<PoseEkf>(&S::initial_velocity_std, "pose_ekf.initial_velocity_std");
+  testing::ExpectStdSettingValidated<PoseEkf>(&S::initial_angular_velocity_std, "pose_ekf.initial_angular_velocity_std");
+  testing::ExpectGateSettingValidated<PoseEkf>(&S::gate_chi2, "pose_ekf");
   // Valid edge cases: zero process noise (exactly constant twist), finite gate.
   PoseEkfSettings ok;
   ok.acceleration_noise_density.setZero();
   ok.angular_acceleration_noise_density.setZero();
   ok.gate_chi2 = 22.46;
   EXPECT_NO_THROW(PoseEkf{ok});
-  PoseEkfSettings nearly;
-  nearly.rotation_measurement_covariance(0, 1) = 1e-14;
-  EXPECT_EQ(PoseEkf(nearly).settings().rotation_measurement_covariance(0, 1),
-            PoseEkf(nearly).settings().rotation_measurement_covariance(1, 0));
 }
 
 TEST(PoseEkf, ZeroProcessNoiseStaysFinite) {

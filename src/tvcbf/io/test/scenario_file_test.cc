@@ -50,6 +50,27 @@ std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& set
   return "";
 }
 
+// The message of the ScenarioError that f() throws (a note saying there was
+// none if it returns).
+template <class F>
+std::string ScenarioErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no ScenarioError thrown)";
+}
+
+std::string LoadError(const std::string& path) {
+  return ScenarioErrorOf([&] { LoadScenario(path, {}); });
+}
+
+// The error of parsing text as the YAML file `name`.
+std::string ErrorOfText(const std::string& text, const std::string& name = "wide.yaml") {
+  return ScenarioErrorOf([&] { ParseYamlText(text, name); });
+}
+
 TEST(ScenarioFile, ParsesTheMinimalFile) {
   const sim::Scenario s = Parse(kMinimal);
   EXPECT_EQ(s.name, "t");
@@ -92,43 +113,18 @@ TEST(ScenarioFile, BadOverridesAreNamed) {
   EXPECT_NE(ErrorOf(kMinimal, {"controller.k=[1"}).find("YAML syntax error"), std::string::npos);
 }
 
-// Each malformed document and the field its error must name (with the value).
+// Each malformed document and the field its error must name (with the value):
+// the --set overrides of a case and the text its error must contain, a table
+// in malformed_overrides.json next to this file.
 TEST(ScenarioFile, MalformedFilesNameTheFieldAndValue) {
-  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"dt=-0.01"}, "dt must be finite and > 0, got -0.01"},
-      {{"duration=abc"}, "duration must be a number, got \"abc\""},
-      {{"robot.primitives.0.radius=-1"}, "robot.primitives.0.radius must be finite and > 0, got -1"},
-      {{"robot.primitives.0.type=blob"}, "robot.primitives.0.type"},
-      {{"robot.start=[0, 0]"}, "robot.start must have 3 entries, got 2"},
-      {{"robot.u_min=[2, 2]"}, "robot.u_min[0] must satisfy u_min <= u_max"},
-      {{"obstacles.0.motion.velocity=[1, 2]"}, "obstacles.0.motion.velocity must have 3 entries, got 2"},
-      {{"obstacles.0.motion.type=teleport"}, "obstacles.0.motion.type must be one of constant_velocity, waypoints, sinusoid; got \"teleport\""},
-      {{"obstacles.0.motion.quaternion=[0, 0, 0, 0]"},
-       "obstacles.0.motion.quaternion must be finite and non-zero, got [0,0,0,0]"},
-      {{"robot.start=[0, .nan, 0]"}, "robot.start must be finite, got [0,nan,0]"},
-      {{"obstacles.0.motion.velocity=[-4, .inf, 0.25]"}, "obstacles.0.motion.velocity must be finite, got [-4,inf,0.25]"},
-      {{"obstacles.0.motion={type: waypoints, times: [0, 1, 1], points: [[5, 0, 0], [4, 0, 0], [3, 0, 0]]}"},
-       "obstacles.0.motion.times.2 must be greater than the previous time 1, got 1"},
-      {{"obstacles.0.primitives.1={type: padded_polygon, C: [[1, 0], [-1, 0], [0, 1], [0, -1]], d: [1, 1, 1, 1], radius: 0.1}"},
-       "obstacles.0.primitives.1 must not be a padded polygon (it has no FCL form for the ground truth); use a polytope"},
-      {{"obstacles.0.primitives.0.size=[3, -0.4, 2]"}, "obstacles.0.primitives.0.size"},
-      {{"obstacles.0.colour=red"}, "obstacles.0 has unknown key \"colour\""},
-      {{"controller.k=-1"}, "controller.k must be finite and >= 0, got -1"},
-      {{"controller.beta=0"}, "controller.beta must be finite and > 0, got 0"},
-      {{"controller.type=pid"}, "controller.type must be one of tvcbf, circular_cbf, mpc, none; got \"pid\""},
-      {{"controller.type=mpc"}, "controller.type mpc needs a reference with a goal"},
-      {{"controller.mpc={d_obs: -1}", "controller.type=mpc", "reference={type: goal, goal: [1, 0, 0]}"},
-       "controller.mpc.d_obs must be finite and > 0, got -1"},
-      {{"sensor.noise_std=-0.5"}, "sensor.noise_std must be finite and >= 0, got -0.5"},
-      {{"sensor.frame=body"}, "sensor.frame must be one of world, robot; got \"body\""},
-      {{"estimator.predict_steps=1.5"}, "estimator.predict_steps must be an integer, got 1.5"},
-      {{"plant_substeps=0"}, "plant_substeps must be in [1, 10000], got 0"},
-      {{"seed=-3"}, "seed must be a non-negative integer, got -3"},
-      {{"reference.type=goal"}, "reference.goal is required for type goal"},
-      {{"name=''"}, "name is required"},
-      {{"speed=3"}, "has unknown key \"speed\""},
-  };
-  for (const auto& [sets, expected] : cases) {
+  const std::string table = std::string(TVCBF_SOURCE_DIR) + "/src/tvcbf/io/test/malformed_overrides.json";
+  std::ifstream in(table);
+  ASSERT_TRUE(in) << "cannot open " << table;
+  const nlohmann::json cases = nlohmann::json::parse(in).at("cases");
+  ASSERT_EQ(cases.size(), 28u) << table;  // every case is read
+  for (const nlohmann::json& c : cases) {
+    const auto sets = c.at("set").get<std::vector<std::string>>();
+    const auto expected = c.at("error").get<std::string>();
     const std::string err = ErrorOf(kMinimal, sets);
     EXPECT_NE(err.find(expected), std::string::npos) << "--set " << sets[0] << "\n  got:      " << err
                                                      << "\n  expected: " << expected;
@@ -140,36 +136,17 @@ TEST(ScenarioFile, FileErrorsStartWithTheFileName) {
   std::filesystem::create_directories(dir);
   const std::string bad = (dir / "bad.yaml").string();
   std::ofstream(bad) << "name: x\nrobot: [1, 2\n";
-  try {
-    LoadScenario(bad, {});
-    FAIL();
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(bad + ": YAML syntax error at line", 0), 0u) << e.what();
-  }
+  const std::string syntax = LoadError(bad);
+  EXPECT_EQ(syntax.rfind(bad + ": YAML syntax error at line", 0), 0u) << syntax;
   const std::string dup = (dir / "dup.yaml").string();
   std::ofstream(dup) << "name: x\nname: y\n";
   EXPECT_THROW(LoadScenario(dup, {}), ScenarioError);
-  try {
-    LoadScenario((dir / "missing.yaml").string(), {});
-    FAIL();
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot open the file"), std::string::npos);
-  }
+  EXPECT_NE(LoadError((dir / "missing.yaml").string()).find("cannot open the file"), std::string::npos);
   const std::string field = (dir / "field.yaml").string();
   std::ofstream(field) << kMinimal << "dt: 0\n";
-  try {
-    LoadScenario(field, {});
-    FAIL();
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), field + ": dt must be finite and > 0, got 0");
-  }
+  EXPECT_EQ(LoadError(field), field + ": dt must be finite and > 0, got 0");
   // A directory is a read error, not an empty document.
-  try {
-    LoadScenario(dir.string(), {});
-    FAIL();
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), dir.string() + ": cannot read the file: it is a directory");
-  }
+  EXPECT_EQ(LoadError(dir.string()), dir.string() + ": cannot read the file: it is a directory");
 }
 
 // A quaternion is normalised by its largest |entry| first: [1e200, 1e200, 0, 0]
@@ -198,22 +175,9 @@ TEST(ScenarioFile, HugeQuaternionsAreNormalisedNotLost) {
             std::string::npos);
 }
 
-std::string ErrorOfText(const std::string& text) {
-  try {
-    ParseYamlText(text, "wide.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(ScenarioFile, OneYamlDocumentPerFile) {
-  try {
-    ParseYamlText(std::string(kMinimal) + "---\nname: second\n", "two.yaml");
-    FAIL();
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), "two.yaml: must hold one YAML document, got more than one");
-  }
+  EXPECT_EQ(ErrorOfText(std::string(kMinimal) + "---\nname: second\n", "two.yaml"),
+            "two.yaml: must hold one YAML document, got more than one");
   // A document start marker on its own is still one document.
   EXPECT_EQ(Parse(std::string("---\n") + kMinimal).name, "t");
   // An empty file holds no document: it reads as null (rejected later, as not a mapping).
@@ -232,12 +196,7 @@ TEST(ScenarioFile, AliasBombIsBounded) {
     for (int j = 1; j < 10; ++j) text += "," + p;
     text += "]\n";
   }
-  try {
-    ParseYamlText(text, "bomb.yaml");
-    FAIL();
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), "bomb.yaml: expands to more than 1000000 nodes (YAML aliases?)");
-  }
+  EXPECT_EQ(ErrorOfText(text, "bomb.yaml"), "bomb.yaml: expands to more than 1000000 nodes (YAML aliases?)");
   // A long scalar aliased many times: few nodes, many bytes.
   std::string wide = "s: &s " + std::string(1 << 20, 'x') + "\nl: [";
   for (int i = 0; i < 100; ++i) wide += std::string(i ? "," : "") + "*s";

@@ -15,6 +15,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include "expect_invalid.h"
 #include "tvcbf/qp/test/random_qp.h"
 
 namespace tvcbf {
@@ -223,12 +224,7 @@ TEST(DenseQp, StatusNames) {
 }
 
 void ExpectThrowWith(const std::function<void()>& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception, expected one containing '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
+  testing::ExpectInvalidArgument(f, {needle});
 }
 
 TEST(DenseQp, ConstructorValidates) {
