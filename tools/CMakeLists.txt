@@ -12,7 +12,6 @@ add_library(tvcbf_tool STATIC
   tvcbf/batch_files.cc
   tvcbf/batch_statistics.cc
   tvcbf/batch_progress.cc
-  tvcbf/atomic_file.cc
 )
 add_library(tvcbf::tool ALIAS tvcbf_tool)
 target_include_directories(tvcbf_tool PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -16,6 +16,11 @@ int main() {
   if (s.robot_type != sim::RobotType::kArm || !s.arm.model) return 1;
   RobotData d(*s.arm.model);
   ForwardKinematics(*s.arm.model, d, s.arm.qbar);
+  if (!sim::HaveMujoco()) {  // a tvcbf built with TVCBF_WITH_MUJOCO=OFF
+    std::printf("tool: %s: %d primitives; built without MuJoCo\nconsumer_tool: OK\n", s.name.c_str(),
+                s.arm.model->num_primitives());
+    return 0;
+  }
   const std::vector<Pose> mj = sim::MujocoFramePoses(s, s.arm.qbar);
   double err = 0;
   if (mj.size() != d.chain.X_WF.size()) return 1;

@@ -17,7 +17,7 @@
 //
 // This file: the options and their parsing. The pieces: batch_runner.h (the
 // runs on threads), batch_merge.h, batch_files.h (batch.json, runs.jsonl),
-// batch_statistics.h, batch_progress.h, atomic_file.h.
+// batch_statistics.h, batch_progress.h (files are written with io/atomic_file.h).
 
 #include <cstdint>
 #include <optional>

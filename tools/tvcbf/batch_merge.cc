@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tvcbf/atomic_file.h"
+#include "tvcbf/io/atomic_file.h"
 #include "tvcbf/batch_files.h"
 #include "tvcbf/batch_statistics.h"
 #include "tvcbf/io/yaml.h"
@@ -233,9 +233,9 @@ int RunMerge(const BatchMergeOptions& o) {
   nlohmann::json tree = p0.tree;
   tree["seed"] = meta.seeds.first;
   try {
-    WriteFileAtomic(dir / "scenario.yaml", io::ToYaml(tree) + "\n");
-    WriteFileAtomic(dir / "runs.jsonl", RunsJsonl(runs));
-    WriteFileAtomic(dir / "batch.json", Pretty(batch) + "\n");
+    io::WriteFileAtomic(dir / "scenario.yaml", io::ToYaml(tree) + "\n");
+    io::WriteFileAtomic(dir / "runs.jsonl", RunsJsonl(runs));
+    io::WriteFileAtomic(dir / "batch.json", Pretty(batch) + "\n");
   } catch (const std::exception& e) {
     std::cerr << prefix << e.what() << "\n";
     return kExitFailure;

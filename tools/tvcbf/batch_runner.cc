@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tvcbf/atomic_file.h"
+#include "tvcbf/io/atomic_file.h"
 #include "tvcbf/batch_files.h"
 #include "tvcbf/batch_progress.h"
 #include "tvcbf/io/run_output.h"
@@ -101,7 +101,7 @@ int RunBatch(const BatchOptions& o) {
   std::error_code removed;
   fs::remove(dir / "batch.json", removed);
   try {
-    WriteFileAtomic(dir / "scenario.yaml", io::ToYaml(resolved) + "\n");
+    io::WriteFileAtomic(dir / "scenario.yaml", io::ToYaml(resolved) + "\n");
   } catch (const std::exception& e) {
     std::cerr << prefix << e.what() << "\n";
     return kExitFailure;
@@ -191,8 +191,8 @@ int RunBatch(const BatchOptions& o) {
   for (const Job& j : done) runs.push_back(ordered_json::parse(j.line));
   const ordered_json batch = BatchJson(meta, runs, Num(wall), threads);
   try {
-    WriteFileAtomic(dir / "runs.jsonl", RunsJsonl(runs));
-    WriteFileAtomic(dir / "batch.json", Pretty(batch) + "\n");
+    io::WriteFileAtomic(dir / "runs.jsonl", RunsJsonl(runs));
+    io::WriteFileAtomic(dir / "batch.json", Pretty(batch) + "\n");
   } catch (const std::exception& e) {
     std::cerr << prefix << e.what() << "\n";
     return kExitFailure;

@@ -3,7 +3,7 @@
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(urdfdom REQUIRED)
-tvcbf_module(io SOURCES yaml.cc shape_json.cc urdf_loader.cc robot_file.cc scenario_file.cc run_output.cc
+tvcbf_module(io SOURCES yaml.cc shape_json.cc urdf_loader.cc robot_file.cc scenario_file.cc run_output.cc atomic_file.cc
              MODULES sim kinematics PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS yaml-cpp urdfdom::urdfdom_model)
 tvcbf_test(robot_file_test SOURCES test/robot_file_test.cc MODULES io DATA)
 tvcbf_test(scenario_file_test SOURCES test/scenario_file_test.cc MODULES io DATA)

@@ -76,8 +76,6 @@ class ArmPlant {
 /// qddot = clamp((u - qdot) / lag, +-qddot_max), semi-implicit Euler, joint
 /// positions clamped to their limits (the velocity into a limit is zeroed).
 std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& scenario);
-/// True when tvcbf was built with MuJoCo (TVCBF_WITH_MUJOCO).
-bool HaveMujoco();
 /// MuJoCo 2.2 plant (mujoco_plant.cc); throws std::runtime_error when tvcbf
 /// was built without MuJoCo.
 std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& scenario);

@@ -36,6 +36,10 @@ void Sized(const Eigen::VectorXd& v, int n, const std::string& field) {
 }
 
 void ValidateArm(const Scenario& s) {
+  if (s.plant == PlantType::kMujoco && !HaveMujoco()) {
+    ThrowInputError("plant", "mujoco needs a tvcbf built with MuJoCo (TVCBF_WITH_MUJOCO=ON, libmujoco-dev); "
+                             "this one was built without it: use plant: kinematic");
+  }
   const ArmSpec& a = s.arm;
   if (!a.model) ThrowInputError("robot.model", "is required for an arm (a robot file, e.g. models/fr3/collision.yaml)");
   const int n = a.model->chain.nq();

@@ -191,6 +191,10 @@ struct Scenario {
   ControllerSpec controller;
 };
 
+/// True when tvcbf was built with MuJoCo (TVCBF_WITH_MUJOCO); without it,
+/// Validate rejects plant: mujoco.
+bool HaveMujoco();
+
 /// Fills what a scenario leaves to its defaults: an arm's empty per-joint
 /// vectors (ArmSpec) once its model is set. Idempotent.
 void CompleteDefaults(Scenario* scenario);

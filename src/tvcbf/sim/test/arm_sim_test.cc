@@ -62,6 +62,7 @@ TEST(ArmController, JointLimitsBecomeVelocityBounds) {
 }
 
 TEST(MujocoPlant, GeneratedModelMatchesTheKinematics) {
+  if (!HaveMujoco()) GTEST_SKIP() << "built without MuJoCo (TVCBF_WITH_MUJOCO=OFF)";
   Scenario s = Load("fr3_board_top");
   RobotData d(*s.arm.model);
   for (int trial = 0; trial < 5; ++trial) {
@@ -77,6 +78,7 @@ TEST(MujocoPlant, GeneratedModelMatchesTheKinematics) {
 }
 
 TEST(MujocoPlant, ServoHoldsAgainstGravityAndTracksTheCommand) {
+  if (!HaveMujoco()) GTEST_SKIP() << "built without MuJoCo (TVCBF_WITH_MUJOCO=OFF)";
   Scenario s = Load("fr3_board_top", {"plant=mujoco"});
   auto plant = MakeMujocoArmPlant(s);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(7);
@@ -109,9 +111,22 @@ INSTANTIATE_TEST_SUITE_P(Fr3, ArmScenario, ::testing::Values("fr3_board_top", "f
 class ArmScenarioMujoco : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ArmScenarioMujoco, FilteredArmIsNotStruck) {
+  if (!HaveMujoco()) GTEST_SKIP() << "built without MuJoCo (TVCBF_WITH_MUJOCO=OFF)";
   const RunResult ours = RunScenario(Load(GetParam(), {"plant=mujoco"}));
   EXPECT_FALSE(ours.summary.collided) << "first collision at " << ours.summary.first_collision_time;
   EXPECT_GE(ours.summary.min_h_true, 0.0);
+}
+
+// Without MuJoCo, plant: mujoco is a clear error, not a crash.
+TEST(MujocoPlant, UnavailableIsAClearError) {
+  if (HaveMujoco()) GTEST_SKIP() << "built with MuJoCo";
+  try {
+    RunScenario(Load("fr3_board_top", {"plant=mujoco"}));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("plant mujoco needs a tvcbf built with MuJoCo"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(MakeMujocoArmPlant(Load("fr3_board_top")), std::runtime_error);
 }
 
 INSTANTIATE_TEST_SUITE_P(Fr3, ArmScenarioMujoco, ::testing::Values("fr3_board_top", "fr3_board_behind", "fr3_two_boxes"));

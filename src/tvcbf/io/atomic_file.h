@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <string>
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 
 /// Writes `text` to `file` through `file` + ".tmp" and a rename. Throws
 /// std::runtime_error "cannot write FILE" (with the reason if the rename
 /// failed).
 void WriteFileAtomic(const std::filesystem::path& file, const std::string& text);
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io

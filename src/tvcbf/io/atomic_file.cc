@@ -1,10 +1,10 @@
-#include "tvcbf/atomic_file.h"
+#include "tvcbf/io/atomic_file.h"
 
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
 
-namespace tvcbf::tool {
+namespace tvcbf::io {
 
 namespace fs = std::filesystem;
 
@@ -21,4 +21,4 @@ void WriteFileAtomic(const fs::path& file, const std::string& text) {
   if (ec) throw std::runtime_error("cannot write " + file.string() + ": " + ec.message());
 }
 
-}  // namespace tvcbf::tool
+}  // namespace tvcbf::io
