@@ -129,6 +129,7 @@ if(TVCBF_BUILD_TESTS)
     COMMAND ${TVCBF_BASH} ${PROJECT_SOURCE_DIR}/tests/install_test.sh
             ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/install_test
             ${PROJECT_SOURCE_DIR}/tests/consumer "${CMAKE_GENERATOR}" ${CMAKE_CXX_COMPILER}
-            "${CMAKE_BUILD_TYPE}" ${TVCBF_INSTALL_PYTHONDIR} $<BOOL:${TVCBF_SANITIZE}>)
+            "${CMAKE_BUILD_TYPE}" ${TVCBF_INSTALL_PYTHONDIR} $<BOOL:${TVCBF_SANITIZE}>
+            $<BOOL:${TVCBF_WITH_MUJOCO}>)
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
 endif()

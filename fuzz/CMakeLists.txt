@@ -42,6 +42,6 @@ function(tvcbf_add_fuzzer name source)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 endfunction()
 
-tvcbf_add_fuzzer(fuzz_scenario_loader fuzz_scenario_loader.cc tvcbf_tool)
+tvcbf_add_fuzzer(fuzz_scenario_loader fuzz_scenario_loader.cc tvcbf_tool yaml-cpp)
 tvcbf_add_fuzzer(fuzz_scaling_query fuzz_scaling_query.cc tvcbf_tool)
 tvcbf_add_fuzzer(fuzz_scaling_solver fuzz_scaling_solver.cc tvcbf::tvcbf)

@@ -12,8 +12,8 @@
 #
 # Usage: install_test.sh CMAKE BUILD_DIR WORK_DIR CONSUMER_SRC GENERATOR CXX BUILD_TYPE PYTHONDIR SANITIZE(0|1)
 set -euo pipefail
-[ $# -eq 9 ] || { echo "usage: $0 CMAKE BUILD_DIR WORK_DIR CONSUMER_SRC GENERATOR CXX BUILD_TYPE PYTHONDIR SANITIZE" >&2; exit 2; }
-cmake=$1 build=$2 work=$3 consumer=$4 generator=$5 cxx=$6 build_type=$7 pythondir=$8 sanitize=$9
+[ $# -eq 10 ] || { echo "usage: $0 CMAKE BUILD_DIR WORK_DIR CONSUMER_SRC GENERATOR CXX BUILD_TYPE PYTHONDIR SANITIZE MUJOCO" >&2; exit 2; }
+cmake=$1 build=$2 work=$3 consumer=$4 generator=$5 cxx=$6 build_type=$7 pythondir=$8 sanitize=$9 mujoco=${10}
 python=/usr/bin/python3
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -94,13 +94,22 @@ for f in log.csv summary.json geometry.json scenario.yaml; do
   [ -s "$work/run_circles/$f" ] || fail "circles_tvcbf: no $f"
 done
 
-step "installed tvcbf run (arm on MuJoCo; ../models/fr3/collision.yaml from share/tvcbf/scenarios)"
+if [ "$mujoco" = 0 ]; then  # a TVCBF_WITH_MUJOCO=OFF build: plant: mujoco is a clear error
+  step "installed tvcbf run (arm, plant: mujoco rejected without MuJoCo)"
+  if err=$("$prefix/bin/tvcbf" run "$prefix/share/tvcbf/scenarios/fr3_board_top.yaml" --out "$work/run_board" \
+             --set plant=mujoco 2>&1); then fail "plant: mujoco accepted without MuJoCo"; fi
+  grep -q "plant mujoco needs a tvcbf built with MuJoCo" <<< "$err" || { echo "$err"; fail "no clear error for plant: mujoco"; }
+  mujoco_plant=kinematic
+else
+  mujoco_plant=mujoco
+fi
+step "installed tvcbf run (arm on the $mujoco_plant plant; ../models/fr3/collision.yaml from share/tvcbf/scenarios)"
 out=$("$prefix/bin/tvcbf" run "$prefix/share/tvcbf/scenarios/fr3_board_top.yaml" --out "$work/run_board" \
-        --set duration=1.0 --set plant=mujoco) || { echo "$out"; fail "tvcbf run fr3_board_top"; }
+        --set duration=1.0 --set plant=$mujoco_plant) || { echo "$out"; fail "tvcbf run fr3_board_top"; }
 echo "$out"
 grep -q "^fr3_board_top (tvcbf, seed 1)" <<< "$out" || fail "fr3_board_top: unexpected output"
 [ -s "$work/run_board/summary.json" ] || fail "fr3_board_top: no summary.json"
-grep -qxE "plant: \"?mujoco\"?" "$work/run_board/scenario.yaml" || fail "fr3_board_top: not run on the MuJoCo plant"
+grep -qxE "plant: \"?$mujoco_plant\"?" "$work/run_board/scenario.yaml" || fail "fr3_board_top: not run on the $mujoco_plant plant"
 "$python" - "$work/run_board/summary.json" <<'EOF' || fail "fr3_board_top: summary.json"
 import json, sys
 s = json.load(open(sys.argv[1]))

@@ -353,6 +353,7 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   s.estimator.gate_chi2 = Number(est, "estimator", "gate_chi2", s.estimator.gate_chi2);
   s.estimator.predict_steps = Integer(est, "estimator", "predict_steps", s.estimator.predict_steps, 0, 100);
   ParseController(Object(doc, "", "controller"), &s.controller);
+  sim::CompleteDefaults(&s);  // what the file leaves out takes the struct defaults
   return s;
 }
 
@@ -368,7 +369,6 @@ sim::Scenario LoadScenario(const std::string& file, const std::vector<std::strin
   try {
     const std::string dir = std::filesystem::path(file).parent_path().string();
     sim::Scenario s = ParseScenario(doc, dir);
-    sim::CompleteDefaults(&s);
     sim::Validate(s);
     if (resolved) *resolved = doc;
     return s;

@@ -27,7 +27,8 @@ namespace tvcbf::io {
 /// ScenarioError naming the override.
 void ApplyOverride(nlohmann::json& doc, const std::string& assignment);
 
-/// Parses a scenario tree (throws JsonInputError naming the field). An arm's
+/// Parses a scenario tree (throws JsonInputError naming the field); the
+/// defaults of what it leaves out are filled (sim::CompleteDefaults). An arm's
 /// robot file (`robot.model`) is resolved relative to base_dir.
 sim::Scenario ParseScenario(const nlohmann::json& doc, const std::string& base_dir = "");
 

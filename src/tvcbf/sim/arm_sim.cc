@@ -61,20 +61,14 @@ class KinematicArmPlant final : public ArmPlant {
 
 }  // namespace
 
-std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& s) { return std::make_unique<KinematicArmPlant>(s); }
+std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& s) {
+  return std::make_unique<KinematicArmPlant>(WithDefaults(s));
+}
 
 // ------------------------------------------------------------------ controller
 
-namespace {
-Scenario Completed(const Scenario& s) {
-  Scenario c = s;
-  CompleteDefaults(&c);
-  return c;
-}
-}  // namespace
-
 ArmController::ArmController(const Scenario& scenario)
-    : s_(Completed(scenario)),
+    : s_(WithDefaults(scenario)),
       model_(s_.arm.model),
       data_(*s_.arm.model),
       filter_(internal::FilterConfigFor(s_, s_.arm.model->chain.nq(), -s_.arm.qdot_max, s_.arm.qdot_max),
@@ -332,7 +326,8 @@ class ArmHarness final : public internal::RobotHarness {
 
 }  // namespace
 
-RunResult RunArmScenario(const Scenario& s, const RunOptions& options) {
+RunResult RunArmScenario(const Scenario& scenario, const RunOptions& options) {
+  const Scenario s = WithDefaults(scenario);
   RunResult result;
   ArmHarness harness(s);
   internal::RunLoop(s, harness, options, &result);

@@ -185,7 +185,7 @@ class MujocoArmPlant final : public ArmPlant {
 
 bool HaveMujoco() { return true; }
 
-std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& s) { return std::make_unique<MujocoArmPlant>(s); }
+std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& s) { return std::make_unique<MujocoArmPlant>(WithDefaults(s)); }
 
 std::string MujocoModelXml(const Scenario& s) { return Mjcf(s); }
 

@@ -166,7 +166,6 @@ class ObstacleTracker {
     if (st == MeasurementStatus::kAccepted) last_accepted_ = t;
     return st;
   }
-  bool has_estimate() const { return !kf_ || kf_->initialized(); }
   bool has_covariance() const { return kf_.has_value() && kf_->initialized(); }
   double last_accepted() const { return last_accepted_; }
 

@@ -8,7 +8,7 @@
 //   for each tick t:   truth.Check(t, X_WR)      FCL distance, h_true at the true poses
 //                      summary bookkeeping       min h_true, unsafe ticks, collisions
 //                      harness.Sense(t)          sensor, faults, estimator updates
-//                      harness.Control(t)        the controller's command (timed)
+//                      harness.Control()         the controller's command (timed)
 //                      log row                   harness columns, obstacles, h_ctrl, h_true, dist, step_us, max_slack
 //                      for each substep:         harness.Substep(t + k h), truth.Check (between ticks)
 //
@@ -99,7 +99,7 @@ class RobotHarness {
   virtual TickStatus AfterControl(double t) = 0;
   // The estimate of obstacle j for the log and the estimate quality.
   virtual const ObstacleState& estimate(size_t j) const = 0;
-  virtual bool has_estimate(size_t j) const = 0;        ///< an estimate from a measurement (false for truth)
+  virtual bool has_estimate(size_t j) const = 0;        ///< an estimate from a measurement (used when estimated)
   virtual double last_accepted(size_t j) const = 0;     ///< time of the last accepted measurement; -1 before
   virtual const Eigen::Vector3d& last_measurement(size_t j) const = 0;
   /// Appends the leading columns' values of the tick t.

@@ -120,6 +120,11 @@ void CompleteDefaults(Scenario* s) {
   fill(a.servo_kd, ArmSpec::kDefaultServoKd);
 }
 
+Scenario WithDefaults(Scenario s) {
+  CompleteDefaults(&s);
+  return s;
+}
+
 void Validate(const Scenario& s) {
   Positive(s.dt, "dt");
   Positive(s.duration, "duration");

@@ -198,6 +198,8 @@ bool HaveMujoco();
 /// Fills what a scenario leaves to its defaults: an arm's empty per-joint
 /// vectors (ArmSpec) once its model is set. Idempotent.
 void CompleteDefaults(Scenario* scenario);
+/// A copy with the defaults filled.
+Scenario WithDefaults(Scenario scenario);
 
 /// Throws std::invalid_argument naming the field and value.
 void Validate(const Scenario& scenario);
