@@ -27,7 +27,6 @@ using nlohmann::ordered_json;
 constexpr std::string_view kName = "tvcbf scaling: ";
 constexpr std::array<std::string_view, 2> kTopLevelKeys = {"tolerance", "pairs"};
 constexpr std::array<std::string_view, 2> kPairKeys = {"a", "b"};
-constexpr std::array<ScalingMethod, 2> kMethods = {ScalingMethod::kInteriorPoint, ScalingMethod::kSupportRaycast};
 
 ordered_json ErrorResult(const std::string& message) {
   ordered_json r = ordered_json::object();
@@ -181,7 +180,7 @@ Command AddScalingCommand(CLI::App& app) {
   sub->add_option("-i,--input", state->options.input, "Read the input JSON from FILE instead of stdin ('-': stdin)")
       ->type_name("FILE");
   std::vector<std::string> method_names;
-  for (ScalingMethod m : kMethods) method_names.emplace_back(ScalingMethodName(m));
+  for (const auto& e : NamesOf(ScalingMethod{})) method_names.emplace_back(e.name);
   sub->add_option("--method", state->method,
                   "Solver: the conic interior-point method or the support-function ray cast")
       ->check(CLI::IsMember(method_names))
@@ -196,9 +195,8 @@ Command AddScalingCommand(CLI::App& app) {
       "Full description: docs/cli.md");
 
   return Command{sub, [state] {
-                   for (ScalingMethod m : kMethods) {
-                     if (state->method == ScalingMethodName(m)) state->options.method = m;
-                   }
+                   // CLI::IsMember has checked the name.
+                   state->options.method = EnumFromName<ScalingMethod>(state->method).value_or(state->options.method);
                    return RunScalingCommand(state->options, std::cout, std::cerr);
                  }};
 }
