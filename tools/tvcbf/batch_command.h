@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "tvcbf/command.h"
+#include "tvcbf/common/check.h"
 
 namespace tvcbf::tool {
 
@@ -54,9 +55,9 @@ int RunBatchMergeCommand(const BatchMergeOptions& options);
 
 /// A bad command line or unusable input of either command: the entry points
 /// print what() and return kExitUsage.
-class BatchUsageError : public std::runtime_error {
+class BatchUsageError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// "i/n" with integers 0 <= i < n. Returns false (and leaves the outputs
