@@ -62,6 +62,10 @@ if(TVCBF_VIEWER)
             ${TVCBF_VIEWER_SOURCE_DIR}/src/replay.html ${TVCBF_VIEWER_SOURCE_DIR}/src/replay.css
     COMMENT "viewer: bundling three.js and viewer/src into the tvcbf binary"
     VERBATIM)
+  # The rule above lives in this directory; tvcbf_tool (tools/) builds the
+  # generated source through this target (CMP0118: GENERATED is global).
+  add_custom_target(tvcbf_viewer_assets DEPENDS ${TVCBF_VIEWER_ASSETS})
+  add_dependencies(tvcbf_tool tvcbf_viewer_assets)
 else()
   # No viewer: empty assets; `tvcbf view` reports that it is not built in.
   set(TVCBF_VIEWER_ASSETS ${TVCBF_VIEWER_BINARY_DIR}/replay_assets_off.cc)
