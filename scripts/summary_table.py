@@ -42,17 +42,23 @@ class InputError(Exception):
     pass
 
 
+def load_json_object(path):
+    """The JSON object in `path`; InputError naming the file otherwise."""
+    try:
+        with open(path) as f:
+            obj = json.load(f)
+    except (OSError, ValueError) as e:
+        raise InputError("%s: cannot parse JSON: %s" % (path, e))
+    if not isinstance(obj, dict):
+        raise InputError("%s: expected a JSON object" % path)
+    return obj
+
+
 def load_summary(d):
     path = os.path.join(d, "summary.json")
     if not os.path.isfile(path):
         raise InputError("%s: file not found" % path)
-    try:
-        with open(path) as f:
-            s = json.load(f)
-    except (OSError, ValueError) as e:
-        raise InputError("%s: cannot parse JSON: %s" % (path, e))
-    if not isinstance(s, dict):
-        raise InputError("%s: expected a JSON object" % path)
+    s = load_json_object(path)
     missing = [k for k in REQUIRED if k not in s]
     if missing:
         raise InputError("%s: missing key(s) %s" % (path, ", ".join(missing)))
@@ -114,13 +120,7 @@ def load_geometry(d):
     path = os.path.join(d, "geometry.json")
     if not os.path.exists(path):
         return None
-    try:
-        with open(path) as f:
-            g = json.load(f)
-    except (OSError, ValueError) as e:
-        raise InputError("%s: cannot parse JSON: %s" % (path, e))
-    if not isinstance(g, dict):
-        raise InputError("%s: expected a JSON object" % path)
+    g = load_json_object(path)
     robot = g.get("robot")
     if robot is not None and not isinstance(robot, dict):
         raise InputError("%s: robot must be an object" % path)

@@ -64,9 +64,11 @@ SafetyFilterConfig FilterConfigFor(const Scenario& s, int num_inputs, const Eige
 StepTimes SummarizeStepTimes(const std::vector<double>& us) {
   StepTimes t;
   if (us.empty()) return t;
-  t.median = Quantile(us, 0.5);
-  t.p99 = Quantile(us, 0.99);
-  t.max = *std::max_element(us.begin(), us.end());
+  std::vector<double> sorted = us;  // sorted once for both quantiles
+  std::sort(sorted.begin(), sorted.end());
+  t.median = QuantileOfSorted(sorted, 0.5);
+  t.p99 = QuantileOfSorted(sorted, 0.99);
+  t.max = sorted.back();
   return t;
 }
 
