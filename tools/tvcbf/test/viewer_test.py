@@ -136,13 +136,13 @@ def region_stats(png, rect):
 
 
 # ---------------------------------------------------------------- Chromium
-def load_in_chromium(page, query, workdir, screenshot=None):
+def load_in_chromium(page, query, workdir, screenshot=None, budget_ms=5000):
     """Loads file://page?query headlessly; returns (#status attributes, stderr)."""
     profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=workdir)
     cmd = [CHROMIUM, "--headless=new", "--disable-gpu", "--no-sandbox", "--use-gl=swiftshader",
            "--enable-unsafe-swiftshader", "--enable-logging=stderr", "--v=0", "--no-first-run",
            "--no-default-browser-check", "--disable-extensions", "--mute-audio", "--force-device-scale-factor=1",
-           "--user-data-dir=" + profile, "--window-size=1200,900", "--virtual-time-budget=5000"]
+           "--user-data-dir=" + profile, "--window-size=1200,900", "--virtual-time-budget=%d" % budget_ms]
     if screenshot:
         cmd.append("--screenshot=" + screenshot)
     cmd += ["--dump-dom", "file://" + os.path.abspath(page) + (("?" + query) if query else "")]
@@ -219,8 +219,15 @@ class ViewerTest(TempDirTestCase):
         self.assertGreater(p["nonwhite"], 1000, p)
         # Playing: the replay advances in the virtual time (how far depends on
         # how Chromium paces animation frames under a virtual time budget).
-        status, stderr = load_in_chromium(page, "play&speed=10", self.tmp.name)
-        self.assertEqual(status.get("data-state"), "ok", status)
+        # Under a loaded machine Chromium may deliver no animation frame within
+        # a short virtual budget (seen in CI with two test processes), so a
+        # replay that did not move is retried with longer budgets; one that
+        # never moves fails.
+        for budget_ms in (5000, 15000, 40000):
+            status, stderr = load_in_chromium(page, "play&speed=10", self.tmp.name, budget_ms=budget_ms)
+            self.assertEqual(status.get("data-state"), "ok", status)
+            if int(status["data-frame"]) > 0:
+                break
         self.assertGreater(int(status["data-frame"]), 0, status)
         self.assertGreaterEqual(int(status["data-rendered"]), 2, status)
         self.assertEqual(status.get("data-errors"), "0", status)
