@@ -52,7 +52,8 @@ endif()
 # One folder, one target, in dependency order:
 #   common -> geometry -> collision -> barrier -> filter (+ qp); estimation; kinematics   (the core: Eigen only)
 #   fcl (FCL ground truth) -> baselines -> sim -> io (files) -> tools/ (the command) ; python/
-foreach(_m common geometry collision barrier qp filter estimation kinematics fcl baselines sim io)
+#   hull (qhull: convex hulls of meshes) -> io
+foreach(_m common geometry collision barrier qp filter estimation kinematics fcl hull baselines sim io)
   add_subdirectory(src/tvcbf/${_m})
 endforeach()
 # tvcbf::tvcbf: the whole core (what the examples and most users link).

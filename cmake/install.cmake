@@ -65,7 +65,7 @@ endif()
 # dependencies installed.
 set(_tvcbf_component_core common geometry collision barrier qp filter estimation kinematics)
 set(_tvcbf_component_sim fcl baselines sim)
-set(_tvcbf_component_io io)
+set(_tvcbf_component_io hull io)
 foreach(_component core sim io tool)
   if(_component STREQUAL "tool")
     set(_targets tvcbf_tool)

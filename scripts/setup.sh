@@ -6,6 +6,7 @@ PACKAGES=(
   libeigen3-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
   liburdfdom-dev liborocos-kdl-dev libkdl-parser-dev libmujoco-dev
+  libassimp-dev libqhull-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-dev pybind11-dev python3-pybind11 python3-pytest
   nodejs chromium

@@ -1,10 +1,12 @@
 #pragma once
 // Two fixed safety-filter workloads shared by the allocation test and the
 // benchmark: the paper's moving rectangle (one sphere vs one box, 2 inputs,
-// with the estimator) and an arm-sized case (7 primitives x 2 boxes, 7 inputs).
+// with the estimator) and an arm-sized case (7 primitives x 2 boxes, 7 inputs,
+// optionally with self-collision rows).
 
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "tvcbf/estimation/cv_kalman.h"
@@ -88,8 +90,9 @@ inline FilterCase RectangleCase() {
   return fc;
 }
 
-inline FilterCase ArmSizedCase() {
+inline FilterCase ArmSizedCase(std::vector<SelfCollisionPair> self_pairs = {}) {
   SafetyFilterConfig c;
+  c.self_pairs = std::move(self_pairs);
   c.num_inputs = 7;
   c.u_min = -Eigen::VectorXd::Constant(7, 1.5);
   c.u_max = Eigen::VectorXd::Constant(7, 1.5);

@@ -1,5 +1,6 @@
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 #include <cmath>
 #include <limits>
@@ -36,7 +37,8 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
       robot_(std::move(robot_shapes)),
       obstacles_(std::move(obstacles)),
       num_pairs_(CountPairs(robot_, obstacles_)),
-      qp_(config.num_inputs, num_pairs_, QpConfig(config), "safety_filter") {
+      num_self_(static_cast<int>(config.self_pairs.size())),
+      qp_(config.num_inputs, num_pairs_ + num_self_, QpConfig(config), "safety_filter") {
   const int n = config_.num_inputs;
   config_.weights = qp_.settings().weights;
   Validate(config_.params, "safety_filter.params");
@@ -49,13 +51,32 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     }
     obstacles_[j].X_OP.resize(obstacles_[j].shapes.size());  // empty -> identity poses
   }
+  // Self-collision rows: gamma, beta default to the global ones.
+  if (!config_.self_gamma) config_.self_gamma = config_.params.gamma;
+  if (!config_.self_beta) config_.self_beta = config_.params.beta;
+  TVCBF_THROW_UNLESS(std::isfinite(*config_.self_gamma) && *config_.self_gamma > 0, "safety_filter.self_gamma",
+                     "must be finite and > 0, got " + FormatNumber(*config_.self_gamma));
+  TVCBF_THROW_UNLESS(std::isfinite(*config_.self_beta) && *config_.self_beta > 0, "safety_filter.self_beta",
+                     "must be finite and > 0, got " + FormatNumber(*config_.self_beta));
+  const int num_robot = static_cast<int>(robot_.size());
+  for (int s = 0; s < num_self_; ++s) {
+    const SelfCollisionPair& sp = config_.self_pairs[static_cast<size_t>(s)];
+    const std::string where = "safety_filter.self_pairs[" + std::to_string(s) + "]";
+    const std::string range = "must be in [0, " + std::to_string(num_robot) + ") (a robot primitive), got ";
+    TVCBF_THROW_UNLESS(sp.a >= 0 && sp.a < num_robot, where + ".a", range + std::to_string(sp.a));
+    TVCBF_THROW_UNLESS(sp.b >= 0 && sp.b < num_robot, where + ".b", range + std::to_string(sp.b));
+    TVCBF_THROW_UNLESS(sp.a != sp.b, where, "must pair two different primitives, got a = b = " + std::to_string(sp.a));
+  }
   const int P = num_pairs_;
+  const int M = num_pairs_ + num_self_;
   out_.u = qp_.fallback_command();
   out_.pairs.resize(P);
-  out_.active.assign(P, 0);
+  out_.self.resize(num_self_);
+  out_.active.assign(M, 0);
   out_.num_pairs = P;
-  C_.resize(P, n);
-  l_.resize(P);
+  out_.num_self_pairs = num_self_;
+  C_.resize(M, n);
+  l_.resize(M);
 }
 
 void SafetyFilter::Fallback(FilterStatus status) {
@@ -120,6 +141,34 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
         l_[k] = -model.params->gamma * pb.h - pb.dhdt;
       }
     }
+  }
+  // Self-collision rows (time-invariant): (grad_A^T J_a + grad_B^T J_b) u >= -gamma h.
+  const double self_gamma = *config_.self_gamma;
+  const double self_beta = *config_.self_beta;
+  for (int s = 0; s < num_self_; ++s, ++k) {
+    const SelfCollisionPair& sp = config_.self_pairs[static_cast<size_t>(s)];
+    const RobotPrimitiveState& ra = robot[static_cast<size_t>(sp.a)];
+    const RobotPrimitiveState& rb = robot[static_cast<size_t>(sp.b)];
+    const ScalingResult r = ComputeScaling(robot_[static_cast<size_t>(sp.a)], ra.state.X_WR,
+                                           robot_[static_cast<size_t>(sp.b)], rb.state.X_WR, config_.scaling);
+    SelfPairBarrier& sb = out_.self[static_cast<size_t>(s)];
+    if (r.ok()) {
+      sb.status = PairStatus::kOk;
+      sb.alpha = r.alpha;
+      sb.h = r.alpha - self_beta;
+      sb.grad_a = r.grad_A;
+      sb.grad_b = r.grad_B;
+    } else {
+      // As EvaluatePair on a failed solve: treated as a collision.
+      sb.status = PairStatus::kScalingFailed;
+      sb.alpha = 0;
+      sb.h = -self_beta;
+      sb.grad_a.setZero();
+      sb.grad_b.setZero();
+    }
+    C_.row(k).noalias() = sb.grad_a.transpose() * ra.J;
+    C_.row(k).noalias() += sb.grad_b.transpose() * rb.J;
+    l_[k] = -self_gamma * sb.h;
   }
 
   const FilterStatus st = qp_.Solve(u_ref, C_, l_, u_min, u_max);

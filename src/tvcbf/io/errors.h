@@ -33,3 +33,14 @@ class UrdfError : public InputError {
 };
 
 }  // namespace tvcbf::io
+
+namespace tvcbf::io {
+
+/// A mesh file that cannot be used (unreadable, empty, not closed); the
+/// message starts with the file.
+class MeshError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+}  // namespace tvcbf::io

@@ -137,9 +137,11 @@ std::vector<urdf::JointConstSharedPtr> PathJoints(const urdf::ModelInterface& mo
 ChainModel ChainFromUrdfString(const std::string& urdf_xml, const std::string& base_link, const std::string& tip_link,
                                const std::string& source) {
   const urdf::ModelInterfaceSharedPtr model = Parse(urdf_xml, source);
-  const std::vector<urdf::JointConstSharedPtr> path = PathJoints(*model, base_link, tip_link, source);
+  // No base_link: the URDF's root link.
+  const std::string base = base_link.empty() && model->getRoot() ? model->getRoot()->name : base_link;
+  const std::vector<urdf::JointConstSharedPtr> path = PathJoints(*model, base, tip_link, source);
 
-  ChainModel chain(base_link, ToInertial(*model->getLink(base_link)));
+  ChainModel chain(base, ToInertial(*model->getLink(base)));
   int parent = 0;
   for (const urdf::JointConstSharedPtr& j : path) {
     const std::string what = source + ": joint " + Quoted(j->name);

@@ -8,7 +8,8 @@
 // without position limits, fixed joints fixed frames). Links hanging off the
 // path are ignored. With an empty tip_link the chain follows the only child
 // of each link from base_link to a leaf, and a link with several children is
-// an error (the description is not a serial chain).
+// an error (the description is not a serial chain). With an empty base_link
+// the chain starts at the URDF's root link.
 //
 // The base frame is base_link at the identity (ChainModel::set_base_pose
 // places it). Each frame keeps its link's <inertial>.
