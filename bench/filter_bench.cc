@@ -27,7 +27,8 @@ void BM_FilterTick(benchmark::State& state, tvcbf::testing::FilterCase (*make)()
 }
 
 BENCHMARK_CAPTURE(BM_FilterTick, rectangle_1x1_2inputs, &tvcbf::testing::RectangleCase);
-BENCHMARK_CAPTURE(BM_FilterTick, arm_7x2_7inputs, &tvcbf::testing::ArmSizedCase);
+tvcbf::testing::FilterCase ArmCase() { return tvcbf::testing::ArmSizedCase(); }
+BENCHMARK_CAPTURE(BM_FilterTick, arm_7x2_7inputs, &ArmCase);
 
 }  // namespace
 

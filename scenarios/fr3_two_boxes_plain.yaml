@@ -16,6 +16,7 @@ robot:
   qddot_max: 10.0   # rad/s^2 (facts.md)
   servo_kp: [600, 600, 600, 600, 250, 150, 50]   # MuJoCo joint-velocity servo (Nm/rad)
   servo_kd: [50, 50, 50, 50, 30, 25, 15]         # (Nm s/rad)
+  self_collision: false   # the paper's controller has no self-collision rows (docs/robots.md)
 obstacles:
   - name: box_left
     primitives: [{type: box, size: [0.23, 0.25, 0.21]}]

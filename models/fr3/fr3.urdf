@@ -1,8 +1,9 @@
 <?xml version="1.0"?>
 <!--
-  Franka Research 3, kinematics and approximate inertials, written for tvcbf
-  from the modified (Craig) DH table of the FR3 (identical to the Panda, no
-  theta offsets; ../shared/reference/facts.md section 3). No meshes.
+  Franka Research 3, kinematics, collision primitives and approximate
+  inertials, written for tvcbf from the modified (Craig) DH table of the FR3
+  (identical to the Panda, no theta offsets; ../shared/reference/facts.md
+  section 3). No meshes.
 
   Modified DH, frame i from frame i-1:
     T_i = Rot_x(alpha_i) Trans_x(a_i) Rot_z(theta_i) Trans_z(d_i)
@@ -30,6 +31,26 @@
     upper (full)    2.7437   1.7837   2.9007  -0.1518   2.8065   4.5169   3.0159
     velocity (full) 2.62     2.62     2.62     2.62     5.26     4.18     5.26
     acceleration    10       10       10       10       10       10       10   (rad/s^2, all sets)
+
+  Collision elements: exactly the primitives of collision.yaml (the paper's
+  authors' six capsules and the hand sphere, facts.md section 3), on the same
+  links and under the same names, written the franka way. A capsule of radius
+  r whose segment of length L lies along the link z axis, centred at p, is a
+  <cylinder radius="r" length="L"> at origin xyz = p, rpy = 0 (the URDF
+  cylinder axis is its z) named after the primitive, plus two
+  <sphere radius="r"> at p -+ (0, 0, L/2) named <name>_cap0 and <name>_cap1:
+
+    name      link       radius  length  centre p
+    link3     fr3_link3  0.09    0.15    (0, 0, -0.145)
+    link4     fr3_link4  0.09    0.12    (0, 0, 0)
+    link5_a   fr3_link5  0.09    0.10    (0, 0, -0.26)
+    link5_b   fr3_link5  0.055   0.14    (0, 0.08, -0.13)
+    link6     fr3_link6  0.08    0.06    (0, 0, -0.03)
+    link7     fr3_link7  0.07    0.14    (0, 0, 0.01)
+    hand      fr3_hand   0.12    sphere  (0, 0, 0.04)
+
+  Links 0 to 2, the flange and the TCP carry none. Keep them equal to
+  collision.yaml's when either changes.
 
   Inertials are plausible approximations (solid cylinders / a box about a
   guessed centre of mass), NOT identified parameters: good enough for
@@ -91,6 +112,18 @@
       <mass value="2.4"/>
       <inertia ixx="0.01544" ixy="0" ixz="0" iyy="0.01544" iyz="0" izz="0.00588"/>
     </inertial>
+    <collision name="link3">
+      <origin xyz="0 0 -0.145" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.15"/></geometry>
+    </collision>
+    <collision name="link3_cap0">
+      <origin xyz="0 0 -0.22" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="link3_cap1">
+      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
   </link>
 
   <joint name="fr3_joint4" type="revolute">
@@ -107,6 +140,18 @@
       <mass value="2.4"/>
       <inertia ixx="0.01094" ixy="0" ixz="0" iyy="0.01094" iyz="0" izz="0.00588"/>
     </inertial>
+    <collision name="link4">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.12"/></geometry>
+    </collision>
+    <collision name="link4_cap0">
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="link4_cap1">
+      <origin xyz="0 0 0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
   </link>
 
   <joint name="fr3_joint5" type="revolute">
@@ -123,6 +168,30 @@
       <mass value="2.6"/>
       <inertia ixx="0.022685" ixy="0" ixz="0" iyy="0.022685" iyz="0" izz="0.00637"/>
     </inertial>
+    <collision name="link5_a">
+      <origin xyz="0 0 -0.26" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.1"/></geometry>
+    </collision>
+    <collision name="link5_a_cap0">
+      <origin xyz="0 0 -0.31" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="link5_a_cap1">
+      <origin xyz="0 0 -0.21" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </collision>
+    <collision name="link5_b">
+      <origin xyz="0 0.08 -0.13" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.055" length="0.14"/></geometry>
+    </collision>
+    <collision name="link5_b_cap0">
+      <origin xyz="0 0.08 -0.2" rpy="0 0 0"/>
+      <geometry><sphere radius="0.055"/></geometry>
+    </collision>
+    <collision name="link5_b_cap1">
+      <origin xyz="0 0.08 -0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.055"/></geometry>
+    </collision>
   </link>
 
   <joint name="fr3_joint6" type="revolute">
@@ -139,6 +208,18 @@
       <mass value="1.6"/>
       <inertia ixx="0.00336" ixy="0" ixz="0" iyy="0.00336" iyz="0" izz="0.00288"/>
     </inertial>
+    <collision name="link6">
+      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.06"/></geometry>
+    </collision>
+    <collision name="link6_cap0">
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.08"/></geometry>
+    </collision>
+    <collision name="link6_cap1">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.08"/></geometry>
+    </collision>
   </link>
 
   <joint name="fr3_joint7" type="revolute">
@@ -155,6 +236,18 @@
       <mass value="0.7"/>
       <inertia ixx="0.00158083" ixy="0" ixz="0" iyy="0.00158083" iyz="0" izz="0.000875"/>
     </inertial>
+    <collision name="link7">
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.14"/></geometry>
+    </collision>
+    <collision name="link7_cap0">
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <collision name="link7_cap1">
+      <origin xyz="0 0 0.08" rpy="0 0 0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
   </link>
 
   <!-- The flange. -->
@@ -179,6 +272,10 @@
       <mass value="0.73"/>
       <inertia ixx="0.00282267" ixy="0" ixz="0" iyy="0.000608333" iyz="0" izz="0.00265233"/>
     </inertial>
+    <collision name="hand">
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><sphere radius="0.12"/></geometry>
+    </collision>
   </link>
 
   <!-- The tool centre point, 0.1034 m along the hand z axis. -->

@@ -90,6 +90,58 @@ RobotModel ParseRobotFile(const json& doc, const std::string& file) {
   }
 }
 
+void ApplyCollisionFile(const std::string& file, RobotModel* robot) {
+  json doc;
+  try {
+    doc = LoadYamlFile(file);
+  } catch (const ScenarioError& e) {
+    throw RobotFileError(e.what());
+  }
+  try {
+    static constexpr std::array<std::string_view, 5> kTop = {"urdf", "base_link", "tip_link", "base_pose", "primitives"};
+    RequireObject(doc, "collision file");
+    RequireKnownKeys(doc, "collision file", kTop);
+    if (const auto it = doc.find("base_pose"); it != doc.end()) {
+      static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
+      RequireObject(*it, "base_pose");
+      RequireKnownKeys(*it, "base_pose", kPose);
+      robot->chain.set_base_pose(ParsePose(*it, "base_pose"));
+    }
+    const json& prims = RequireMember(doc, "", "primitives");
+    if (!prims.is_array()) ThrowInputError<JsonInputError>("primitives", "must be a list, got " + DescribeJson(prims));
+    for (size_t i = 0; i < prims.size(); ++i) {
+      static constexpr std::array<std::string_view, 4> kOther = {"name", "link", "position", "quaternion"};
+      const std::string p = "primitives." + std::to_string(i);
+      const json& e = prims[i];
+      const Shape shape = ParseShape(e, p, kOther);
+      const std::string link = RequireString(e, p, "link");
+      if (!robot->chain.HasFrame(link)) {
+        ThrowInputError<JsonInputError>(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain (links: " +
+                                                             FrameList(robot->chain) + ")");
+      }
+      json placed = e;
+      if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
+      const Pose X_LP = ParsePose(placed, p);
+      const std::string name = OptionalString(e, p, "name");
+      const int frame = robot->chain.FrameIndex(link);
+      bool replaced = false;
+      for (int k = 0; k < robot->num_primitives() && !name.empty() && !replaced; ++k) {
+        if (robot->attachments[k].name != name) continue;
+        RobotModel single(robot->chain);
+        single.AddPrimitive(shape, frame, X_LP, name);  // validates the pose
+        robot->shapes[k] = shape;
+        robot->attachments[k] = single.attachments[0];
+        replaced = true;
+      }
+      if (!replaced) robot->AddPrimitive(shape, frame, X_LP, name);
+    }
+  } catch (const RobotFileError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw RobotFileError(file + ": " + e.what());
+  }
+}
+
 RobotModel LoadRobotFile(const std::string& file) {
   json doc;
   try {

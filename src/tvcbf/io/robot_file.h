@@ -33,6 +33,12 @@
 namespace tvcbf::io {
 
 
+/// Applies a collision file (the robot-file format; only `primitives` and
+/// `base_pose` are used, the chain is `robot`'s) to a robot loaded from its
+/// URDF: a primitive named like one of robot's replaces it in place, any
+/// other is added. Throws RobotFileError naming the file and the field.
+void ApplyCollisionFile(const std::string& file, RobotModel* robot);
+
 /// Reads a robot file (and the URDF it names).
 RobotModel LoadRobotFile(const std::string& file);
 

@@ -71,6 +71,12 @@ ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& descript
     j["max_joint_deviation"] = Num(s.arm->max_joint_deviation);
     j["min_h_true_per_primitive"] = ordered_json::object();
     for (const auto& [k, v] : s.arm->min_h_true_per_primitive) j["min_h_true_per_primitive"][k] = Num(v);
+    j["self_pairs"] = s.arm->self_pairs;
+    if (s.arm->self_pairs > 0) {
+      j["min_h_self"] = Num(s.arm->min_h_self);
+      j["min_self_distance"] = Num(s.arm->min_self_distance);
+      j["min_self_pair"] = s.arm->min_self_pair;
+    }
     j["min_distance_per_obstacle"] = ordered_json::object();
     for (const auto& [k, v] : s.arm->min_distance_per_obstacle) j["min_distance_per_obstacle"][k] = Num(v);
   }

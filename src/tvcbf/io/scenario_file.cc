@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "tvcbf/io/robot_file.h"
+#include "tvcbf/io/urdf_robot.h"
 #include "tvcbf/io/shape_json.h"
 #include "tvcbf/io/yaml.h"
 
@@ -127,18 +128,96 @@ Eigen::VectorXd JointVector(const json& obj, const std::string& path, std::strin
   return v;
 }
 
-void ParseArm(const json& r, const std::string& base_dir, sim::ArmSpec* arm) {
-  const std::string p = "robot";
-  Keys(r, p, {"type", "model", "q0", "qbar", "kp", "kd", "qdot_max", "qddot_max", "lag", "joint_limit_gain", "servo_kp", "servo_kd"});
-  const std::string model = String(r, p, "model", "");
-  if (model.empty()) ThrowInputError<JsonInputError>(Join(p, "model"), "is required for an arm (a robot file, e.g. ../models/fr3/collision.yaml)");
-  const std::string file = model.front() == '/' || base_dir.empty() ? model : base_dir + "/" + model;
+bool Flag(const json& obj, const std::string& path, std::string_view key, bool fallback) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  if (!it->is_boolean()) ThrowInputError<JsonInputError>(Join(path, key), "must be true or false, got " + DescribeJson(*it));
+  return it->get<bool>();
+}
+
+std::string Relative(const std::string& base_dir, const std::string& file) {
+  return file.empty() || file.front() == '/' || base_dir.empty() ? file : base_dir + "/" + file;
+}
+
+bool IsUrdf(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".urdf";
+}
+
+// robot.model: a URDF (with robot.base_link, tip_link, package_dirs,
+// collision, fuse_capsules, hull_max_faces) or a robot file.
+std::shared_ptr<const RobotModel> LoadArmModel(const json& r, const std::string& p, const std::string& file,
+                                               const std::string& base_dir) {
+  if (!IsUrdf(file)) {
+    for (const char* k : {"base_link", "tip_link", "package_dirs", "collision", "fuse_capsules", "hull_max_faces"}) {
+      if (r.contains(k)) {
+        ThrowInputError<JsonInputError>(Join(p, k), "is only for a URDF model (robot.model ending in .urdf); a robot file "
+                                                    "names its URDF, chain and primitives itself");
+      }
+    }
+    try {
+      return std::make_shared<const RobotModel>(LoadRobotFile(file));
+    } catch (const std::exception& e) {
+      ThrowInputError<JsonInputError>(Join(p, "model"), std::string("could not be loaded: ") + e.what());
+    }
+  }
+  UrdfRobotOptions o;
+  o.base_link = String(r, p, "base_link", "");
+  o.tip_link = String(r, p, "tip_link", "");
+  const json& dirs = Array(r, p, "package_dirs", false);
+  for (size_t i = 0; i < dirs.size(); ++i) {
+    if (!dirs[i].is_string() || dirs[i].get_ref<const std::string&>().empty()) {
+      ThrowInputError<JsonInputError>(At(Join(p, "package_dirs"), i), "must be a non-empty string, got " + DescribeJson(dirs[i]));
+    }
+    o.package_dirs.push_back(Relative(base_dir, dirs[i].get<std::string>()));
+  }
+  o.fuse_capsules = Flag(r, p, "fuse_capsules", o.fuse_capsules);
+  o.hull_max_faces = Integer(r, p, "hull_max_faces", o.hull_max_faces, kMinHullMaxFaces, kMaxHalfspaces);
+  const std::string collision = String(r, p, "collision", "urdf");
+  if (collision.empty()) ThrowInputError<JsonInputError>(Join(p, "collision"), "must be urdf or a collision file, got \"\"");
+  RobotModel model;
   try {
-    arm->model = std::make_shared<const RobotModel>(LoadRobotFile(file));
+    model = LoadUrdfRobot(file, o).model;
   } catch (const std::exception& e) {
     ThrowInputError<JsonInputError>(Join(p, "model"), std::string("could not be loaded: ") + e.what());
   }
+  if (collision != "urdf") {
+    try {
+      ApplyCollisionFile(Relative(base_dir, collision), &model);
+    } catch (const std::exception& e) {
+      ThrowInputError<JsonInputError>(Join(p, "collision"), std::string("could not be loaded: ") + e.what());
+    }
+  }
+  if (model.num_primitives() == 0) {
+    ThrowInputError<JsonInputError>(Join(p, "model"), "has no collision primitives on the chain " + model.chain.frame(0).name +
+                                                          " -> " + model.chain.frames().back().name +
+                                                          " (add <collision> elements or robot.collision)");
+  }
+  return std::make_shared<const RobotModel>(std::move(model));
+}
+
+void ParseArm(const json& r, const std::string& base_dir, sim::ArmSpec* arm) {
+  const std::string p = "robot";
+  Keys(r, p, {"type", "model", "q0", "qbar", "kp", "kd", "qdot_max", "qddot_max", "lag", "joint_limit_gain", "servo_kp",
+              "servo_kd", "base_link", "tip_link", "package_dirs", "collision", "fuse_capsules", "hull_max_faces", "srdf",
+              "self_collision", "self_collision_margin"});
+  const std::string model = String(r, p, "model", "");
+  if (model.empty()) {
+    ThrowInputError<JsonInputError>(Join(p, "model"), "is required for an arm (a URDF or a robot file, e.g. ../models/fr3/fr3.urdf)");
+  }
+  const std::string file = Relative(base_dir, model);
+  arm->model = LoadArmModel(r, p, file, base_dir);
   arm->model_file = file;
+  arm->self_collision = Flag(r, p, "self_collision", arm->self_collision);
+  arm->self_collision_margin = Number(r, p, "self_collision_margin", arm->self_collision_margin);
+  if (const std::string srdf = String(r, p, "srdf", ""); !srdf.empty()) {
+    try {
+      arm->self_collision_disabled = LoadSrdfDisabledCollisions(Relative(base_dir, srdf));
+    } catch (const std::exception& e) {
+      ThrowInputError<JsonInputError>(Join(p, "srdf"), std::string("could not be loaded: ") + e.what());
+    }
+  }
   const int n = arm->model->chain.nq();
   if (!r.contains("qbar")) ThrowInputError<JsonInputError>(Join(p, "qbar"), "is required for an arm");
   arm->qbar = JointVector(r, p, "qbar", n, Eigen::VectorXd());

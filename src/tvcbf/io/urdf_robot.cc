@@ -69,9 +69,13 @@ Eigen::Matrix3d RpyToRotation(const Eigen::Vector3d& rpy) {
 }
 
 // Body x of a tvcbf cylinder / capsule along the URDF geometry's z axis.
+// Ry(-pi/2), built from the quaternion [cos(-pi/4), 0, sin(-pi/4), 0] as a
+// robot file writes it (models/fr3/collision.yaml), so that both give the
+// same bits.
 Eigen::Matrix3d XToZ() {
-  Eigen::Matrix3d R;
-  R << 0, 0, -1, 0, 1, 0, 1, 0, 0;  // columns: images of body x, y, z in the geometry frame
+  static const Eigen::Matrix3d R =
+      Pose::FromPositionQuaternion(Eigen::Vector3d::Zero(), Eigen::Vector4d(0.7071067811865476, 0, -0.7071067811865476, 0))
+          .rotation();
   return R;
 }
 
@@ -290,6 +294,29 @@ UrdfRobot ParseUrdfRobot(const std::string& xml, const UrdfRobotOptions& options
     }
   }
   return out;
+}
+
+std::vector<std::pair<std::string, std::string>> LoadSrdfDisabledCollisions(const std::string& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw UrdfError(file + ": no such file");
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw UrdfError(file + ": not a readable SRDF: " + (doc.ErrorStr() ? doc.ErrorStr() : "?"));
+  }
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) throw UrdfError(file + ": not an SRDF (no <robot> element)");
+  std::vector<std::pair<std::string, std::string>> pairs;
+  int k = 0;
+  for (const tinyxml2::XMLElement* d = robot->FirstChildElement("disable_collisions"); d != nullptr;
+       d = d->NextSiblingElement("disable_collisions"), ++k) {
+    const char* a = d->Attribute("link1");
+    const char* b = d->Attribute("link2");
+    if (a == nullptr || b == nullptr || *a == '\0' || *b == '\0') {
+      throw UrdfError(file + ": <disable_collisions> " + std::to_string(k) + " must name link1 and link2");
+    }
+    pairs.emplace_back(a, b);
+  }
+  return pairs;
 }
 
 UrdfRobot LoadUrdfRobot(const std::string& file, const UrdfRobotOptions& options) {

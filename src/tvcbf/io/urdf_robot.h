@@ -41,6 +41,7 @@
 //   ur5e.urdf: link "ur5e_link6" <collision> 0 ("wrist3"): mesh "package://ur/x.stl" resolves nowhere (looked in: ...)
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tvcbf/hull/convex_hull.h"
@@ -81,6 +82,11 @@ UrdfRobot LoadUrdfRobot(const std::string& file, const UrdfRobotOptions& options
 /// `source` names the URDF in messages.
 UrdfRobot ParseUrdfRobot(const std::string& xml, const UrdfRobotOptions& options, const std::string& source,
                          const std::string& base_dir);
+
+/// The <disable_collisions link1 link2/> pairs of an SRDF file (MoveIt's
+/// semantic description); throws UrdfError naming the file on bad XML or a
+/// pair without both links.
+std::vector<std::pair<std::string, std::string>> LoadSrdfDisabledCollisions(const std::string& file);
 
 /// Resolves a URDF mesh filename (package://, file://, relative); throws
 /// UrdfError(`where` + ...) if it exists nowhere.

@@ -256,6 +256,33 @@ void FrameJacobian(const ChainModel& model, const ChainData& data, int frame, Ei
   PointJacobian(model, data, frame, data.X_WF[static_cast<size_t>(frame)].translation(), J);
 }
 
+void JointInertiaDiagonal(const ChainModel& model, const ChainData& data, Eigen::Ref<Eigen::VectorXd> diagonal) {
+  RequireData(model, data);
+  if (diagonal.size() != model.nq()) {
+    ThrowInputError("diagonal", "must have size nq = " + std::to_string(model.nq()) + ", got " + std::to_string(diagonal.size()));
+  }
+  diagonal.setZero();
+  for (int i = 0; i < model.nq(); ++i) {
+    const ChainJoint& j = model.joint(i);
+    const Eigen::Vector3d& a = data.axis_W[static_cast<size_t>(i)];
+    const Eigen::Vector3d& o = data.X_WF[static_cast<size_t>(j.frame)].translation();
+    double sum = 0;
+    for (int f = 0; f < model.num_frames(); ++f) {
+      const ChainFrame& fr = model.frame(f);
+      if (fr.num_supporting <= i || fr.inertial.mass <= 0) continue;  // not moved by joint i, or massless
+      const Pose& X = data.X_WF[static_cast<size_t>(f)];
+      if (j.type == JointType::kPrismatic) {
+        sum += fr.inertial.mass;
+      } else {
+        const Eigen::Vector3d c = X * fr.inertial.com;
+        const Eigen::Matrix3d I_W = X.rotation() * fr.inertial.inertia * X.rotation().transpose();
+        sum += fr.inertial.mass * a.cross(c - o).squaredNorm() + a.dot(I_W * a);
+      }
+    }
+    diagonal[i] = sum;
+  }
+}
+
 // ------------------------------------------------------------------ robot
 
 int RobotModel::AddPrimitive(const Shape& shape, int frame, const Pose& X_LP, std::string name) {

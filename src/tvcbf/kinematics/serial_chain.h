@@ -150,6 +150,14 @@ void PointJacobian(const ChainModel& model, const ChainData& data, int frame, co
 /// Jacobian of the origin of `frame`.
 void FrameJacobian(const ChainModel& model, const ChainData& data, int frame, Eigen::Ref<Matrix6Xd> J);
 
+/// The diagonal of the joint-space inertia matrix M(q) at the configuration
+/// of the last ForwardKinematics (size nq): for joint i, the inertia about its
+/// axis of every link it moves with the other joints locked (revolute:
+/// sum m |a x (c - o)|^2 + a^T I_c a, kg m^2; prismatic: the moved mass, kg),
+/// from the frames' LinkInertial. Used to derive servo gains and
+/// acceleration limits from a URDF (sim::CompleteDefaults).
+void JointInertiaDiagonal(const ChainModel& model, const ChainData& data, Eigen::Ref<Eigen::VectorXd> diagonal);
+
 // ------------------------------------------------------------------ robot = chain + primitives
 
 /// Where a collision primitive sits: its body frame P in the frame L of a link.

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "tvcbf/collision/scaling.h"
+#include "tvcbf/fcl/fcl_geometry.h"
 #include "tvcbf/sim/run_loop.h"
 #include "tvcbf/common/check.h"
 
@@ -59,7 +60,39 @@ class KinematicArmPlant final : public ArmPlant {
   double lag_;
 };
 
+SafetyFilterConfig ArmFilterConfig(const Scenario& s) {
+  SafetyFilterConfig c = internal::FilterConfigFor(s, s.arm.model->chain.nq(), -s.arm.qdot_max, s.arm.qdot_max);
+  c.self_pairs = SelfCollisionPairs(s.arm);
+  return c;
+}
+
 }  // namespace
+
+std::vector<SelfCollisionPair> SelfCollisionPairs(const ArmSpec& arm) {
+  std::vector<SelfCollisionPair> pairs;
+  const Eigen::VectorXd& q = arm.self_collision_q.size() > 0 ? arm.self_collision_q : arm.qbar;
+  if (!arm.self_collision || !arm.model || q.size() != arm.model->chain.nq()) return pairs;
+  const RobotModel& m = *arm.model;
+  RobotData data(m);
+  ForwardKinematics(m, data, q);
+  std::vector<FclShape> fcl;
+  for (const Shape& shape : m.shapes) fcl.push_back(MakeFclShape(shape));
+  auto link = [&](int i) -> const std::string& { return m.chain.frame(m.attachments[i].frame).name; };
+  auto joints = [&](int i) { return m.chain.frame(m.attachments[i].frame).num_supporting; };
+  for (int a = 0; a < m.num_primitives(); ++a) {
+    for (int b = a + 1; b < m.num_primitives(); ++b) {
+      if (std::abs(joints(a) - joints(b)) < 2) continue;  // same or adjacent bodies
+      bool disabled = false;
+      for (const auto& [l1, l2] : arm.self_collision_disabled) {
+        disabled = disabled || (l1 == link(a) && l2 == link(b)) || (l1 == link(b) && l2 == link(a));
+      }
+      if (disabled) continue;
+      if (FclSignedDistance(fcl[a], data.X_WP[a], fcl[b], data.X_WP[b]) < arm.self_collision_margin) continue;
+      pairs.push_back({a, b});
+    }
+  }
+  return pairs;
+}
 
 std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& s) {
   return std::make_unique<KinematicArmPlant>(WithDefaults(s));
@@ -71,8 +104,7 @@ ArmController::ArmController(const Scenario& scenario)
     : s_(WithDefaults(scenario)),
       model_(s_.arm.model),
       data_(*s_.arm.model),
-      filter_(internal::FilterConfigFor(s_, s_.arm.model->chain.nq(), -s_.arm.qdot_max, s_.arm.qdot_max),
-              s_.arm.model->shapes, internal::ObstacleModels(s_)),
+      filter_(ArmFilterConfig(s_), s_.arm.model->shapes, internal::ObstacleModels(s_)),
       obstacles_(s_.obstacles.size()),
       u_ref_(Eigen::VectorXd::Zero(s_.arm.model->chain.nq())),
       lb_(u_ref_),
@@ -183,6 +215,7 @@ class ArmHarness final : public internal::RobotHarness {
         estimated_(s.estimator.type != EstimatorType::kTruth),
         u_(Eigen::VectorXd::Zero(n_)) {
     in_.truth.resize(s.obstacles.size());
+    for (const Shape& shape : model_.shapes) self_fcl_.push_back(MakeFclShape(shape));
   }
 
   const std::vector<Shape>& robot_shapes() const override { return model_.shapes; }
@@ -243,6 +276,17 @@ class ArmHarness final : public internal::RobotHarness {
   void UpdateSummary(double, RunSummary* sum) override {
     sum->max_abs_y = std::max(sum->max_abs_y, std::abs(controller_.robot_data().X_WP[P_ - 1].translation().y() - hand_y0_));
     max_joint_deviation_ = std::max(max_joint_deviation_, (in_.q - s_.arm.qbar).cwiseAbs().maxCoeff());
+    // Self-collision: the rows' h (exact: the robot's own state is known) and FCL's distance.
+    const std::vector<SelfCollisionPair>& pairs = controller_.filter().config().self_pairs;
+    for (int k = 0; k < f_->num_self_pairs; ++k) min_h_self_ = std::min(min_h_self_, f_->self[k].h);
+    const std::vector<Pose>& X = controller_.robot_data().X_WP;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const double d = FclSignedDistance(self_fcl_[pairs[k].a], X[pairs[k].a], self_fcl_[pairs[k].b], X[pairs[k].b]);
+      if (d < min_self_distance_) {
+        min_self_distance_ = d;
+        min_self_pair_ = static_cast<int>(k);
+      }
+    }
   }
   void Substep(double t_next, double h) override {
     for (size_t j = 0; j < s_.obstacles.size(); ++j) truth_[j] = Evaluate(s_.obstacles[j].motion, t_next);
@@ -270,6 +314,14 @@ class ArmHarness final : public internal::RobotHarness {
     }
     for (size_t j = 0; j < s_.obstacles.size(); ++j) {
       arm.min_distance_per_obstacle.emplace_back(s_.obstacles[j].name, truth.min_distance_per_obstacle()[j]);
+    }
+    const std::vector<SelfCollisionPair>& pairs = controller_.filter().config().self_pairs;
+    arm.self_pairs = static_cast<int>(pairs.size());
+    arm.min_h_self = min_h_self_;
+    arm.min_self_distance = min_self_distance_;
+    if (min_self_pair_ >= 0) {
+      auto name = [&](int i) { return model_.attachments[i].name.empty() ? "r" + std::to_string(i) : model_.attachments[i].name; };
+      arm.min_self_pair = name(pairs[min_self_pair_].a) + "/" + name(pairs[min_self_pair_].b);
     }
     sum->arm = std::move(arm);
   }
@@ -322,6 +374,10 @@ class ArmHarness final : public internal::RobotHarness {
   Eigen::VectorXd u_;
   bool first_ = true;
   double hand_y0_ = 0, max_joint_deviation_ = 0;
+  std::vector<FclShape> self_fcl_;  // the robot's primitives for the self-pair distances
+  double min_h_self_ = std::numeric_limits<double>::infinity();
+  double min_self_distance_ = std::numeric_limits<double>::infinity();
+  int min_self_pair_ = -1;
 };
 
 }  // namespace

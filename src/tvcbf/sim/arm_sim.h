@@ -34,6 +34,7 @@ class ArmController {
 
   const std::vector<ObstacleState>& estimates() const { return obstacles_; }
   const RobotData& robot_data() const { return data_; }
+  const SafetyFilter& filter() const { return filter_; }
   const Eigen::VectorXd& u_ref() const { return u_ref_; }
   int num_pairs() const { return filter_.num_pairs(); }
   /// True once obstacle j's estimator has a measurement (or for the truth estimator).
@@ -79,11 +80,22 @@ std::unique_ptr<ArmPlant> MakeKinematicArmPlant(const Scenario& scenario);
 /// MuJoCo 2.2 plant (mujoco_plant.cc); throws std::runtime_error when tvcbf
 /// was built without MuJoCo.
 std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario& scenario);
+/// The self-collision pairs of an arm (ArmSpec::self_collision): primitives
+/// whose frames are two or more joints apart, minus the SRDF-disabled link
+/// pairs and the pairs closer than self_collision_margin (FCL distance) at
+/// qbar (or self_collision_q); empty when self_collision is off. Indices
+/// into model->shapes.
+std::vector<SelfCollisionPair> SelfCollisionPairs(const ArmSpec& arm);
+
 /// The MJCF the MuJoCo plant builds for a scenario (for inspection).
 std::string MujocoModelXml(const Scenario& scenario);
 /// World pose of every chain frame in the generated MuJoCo model at q (a
 /// cross-check of the MJCF against ForwardKinematics); throws
 /// std::runtime_error without MuJoCo.
 std::vector<Pose> MujocoFramePoses(const Scenario& scenario, const Eigen::VectorXd& q);
+/// The diagonal of MuJoCo's joint-space inertia matrix of the generated
+/// model at q (armature included; a cross-check of JointInertiaDiagonal);
+/// throws std::runtime_error without MuJoCo.
+Eigen::VectorXd MujocoMassMatrixDiagonal(const Scenario& scenario, const Eigen::VectorXd& q);
 
 }  // namespace tvcbf::sim

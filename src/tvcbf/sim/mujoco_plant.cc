@@ -35,7 +35,7 @@ std::string Quat(const Eigen::Matrix3d& R) {
 }
 
 // A primitive as a (visual, contact-free) MJCF geom, or "" when MuJoCo has no such shape.
-std::string Geom(const Shape& s, const Pose& X, const char* rgba) {
+std::string Geom(const Shape& s, const Pose& X, const char* rgba, const std::string& mesh = "") {
   std::ostringstream os;
   os.precision(17);
   const std::string place = "pos=\"" + Vec(X.translation()) + "\" quat=\"" + Quat(X.rotation()) + "\"";
@@ -56,6 +56,10 @@ std::string Geom(const Shape& s, const Pose& X, const char* rgba) {
     case ShapeType::kBox:
       os << "<geom type=\"box\" size=\"" << Vec(s.half_size()) << "\" " << place;
       break;
+    case ShapeType::kPolytope:  // a mesh asset of its vertices (MjcfMeshAssets); MuJoCo uses their hull
+      if (mesh.empty()) return "";
+      os << "<geom type=\"mesh\" mesh=\"" << mesh << "\" " << place;
+      break;
     default:
       return "";
   }
@@ -70,8 +74,25 @@ std::string Mjcf(const Scenario& s) {
   x.precision(17);
   x << "<mujoco model=\"tvcbf_arm\">\n"
     << "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-    << "<option timestep=\"" << s.dt / s.plant_substeps << "\" integrator=\"Euler\"/>\n"
-    << "<worldbody>\n";
+    << "<option timestep=\"" << s.dt / s.plant_substeps << "\" integrator=\"Euler\"/>\n";
+  // Polytope primitives (mesh hulls): mesh assets of their vertices.
+  x << "<asset>\n";
+  auto mesh_asset = [&x](const Shape& shape, const std::string& name) {
+    if (shape.type() != ShapeType::kPolytope) return std::string();
+    x << "<mesh name=\"" << name << "\" vertex=\"";
+    for (const Eigen::Vector3d& v : shape.vertices()) x << Vec(v) << " ";
+    x << "\"/>\n";
+    return name;
+  };
+  std::vector<std::string> robot_mesh(m.num_primitives());
+  for (int i = 0; i < m.num_primitives(); ++i) robot_mesh[i] = mesh_asset(m.shapes[i], "robot_prim" + std::to_string(i));
+  std::vector<std::vector<std::string>> obstacle_mesh(s.obstacles.size());
+  for (size_t j = 0; j < s.obstacles.size(); ++j) {
+    for (size_t l = 0; l < s.obstacles[j].shapes.size(); ++l) {
+      obstacle_mesh[j].push_back(mesh_asset(s.obstacles[j].shapes[l], "obstacle" + std::to_string(j) + "_prim" + std::to_string(l)));
+    }
+  }
+  x << "</asset>\n<worldbody>\n";
   // Frames as nested bodies (the chain is a tree: fixed frames may branch).
   std::vector<std::vector<int>> children(c.num_frames());
   for (int f = 1; f < c.num_frames(); ++f) children[c.frame(f).parent].push_back(f);
@@ -95,7 +116,7 @@ std::string Mjcf(const Scenario& s) {
       }
       x << "/>\n";
     }
-    for (int i : prims[f]) x << Geom(m.shapes[i], m.attachments[i].X_LP, "0.3 0.5 0.9 0.6");
+    for (int i : prims[f]) x << Geom(m.shapes[i], m.attachments[i].X_LP, "0.3 0.5 0.9 0.6", robot_mesh[i]);
     for (int ch : children[f]) body(ch);
     x << "</body>\n";
   };
@@ -104,7 +125,7 @@ std::string Mjcf(const Scenario& s) {
     x << "<body name=\"obstacle" << j << "\" mocap=\"true\">\n";
     const ObstacleSpec& o = s.obstacles[j];
     for (size_t l = 0; l < o.shapes.size(); ++l) {
-      x << Geom(o.shapes[l], o.X_OP.empty() ? Pose() : o.X_OP[l], "0.9 0.5 0.2 0.6");
+      x << Geom(o.shapes[l], o.X_OP.empty() ? Pose() : o.X_OP[l], "0.9 0.5 0.2 0.6", obstacle_mesh[j][l]);
     }
     x << "</body>\n";
   }
@@ -193,7 +214,9 @@ std::string MujocoModelXml(const Scenario& s) { return Mjcf(s); }
 
 namespace tvcbf::sim {
 
-std::vector<Pose> MujocoFramePoses(const Scenario& s, const Eigen::VectorXd& q) {
+namespace {
+
+mjModel* LoadModel(const Scenario& s) {
   const std::string xml = Mjcf(s);
   mjVFS vfs;
   mj_defaultVFS(&vfs);
@@ -203,6 +226,27 @@ std::vector<Pose> MujocoFramePoses(const Scenario& s, const Eigen::VectorXd& q) 
   mjModel* m = mj_loadXML("tvcbf_arm.xml", &vfs, err, sizeof(err));
   mj_deleteVFS(&vfs);
   if (!m) throw std::runtime_error(std::string("mujoco: ") + err);
+  return m;
+}
+
+}  // namespace
+
+Eigen::VectorXd MujocoMassMatrixDiagonal(const Scenario& s, const Eigen::VectorXd& q) {
+  mjModel* m = LoadModel(s);
+  mjData* d = mj_makeData(m);
+  for (int i = 0; i < m->nq && i < q.size(); ++i) d->qpos[i] = q[i];
+  mj_forward(m, d);
+  std::vector<mjtNum> M(static_cast<size_t>(m->nv) * m->nv);
+  mj_fullM(m, M.data(), d->qM);
+  Eigen::VectorXd diag(m->nv);
+  for (int i = 0; i < m->nv; ++i) diag[i] = M[static_cast<size_t>(i) * m->nv + i];
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  return diag;
+}
+
+std::vector<Pose> MujocoFramePoses(const Scenario& s, const Eigen::VectorXd& q) {
+  mjModel* m = LoadModel(s);
   mjData* d = mj_makeData(m);
   for (int i = 0; i < m->nq && i < q.size(); ++i) d->qpos[i] = q[i];
   mj_forward(m, d);

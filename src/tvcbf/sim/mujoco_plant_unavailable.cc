@@ -18,5 +18,6 @@ bool HaveMujoco() { return false; }
 std::unique_ptr<ArmPlant> MakeMujocoArmPlant(const Scenario&) { Unavailable("plant: mujoco"); }
 std::string MujocoModelXml(const Scenario&) { Unavailable("MujocoModelXml"); }
 std::vector<Pose> MujocoFramePoses(const Scenario&, const Eigen::VectorXd&) { Unavailable("MujocoFramePoses"); }
+Eigen::VectorXd MujocoMassMatrixDiagonal(const Scenario&, const Eigen::VectorXd&) { Unavailable("MujocoMassMatrixDiagonal"); }
 
 }  // namespace tvcbf::sim

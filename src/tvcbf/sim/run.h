@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <map>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -57,6 +58,10 @@ struct ArmRunSummary {
   double max_joint_deviation = 0;  ///< largest |q_i - qbar_i| (rad)
   std::vector<std::pair<std::string, double>> min_h_true_per_primitive;   ///< per robot primitive (name, min over obstacles and time)
   std::vector<std::pair<std::string, double>> min_distance_per_obstacle;  ///< per obstacle (name, min over primitives and time)
+  int self_pairs = 0;               ///< self-collision rows (SelfCollisionPairs)
+  double min_h_self = std::numeric_limits<double>::infinity();          ///< smallest self-row h over the run (inf: no rows)
+  double min_self_distance = std::numeric_limits<double>::infinity();   ///< smallest FCL distance of the self pairs at the ticks (m)
+  std::string min_self_pair;        ///< "a/b": the primitives of min_self_distance
 };
 
 struct RunSummary {

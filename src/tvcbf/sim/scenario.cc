@@ -1,5 +1,6 @@
 #include "tvcbf/sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -65,6 +66,16 @@ void ValidateArm(const Scenario& s) {
     }
   }
   Positive(a.lag, "robot.lag");
+  if (!std::isfinite(a.self_collision_margin) || a.self_collision_margin < 0) {
+    ThrowInputError("robot.self_collision_margin", "must be finite and >= 0, got " + FormatNumber(a.self_collision_margin));
+  }
+  for (size_t k = 0; k < a.self_collision_disabled.size(); ++k) {
+    for (const std::string* link : {&a.self_collision_disabled[k].first, &a.self_collision_disabled[k].second}) {
+      if (!a.model->chain.HasFrame(*link)) {
+        ThrowInputError("robot.srdf", "disables \"" + *link + "\" (pair " + std::to_string(k) + "), which is not a link of the chain");
+      }
+    }
+  }
   Positive(a.joint_limit_gain, "robot.joint_limit_gain");
   if (s.plant == PlantType::kMujoco) {
     Sized(a.servo_kp, n, "robot.servo_kp");
@@ -115,9 +126,30 @@ void CompleteDefaults(Scenario* s) {
   fill(a.kp, ArmSpec::kDefaultKp);
   fill(a.kd, ArmSpec::kDefaultKd);
   if (a.qdot_max.size() == 0) a.qdot_max = a.model->chain.VelocityLimits();
-  fill(a.qddot_max, ArmSpec::kDefaultQddotMax);
-  fill(a.servo_kp, ArmSpec::kDefaultServoKp);
-  fill(a.servo_kd, ArmSpec::kDefaultServoKd);
+  if (a.qddot_max.size() > 0 && a.servo_kp.size() > 0 && a.servo_kd.size() > 0) return;
+  // Derived from the model's inertials and effort limits (ArmSpec's comment),
+  // joint by joint; the constants where the model has neither.
+  Eigen::VectorXd inertia = Eigen::VectorXd::Zero(n);
+  if (a.qbar.size() == n && a.qbar.allFinite()) {
+    ChainData data(a.model->chain);
+    ForwardKinematics(a.model->chain, data, a.qbar);
+    JointInertiaDiagonal(a.model->chain, data, inertia);
+  }
+  const Eigen::VectorXd effort = a.model->chain.EffortLimits();
+  const bool fill_acc = a.qddot_max.size() == 0, fill_kp = a.servo_kp.size() == 0, fill_kd = a.servo_kd.size() == 0;
+  if (fill_acc) a.qddot_max = Eigen::VectorXd::Constant(n, ArmSpec::kDefaultQddotMax);
+  if (fill_kp) a.servo_kp = Eigen::VectorXd::Constant(n, ArmSpec::kDefaultServoKp);
+  if (fill_kd) a.servo_kd = Eigen::VectorXd::Constant(n, ArmSpec::kDefaultServoKd);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(inertia[i] > 0)) continue;  // no inertials: the constants
+    const double I = inertia[i] + ArmSpec::kServoArmature;
+    const double w = ArmSpec::kServoOmega;
+    if (fill_kp) a.servo_kp[i] = I * w * w;
+    if (fill_kd) a.servo_kd[i] = 2 * ArmSpec::kServoZeta * w * I;
+    if (fill_acc && std::isfinite(effort[i])) {
+      a.qddot_max[i] = std::clamp(ArmSpec::kEffortShare * effort[i] / I, ArmSpec::kMinQddotMax, ArmSpec::kMaxQddotMax);
+    }
+  }
 }
 
 Scenario WithDefaults(Scenario s) {

@@ -44,9 +44,22 @@ enum class RobotType { kPlanar, kArm };
 struct ArmSpec {
   static constexpr double kDefaultKp = 1.0;          ///< 1/s
   static constexpr double kDefaultKd = 0.0;
+  // Defaults of qddot_max and the servo gains for a model without inertials
+  // or effort limits. With them, CompleteDefaults derives per-joint values
+  // from I_i, the diagonal of the joint-space inertia M(qbar) plus the MuJoCo
+  // plant's armature (kServoArmature): servo_kp = I w^2, servo_kd = 2 zeta w I
+  // (a critically damped second-order servo of natural frequency w =
+  // kServoOmega), qddot_max = clamp(kEffortShare effort / I, kMinQddotMax,
+  // kMaxQddotMax) (the share of the effort left after gravity, over the inertia).
   static constexpr double kDefaultQddotMax = 10.0;   ///< rad/s^2
   static constexpr double kDefaultServoKp = 400.0;   ///< N m / rad
   static constexpr double kDefaultServoKd = 40.0;    ///< N m s / rad
+  static constexpr double kServoOmega = 20.0;        ///< rad/s
+  static constexpr double kServoZeta = 1.0;
+  static constexpr double kServoArmature = 0.1;      ///< kg m^2 (the MJCF joints' armature)
+  static constexpr double kEffortShare = 0.5;
+  static constexpr double kMinQddotMax = 1.0, kMaxQddotMax = 20.0;  ///< rad/s^2
+  static constexpr double kDefaultSelfCollisionMargin = 0.01;  ///< m
 
   std::string model_file;                    ///< the robot file it was loaded from (for the record)
   std::shared_ptr<const RobotModel> model;   ///< loaded by the io module
@@ -63,6 +76,15 @@ struct ArmSpec {
   /// servo_kd (qdot_cmd - qdot) + gravity/Coriolis compensation, clamped to
   /// the effort limits; q_target integrates qdot_cmd (empty: kDefaultServoKp, kDefaultServoKd).
   Eigen::VectorXd servo_kp, servo_kd;
+  /// Self-collision rows (SafetyFilterConfig::self_pairs) between primitives
+  /// two or more joints apart on the chain, except the link pairs of
+  /// self_collision_disabled (an SRDF's <disable_collisions>) and the pairs
+  /// closer than self_collision_margin (m, FCL distance) at qbar
+  /// (SelfCollisionPairs, arm_sim.h).
+  bool self_collision = true;
+  double self_collision_margin = kDefaultSelfCollisionMargin;
+  Eigen::VectorXd self_collision_q;  ///< where the margin is checked (empty: qbar)
+  std::vector<std::pair<std::string, std::string>> self_collision_disabled;  ///< link names
 };
 
 inline constexpr EnumNames<RobotType, 2> kRobotTypeNames{{{RobotType::kPlanar, "planar"}, {RobotType::kArm, "arm"}}};

@@ -1,7 +1,9 @@
 // Serial-chain kinematics: forward kinematics of the FR3 against the
 // modified-DH product written out independently here, Jacobians against
 // central finite differences and against KDL (built by kdl_parser from the
-// same URDF), the URDF loader's error cases, and the model's validation.
+// same URDF), the same for the UR5e-class arm (models/ur5e/ur5e.urdf)
+// against its standard-DH product and KDL, the URDF loader's error cases, and
+// the model's validation.
 #include "tvcbf/kinematics/serial_chain.h"
 
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -330,6 +333,175 @@ TEST(Fr3Kdl, ForwardKinematicsAndJacobiansMatchKdl) {
   EXPECT_LT(worst_fk, 1e-10);
   EXPECT_LT(worst_jac, 1e-10);
   std::cout << "vs KDL (100 configurations): FK " << worst_fk << ", Jacobians " << worst_jac << "\n";
+}
+
+// ------------------------------------------------------------------ the UR5e-class arm
+
+const std::string kUr5eUrdf = std::string(TVCBF_SOURCE_DIR) + "/models/ur5e/ur5e.urdf";
+
+// Standard DH, facts.md section 4: T = Rot_z(theta) Trans_z(d) Trans_x(a) Rot_x(alpha).
+constexpr DhRow kUrDh[6] = {{0, 0.1625, kPi / 2}, {-0.425, 0, 0},      {-0.3922, 0, 0},
+                            {0, 0.1333, kPi / 2}, {0, 0.0997, -kPi / 2}, {0, 0.0996, 0}};
+
+Eigen::Matrix4d StandardDh(const DhRow& r, double theta) {
+  return RotZ(theta) * Trans(0, 0, r.d) * Trans(r.a, 0, 0) * RotX(r.alpha);
+}
+
+// DH frames T_0,k for k = 0..6 (the full product T_0,6 is the flange).
+std::vector<Eigen::Matrix4d> UrDhFrames(const Eigen::VectorXd& q) {
+  std::vector<Eigen::Matrix4d> T(7, Eigen::Matrix4d::Identity());
+  for (int k = 1; k <= 6; ++k) T[k] = T[k - 1] * StandardDh(kUrDh[k - 1], q[k - 1]);
+  return T;
+}
+
+const char* const kUrFrameNames[8] = {"ur5e_base_link", "ur5e_link1", "ur5e_link2", "ur5e_link3",
+                                      "ur5e_link4",     "ur5e_link5", "ur5e_link6", "ur5e_tool0"};
+
+// What each URDF frame should be, from the DH frames: link k is DH frame k-1
+// turned by theta_k and moved d_k along joint k's axis (the URDF frame sits on
+// its joint's axis); tool0 is DH frame 6.
+std::vector<Eigen::Matrix4d> UrExpectedFrames(const Eigen::VectorXd& q) {
+  const auto T = UrDhFrames(q);
+  std::vector<Eigen::Matrix4d> F(8);
+  F[0] = T[0];
+  for (int k = 1; k <= 6; ++k) F[k] = T[k - 1] * RotZ(q[k - 1]) * Trans(0, 0, kUrDh[k - 1].d);
+  F[7] = T[6];
+  return F;
+}
+
+Eigen::VectorXd Ur5eHome() {
+  Eigen::VectorXd q(6);
+  q << 0, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0;
+  return q;
+}
+
+ChainModel Ur5eChain() { return io::ChainFromUrdfFile(kUr5eUrdf, "ur5e_base_link", "ur5e_tool0"); }
+
+TEST(Ur5eUrdf, LoadsTheChain) {
+  const ChainModel m = Ur5eChain();
+  ASSERT_EQ(m.nq(), 6);
+  ASSERT_EQ(m.num_frames(), 8);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(m.frame(k).name, kUrFrameNames[k]);
+  const double tau[6] = {150, 150, 150, 28, 28, 28};
+  for (int i = 0; i < 6; ++i) {
+    const ChainJoint& j = m.joint(i);
+    EXPECT_EQ(j.name, "ur5e_joint" + std::to_string(i + 1));
+    EXPECT_EQ(j.type, JointType::kRevolute);
+    EXPECT_EQ(j.axis, Eigen::Vector3d::UnitZ());
+    EXPECT_EQ(j.limits.q_min, -2 * kPi);
+    EXPECT_EQ(j.limits.q_max, 2 * kPi);
+    EXPECT_EQ(j.limits.v_max, kPi);
+    EXPECT_EQ(j.limits.effort, tau[i]);
+    EXPECT_EQ(j.frame, i + 1);
+  }
+  EXPECT_EQ(m.frame(7).joint, -1);
+  EXPECT_EQ(m.frame(7).num_supporting, 6);
+  // Every link of the chain has a mass and a positive definite inertia
+  // satisfying the triangle inequalities (MuJoCo's check); tool0 has none.
+  const double mass[7] = {4.0, 3.761, 8.058, 2.846, 1.370, 1.300, 0.365};
+  for (int k = 0; k < 7; ++k) {
+    SCOPED_TRACE(kUrFrameNames[k]);
+    const LinkInertial& in = m.frame(k).inertial;
+    EXPECT_EQ(in.mass, mass[k]);
+    const Eigen::Matrix3d& I = in.inertia;
+    EXPECT_LT((I - I.transpose()).cwiseAbs().maxCoeff(), 1e-18);
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+    EXPECT_GT(ev.minCoeff(), 0.0);
+    EXPECT_GE(ev[0] + ev[1], ev[2]);
+  }
+  EXPECT_EQ(m.frame(7).inertial.mass, 0);
+  EXPECT_EQ(m.frame(2).inertial.com, Eigen::Vector3d(-0.2125, 0, 0.138));
+}
+
+TEST(Ur5eUrdf, ForwardKinematicsMatchesTheStandardDhProduct) {
+  const ChainModel m = Ur5eChain();
+  ChainData d(m);
+  std::mt19937 rng(4);
+  double worst = 0, worst_flange = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = trial == 0 ? Ur5eHome() : RandomQ(m, rng);
+    ForwardKinematics(m, d, q);
+    const auto F = UrExpectedFrames(q);
+    for (int k = 0; k < 8; ++k) {
+      const int f = m.FrameIndex(kUrFrameNames[k]);
+      worst = std::max(worst, (d.X_WF[f].translation() - F[k].block<3, 1>(0, 3)).cwiseAbs().maxCoeff());
+      worst = std::max(worst, (d.X_WF[f].rotation() - F[k].block<3, 3>(0, 0)).cwiseAbs().maxCoeff());
+    }
+    // The flange is the plain DH product T_1 ... T_6.
+    const Eigen::Matrix4d T06 = UrDhFrames(q)[6];
+    const Pose& tool = d.X_WF[m.FrameIndex("ur5e_tool0")];
+    worst_flange = std::max(worst_flange, (tool.translation() - T06.block<3, 1>(0, 3)).cwiseAbs().maxCoeff());
+    worst_flange = std::max(worst_flange, (tool.rotation() - T06.block<3, 3>(0, 0)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-14);
+  EXPECT_LT(worst_flange, 1e-14);
+  std::cout << "UR5e vs standard-DH product (200 configurations, 8 frames): " << worst << ", tool0 vs T_0,6: " << worst_flange
+            << "\n";
+}
+
+TEST(Ur5eUrdf, HomePose) {
+  const ChainModel m = Ur5eChain();
+  ChainData d(m);
+  ForwardKinematics(m, d, Ur5eHome());
+  const Pose& tool = d.X_WF[m.FrameIndex("ur5e_tool0")];
+  // Upper arm straight up, forearm along -x, wrist 1 out along -y by d4, the
+  // tool hanging down: (a_3 - d_5, -d_4, d_1 - a_2 - d_6) = (-0.3922 - 0.0997, -0.1333, 0.1625 + 0.425 - 0.0996).
+  EXPECT_NEAR(tool.translation().x(), -0.4919, 1e-12);
+  EXPECT_NEAR(tool.translation().y(), -0.1333, 1e-12);
+  EXPECT_NEAR(tool.translation().z(), 0.4879, 1e-12);
+  Eigen::Matrix3d R;
+  R << 0, 1, 0, 1, 0, 0, 0, 0, -1;  // x along +y, z down
+  EXPECT_LT((tool.rotation() - R).cwiseAbs().maxCoeff(), 1e-12);
+  const Pose& wrist2 = d.X_WF[m.FrameIndex("ur5e_link5")];
+  EXPECT_LT((wrist2.translation() - Eigen::Vector3d(-0.4919, -0.1333, 0.5875)).norm(), 1e-12);
+  std::cout << "UR5e home: tool0 at [" << tool.translation().transpose() << "], wrist 2 at [" << wrist2.translation().transpose()
+            << "]\n";
+}
+
+TEST(Ur5eKdl, FramePosesAndJacobiansMatchKdl) {
+  KDL::Tree tree;
+  ASSERT_TRUE(kdl_parser::treeFromFile(kUr5eUrdf, tree));
+  const ChainModel m = Ur5eChain();
+  ChainData d(m);
+  // One KDL chain per frame: base -> that link (KDL's reference point is the tip).
+  std::vector<KDL::Chain> chains(8);
+  std::vector<std::unique_ptr<KDL::ChainFkSolverPos_recursive>> fk;
+  std::vector<std::unique_ptr<KDL::ChainJntToJacSolver>> jac;
+  for (int k = 1; k < 8; ++k) {
+    ASSERT_TRUE(tree.getChain("ur5e_base_link", kUrFrameNames[k], chains[k])) << kUrFrameNames[k];
+    fk.push_back(std::make_unique<KDL::ChainFkSolverPos_recursive>(chains[k]));
+    jac.push_back(std::make_unique<KDL::ChainJntToJacSolver>(chains[k]));
+  }
+  ASSERT_EQ(chains[7].getNrOfJoints(), 6u);
+
+  std::mt19937 rng(5);
+  Matrix6Xd J(6, 6);
+  double worst_fk = 0, worst_jac = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd q = trial == 0 ? Ur5eHome() : RandomQ(m, rng);
+    ForwardKinematics(m, d, q);
+    for (int k = 1; k < 8; ++k) {
+      const int nj = static_cast<int>(chains[k].getNrOfJoints());
+      KDL::JntArray qk(nj);
+      qk.data = q.head(nj);
+      KDL::Frame F;
+      ASSERT_GE(fk[k - 1]->JntToCart(qk, F), 0);
+      const int f = m.FrameIndex(kUrFrameNames[k]);
+      const Pose& X = d.X_WF[f];
+      for (int r = 0; r < 3; ++r) {
+        worst_fk = std::max(worst_fk, std::abs(F.p(r) - X.translation()[r]));
+        for (int c = 0; c < 3; ++c) worst_fk = std::max(worst_fk, std::abs(F.M(r, c) - X.rotation()(r, c)));
+      }
+      KDL::Jacobian Jk(nj);
+      ASSERT_GE(jac[k - 1]->JntToJac(qk, Jk), 0);
+      FrameJacobian(m, d, f, J);
+      worst_jac = std::max(worst_jac, (J.leftCols(nj) - Jk.data).cwiseAbs().maxCoeff());
+      if (nj < 6) worst_jac = std::max(worst_jac, J.rightCols(6 - nj).cwiseAbs().maxCoeff());
+    }
+  }
+  EXPECT_LT(worst_fk, 1e-10);
+  EXPECT_LT(worst_jac, 1e-10);
+  std::cout << "UR5e vs KDL (100 configurations, 7 frames): FK " << worst_fk << ", Jacobians " << worst_jac << "\n";
 }
 
 // A hand-built chain with a prismatic joint, a tilted axis and fixed frames

@@ -181,3 +181,158 @@ TEST(ArmScenarioDesign, BoardsLeaveAnEscapeNearQbar) {
 
 }  // namespace
 }  // namespace tvcbf::sim
+
+namespace tvcbf::sim {
+namespace {
+
+// ------------------------------------------------------------------ robots from URDF (docs/robots.md)
+
+// The FR3 from its URDF's <collision> elements (cylinders with end-cap
+// spheres, fused into capsules) runs exactly as from the robot file.
+TEST(ArmFromUrdf, Fr3UrdfReproducesTheRobotFile) {
+  const std::vector<std::string> urdf = {"robot.model=../models/fr3/fr3.urdf", "robot.base_link=fr3_link0",
+                                         "robot.tip_link=fr3_hand_tcp"};
+  for (const char* name : {"fr3_board_top", "fr3_two_boxes"}) {
+    for (const char* plant : {"plant=kinematic", "plant=mujoco"}) {
+      if (std::string(plant) == "plant=mujoco" && !HaveMujoco()) continue;
+      std::vector<std::string> a = {plant, "duration=2.0"}, b = a;
+      b.insert(b.end(), urdf.begin(), urdf.end());
+      const Scenario sa = Load(name, a), sb = Load(name, b);
+      ASSERT_EQ(sa.arm.model->num_primitives(), sb.arm.model->num_primitives());
+      for (int i = 0; i < sa.arm.model->num_primitives(); ++i) {
+        EXPECT_EQ(sa.arm.model->attachments[i].name, sb.arm.model->attachments[i].name);
+        EXPECT_EQ(sa.arm.model->shapes[i].type(), sb.arm.model->shapes[i].type());
+      }
+      const RunResult ra = RunScenario(sa), rb = RunScenario(sb);
+      ASSERT_EQ(ra.log.columns, rb.log.columns);
+      ASSERT_EQ(ra.log.data.size(), rb.log.data.size());
+      const int timing = ra.log.column("step_us");
+      size_t differing = 0;
+      for (size_t k = 0; k < ra.log.data.size(); ++k) {
+        if (static_cast<int>(k % ra.log.columns.size()) == timing) continue;
+        differing += ra.log.data[k] != rb.log.data[k];  // bit for bit
+      }
+      EXPECT_EQ(differing, 0u) << name << " " << plant;
+      EXPECT_EQ(ra.summary.min_distance, rb.summary.min_distance);
+    }
+  }
+}
+
+// The UR5e (our URDF: capsules written the franka way and a mesh wrist)
+// stays clear on both plants, and a still arm is struck.
+class Ur5eScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Ur5eScenario, StillArmIsStruckFilteredArmIsNot) {
+  const Scenario s = Load(GetParam());
+  EXPECT_EQ(s.arm.model->chain.nq(), 6);
+  int polytopes = 0, capsules = 0;
+  for (const Shape& shape : s.arm.model->shapes) {
+    polytopes += shape.type() == ShapeType::kPolytope;
+    capsules += shape.type() == ShapeType::kCapsule;
+  }
+  EXPECT_GE(polytopes, 1);
+  EXPECT_GE(capsules, 4);
+  const RunResult still = RunScenario(Load(GetParam(), {"controller.type=none"}));
+  EXPECT_TRUE(still.summary.collided);
+  for (const char* plant : {"plant=kinematic", "plant=mujoco"}) {
+    if (std::string(plant) == "plant=mujoco" && !HaveMujoco()) continue;
+    const RunResult ours = RunScenario(Load(GetParam(), {plant}));
+    EXPECT_FALSE(ours.summary.collided) << plant << ": first collision at " << ours.summary.first_collision_time;
+    EXPECT_GE(ours.summary.min_h_true, 0.0) << plant;
+    ASSERT_TRUE(ours.summary.arm.has_value());
+    EXPECT_GT(ours.summary.arm->self_pairs, 0);
+    EXPECT_GT(ours.summary.arm->min_self_distance, 0.0) << plant;
+    EXPECT_EQ(ours.summary.status_counts.count("fallback"), 0u) << plant;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Ur5e, Ur5eScenario, ::testing::Values("ur5e_board_top", "ur5e_two_boxes"));
+
+// Self-collision rows hold an arm off itself: the UR5e driven toward a
+// folded configuration (elbow closing onto the shoulder), no obstacles.
+TEST(SelfCollision, RowsHoldAFoldingArmOff) {
+  const std::vector<std::string> fold = {"obstacles=[]", "robot.qbar=[0, -1.5707963267948966, 3.1, -1.5707963267948966, -1.5707963267948966, 0]",
+                                         "robot.q0=[0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0]",
+                                         "robot.kp=3.0", "duration=3.0"};
+  std::vector<std::string> off = fold;
+  off.push_back("robot.self_collision=false");
+  const Scenario s_off = Load("ur5e_board_top", off);
+  // Without the rows the folded target puts the forearm into the upper arm.
+  RobotData d(*s_off.arm.model);
+  ForwardKinematics(*s_off.arm.model, d, s_off.arm.qbar);
+  double min_alpha = 1e9;
+  const RobotModel& m = *s_off.arm.model;
+  for (int a = 0; a < m.num_primitives(); ++a) {
+    for (int b = a + 1; b < m.num_primitives(); ++b) {
+      if (std::abs(m.chain.frame(m.attachments[a].frame).num_supporting - m.chain.frame(m.attachments[b].frame).num_supporting) < 2) continue;
+      min_alpha = std::min(min_alpha, ComputeScaling(m.shapes[a], d.X_WP[a], m.shapes[b], d.X_WP[b]).alpha);
+    }
+  }
+  ASSERT_LT(min_alpha, 1.0) << "the folded target must be self-colliding for this test";
+  const RunResult without = RunScenario(s_off);
+  EXPECT_EQ(without.summary.arm->self_pairs, 0);
+  // With the rows, the pairs chosen at the unfolded start (qbar is the folded target).
+  Scenario s_on = Load("ur5e_board_top", fold);
+  s_on.arm.self_collision_q = s_on.arm.q0;
+  ASSERT_GT(SelfCollisionPairs(s_on.arm).size(), 0u);
+  const RunResult with_rows = RunScenario(s_on);
+  ASSERT_TRUE(with_rows.summary.arm.has_value());
+  EXPECT_GT(with_rows.summary.arm->self_pairs, 0);
+  EXPECT_GT(with_rows.summary.arm->min_self_distance, 0.0) << with_rows.summary.arm->min_self_pair;
+  EXPECT_GE(with_rows.summary.arm->min_h_self, -1e-3);
+  // The same pairs' true distance at the end of the run without rows: in contact.
+  auto final_q = [](const RunResult& r) {
+    Eigen::VectorXd q(6);
+    for (int i = 0; i < 6; ++i) q[i] = r.log.at(r.log.rows() - 1, r.log.column("q" + std::to_string(i)));
+    return q;
+  };
+  ForwardKinematics(m, d, final_q(without));
+  double min_alpha_end = 1e9;
+  for (const SelfCollisionPair& p : SelfCollisionPairs(s_on.arm)) {
+    min_alpha_end = std::min(min_alpha_end, ComputeScaling(m.shapes[p.a], d.X_WP[p.a], m.shapes[p.b], d.X_WP[p.b]).alpha);
+  }
+  EXPECT_LT(min_alpha_end, 1.0) << "without the rows the arm folds into itself";
+  EXPECT_LT(final_q(with_rows)[2], final_q(without)[2] - 0.1) << "the rows stop the elbow short of the fold";
+}
+
+// The joint-space inertia diagonal (servo-gain defaults) against MuJoCo's
+// mass matrix of the same model (minus the joints' armature).
+TEST(ArmDefaults, JointInertiaMatchesMujocoMassMatrix) {
+  if (!HaveMujoco()) GTEST_SKIP() << "built without MuJoCo (TVCBF_WITH_MUJOCO=OFF)";
+  for (const char* name : {"fr3_board_top", "ur5e_board_top"}) {
+    const Scenario s = Load(name);
+    const RobotModel& m = *s.arm.model;
+    ChainData d(m.chain);
+    for (int trial = 0; trial < 5; ++trial) {
+      const Eigen::VectorXd q = s.arm.qbar + 0.4 * Eigen::VectorXd::Random(m.chain.nq());
+      ForwardKinematics(m.chain, d, q);
+      Eigen::VectorXd ours(m.chain.nq());
+      JointInertiaDiagonal(m.chain, d, ours);
+      const Eigen::VectorXd mj = MujocoMassMatrixDiagonal(s, q) - Eigen::VectorXd::Constant(m.chain.nq(), ArmSpec::kServoArmature);
+      EXPECT_LT((ours - mj).cwiseAbs().maxCoeff(), 1e-9 * (1 + mj.cwiseAbs().maxCoeff())) << name << "\n" << ours.transpose() << "\n" << mj.transpose();
+    }
+  }
+}
+
+// Scenarios that give no servo gains or acceleration limit get them from the
+// URDF (ArmSpec's rule); the FR3 scenarios give theirs.
+TEST(ArmDefaults, DerivedFromInertiaAndEffort) {
+  const Scenario s = Load("ur5e_board_top");
+  ChainData d(s.arm.model->chain);
+  ForwardKinematics(s.arm.model->chain, d, s.arm.qbar);
+  Eigen::VectorXd I(6);
+  JointInertiaDiagonal(s.arm.model->chain, d, I);
+  const Eigen::VectorXd effort = s.arm.model->chain.EffortLimits();
+  for (int i = 0; i < 6; ++i) {
+    const double Ii = I[i] + ArmSpec::kServoArmature, w = ArmSpec::kServoOmega;
+    EXPECT_DOUBLE_EQ(s.arm.servo_kp[i], Ii * w * w);
+    EXPECT_DOUBLE_EQ(s.arm.servo_kd[i], 2 * ArmSpec::kServoZeta * w * Ii);
+    EXPECT_DOUBLE_EQ(s.arm.qddot_max[i], std::clamp(ArmSpec::kEffortShare * effort[i] / Ii, ArmSpec::kMinQddotMax, ArmSpec::kMaxQddotMax));
+  }
+  const Scenario f = Load("fr3_board_top");
+  EXPECT_DOUBLE_EQ(f.arm.servo_kp[0], 600);
+  EXPECT_DOUBLE_EQ(f.arm.qddot_max[0], 10);
+}
+
+}  // namespace
+}  // namespace tvcbf::sim
