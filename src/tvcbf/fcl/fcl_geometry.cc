@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cone.h>
@@ -57,6 +58,20 @@ std::vector<int> PolytopeFaces(const Shape& shape, int* num_faces) {
   }
   if (*num_faces < 4) throw std::runtime_error("PolytopeFaces: fewer than 4 faces");
   return faces;
+}
+
+FclShape MakeFclMesh(const TriangleMesh& mesh) {
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Triangle> tris;
+  tris.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
+  model->beginModel(static_cast<int>(tris.size()), static_cast<int>(mesh.vertices.size()));
+  model->addSubModel(mesh.vertices, tris);
+  model->endModel();
+  model->computeLocalAABB();
+  FclShape f;
+  f.geometry = model;
+  return f;
 }
 
 FclShape MakeFclShape(const Shape& s, double alpha) {

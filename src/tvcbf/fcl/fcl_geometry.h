@@ -28,6 +28,7 @@
 
 #include "tvcbf/geometry/pose.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/geometry/triangle_mesh.h"
 
 namespace tvcbf {
 
@@ -48,6 +49,10 @@ struct FclShape {
 
 /// Throws std::invalid_argument for a padded polygon.
 FclShape MakeFclShape(const Shape& s, double alpha = 1.0);
+
+/// A triangle mesh (its body frame = the mesh frame) as FCL's BVH model
+/// (OBBRSS), for ground-truth distances to the mesh itself.
+FclShape MakeFclMesh(const TriangleMesh& mesh);
 
 inline fcl::Transform3d ToFcl(const Pose& X_WB) {
   fcl::Transform3d X = fcl::Transform3d::Identity();

@@ -23,14 +23,12 @@
 
 #include <Eigen/Core>
 
+#include "tvcbf/geometry/triangle_mesh.h"
 #include "tvcbf/io/errors.h"
 
 namespace tvcbf::io {
 
-struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::array<int, 3>> triangles;
-};
+using ::tvcbf::TriangleMesh;
 
 /// Reads a mesh file (the format from its contents and extension).
 TriangleMesh LoadMeshFile(const std::string& path, const Eigen::Vector3d& scale = Eigen::Vector3d::Ones());

@@ -67,6 +67,7 @@ ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& descript
   for (const auto& [k, v] : s.measurement_counts) j["measurement_counts"][k] = v;
   j["max_position_error"] = Num(s.max_position_error);
   j["mahalanobis_coverage"] = s.mahalanobis_coverage >= 0 ? Num(s.mahalanobis_coverage) : ordered_json(nullptr);
+  if (s.max_hull_gap) j["max_hull_gap"] = Num(*s.max_hull_gap);
   if (s.arm) {
     j["max_joint_deviation"] = Num(s.arm->max_joint_deviation);
     j["min_h_true_per_primitive"] = ordered_json::object();

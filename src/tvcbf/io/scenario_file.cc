@@ -7,6 +7,9 @@
 #include <limits>
 #include <sstream>
 
+#include "tvcbf/common/format.h"
+#include "tvcbf/hull/convex_hull.h"
+#include "tvcbf/io/mesh_file.h"
 #include "tvcbf/io/robot_file.h"
 #include "tvcbf/io/urdf_robot.h"
 #include "tvcbf/io/shape_json.h"
@@ -267,7 +270,43 @@ sim::Motion ParseMotion(const json& m, const std::string& p) {
   return motion;
 }
 
-sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p) {
+// {type: mesh, file, scale, max_faces, position, quaternion}: the mesh's
+// convex hull as a polytope (its body origin at the hull's centroid), and the
+// mesh itself for the ground truth.
+void ParseMeshPrimitive(const json& e, const std::string& pp, const std::string& base_dir, sim::ObstacleSpec* spec) {
+  Keys(e, pp, {"type", "file", "scale", "max_faces", "position", "quaternion"});
+  const std::string file = String(e, pp, "file", "");
+  if (file.empty()) ThrowInputError<JsonInputError>(Join(pp, "file"), "is required for a mesh (an STL, OBJ or DAE file)");
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  if (const auto it = e.find("scale"); it != e.end()) {
+    scale = it->is_number() ? Eigen::Vector3d::Constant(ParseNumber(*it, Join(pp, "scale"))) : ParseVector3(*it, Join(pp, "scale"));
+    if (!(scale.minCoeff() > 0)) {
+      ThrowInputError<JsonInputError>(Join(pp, "scale"), "must be > 0 (one number or one per axis), got " + FormatVector(scale));
+    }
+  }
+  const int max_faces = Integer(e, pp, "max_faces", kDefaultHullMaxFaces, kMinHullMaxFaces, kMaxHalfspaces);
+  TriangleMesh mesh;
+  try {
+    mesh = LoadMeshFile(Relative(base_dir, file), scale);
+  } catch (const std::exception& ex) {
+    ThrowInputError<JsonInputError>(Join(pp, "file"), std::string("could not be loaded: ") + ex.what());
+  }
+  const HullPolytope hull = HullPolytopeOf(mesh.vertices, max_faces, Join(pp, "file") + " vertices");
+  auto body = std::make_shared<TriangleMesh>(std::move(mesh));
+  for (Eigen::Vector3d& v : body->vertices) v -= hull.p_MC;  // in the polytope's body frame
+  json placed = e;
+  if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
+  placed.erase("file");
+  placed.erase("scale");
+  placed.erase("max_faces");
+  placed.erase("type");
+  spec->shapes.push_back(hull.shape);
+  spec->X_OP.push_back(ParsePose(placed, pp) * Pose(hull.p_MC, Eigen::Matrix3d::Identity()));
+  spec->meshes.resize(spec->shapes.size());
+  spec->meshes.back() = std::move(body);
+}
+
+sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p, const std::string& base_dir) {
   RequireObject(o, p);
   Keys(o, p, {"name", "primitives", "motion"});
   sim::ObstacleSpec spec;
@@ -275,12 +314,17 @@ sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p) {
   const json& prims = Array(o, p, "primitives", true);
   for (size_t i = 0; i < prims.size(); ++i) {
     const std::string pp = At(Join(p, "primitives"), i);
+    if (prims[i].is_object() && prims[i].value("type", json()) == "mesh") {
+      ParseMeshPrimitive(prims[i], pp, base_dir, &spec);
+      continue;
+    }
     static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
     spec.shapes.push_back(ParseShape(prims[i], pp, kPose));
     json placed = prims[i];
     if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
     spec.X_OP.push_back(ParsePose(placed, pp));
   }
+  if (!spec.meshes.empty()) spec.meshes.resize(spec.shapes.size());
   const auto it = o.find("motion");
   if (it == o.end()) ThrowInputError<JsonInputError>(Join(p, "motion"), "is required");
   spec.motion = ParseMotion(*it, Join(p, "motion"));
@@ -402,7 +446,7 @@ sim::Scenario ParseScenario(const json& doc, const std::string& base_dir) {
   s.plant = Enum(doc, "", "plant", s.plant);
   ParseReference(Object(doc, "", "reference"), &s.reference);
   const json& obstacles = Array(doc, "", "obstacles", false);
-  for (size_t j = 0; j < obstacles.size(); ++j) s.obstacles.push_back(ParseObstacle(obstacles[j], At("obstacles", j)));
+  for (size_t j = 0; j < obstacles.size(); ++j) s.obstacles.push_back(ParseObstacle(obstacles[j], At("obstacles", j), base_dir));
   const json& sensor = Object(doc, "", "sensor");
   Keys(sensor, "sensor", {"noise_std", "frame", "rotation_noise_std", "rate", "dropouts", "outlier_probability",
                           "outlier_sigma", "delay_ticks"});

@@ -87,8 +87,13 @@ TruthMonitor::TruthMonitor(const Scenario& s, const std::vector<Shape>& robot_sh
   for (size_t i = 0; i < robot_shapes.size(); ++i) {
     for (size_t j = 0; j < s.obstacles.size(); ++j) {
       for (size_t l = 0; l < s.obstacles[j].shapes.size(); ++l) {
-        pairs_.push_back({static_cast<int>(i), static_cast<int>(j), static_cast<int>(l), MakeFclShape(robot_shapes[i]),
-                          MakeFclShape(s.obstacles[j].shapes[l])});
+        const ObstacleSpec& o = s.obstacles[j];
+        const bool mesh = l < o.meshes.size() && o.meshes[l] != nullptr;
+        Pair pr{static_cast<int>(i), static_cast<int>(j), static_cast<int>(l), MakeFclShape(robot_shapes[i]),
+                mesh ? MakeFclMesh(*o.meshes[l]) : MakeFclShape(o.shapes[l]), std::nullopt};
+        if (mesh) pr.hull = MakeFclShape(o.shapes[l]);
+        has_meshes_ = has_meshes_ || mesh;
+        pairs_.push_back(std::move(pr));
       }
     }
   }
@@ -106,6 +111,7 @@ double TruthMonitor::Check(double t, const std::vector<Pose>& X_WR, bool full) {
     const Pose X_WB = truth_[pr.obstacle].X_WO * X_OP_[pr.obstacle][pr.primitive];
     const double d = FclSignedDistance(pr.fa, X_WA, pr.fb, X_WB);
     md = std::min(md, d);
+    if (pr.hull && full) max_hull_gap_ = std::max(max_hull_gap_, d - FclSignedDistance(pr.fa, X_WA, *pr.hull, X_WB));
     min_d_obs_[pr.obstacle] = std::min(min_d_obs_[pr.obstacle], d);
     if (full) {
       dist_[k] = d;
@@ -236,6 +242,7 @@ void RunLoop(const Scenario& s, RobotHarness& harness, const RunOptions& options
   sum.mahalanobis_coverage = quality.coverage();
   sum.step_time_us = SummarizeStepTimes(step_us);
   harness.Finish(truth, &sum);
+  if (truth.has_meshes()) sum.max_hull_gap = truth.max_hull_gap();
   if (h_true_nan) sum.min_h_true = std::nan("");  // a failed solve at the true poses: not known to be safe
   if (truth.num_pairs() == 0) sum.min_distance = sum.min_h_true = 0;
 }

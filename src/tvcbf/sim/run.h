@@ -77,6 +77,10 @@ struct RunSummary {
   double time_to_goal = -1;          ///< s; -1 if not reached
   /// Planar: largest |y - y_start| of the robot; arm: of the last primitive (m).
   double max_abs_y = 0;
+  /// Mesh obstacles (ObstacleSpec::meshes): the largest (FCL distance to the
+  /// mesh - distance to its hull) at the ticks, how conservative the hull
+  /// the controller used was (m); unset without mesh obstacles.
+  std::optional<double> max_hull_gap;
   /// Planar: the robot's origin; arm: the last primitive's origin (m).
   Eigen::Vector3d final_position = Eigen::Vector3d::Zero();
   StepTimes step_time_us;

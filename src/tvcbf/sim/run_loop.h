@@ -18,6 +18,7 @@
 // obs<j>_est_std, obs<j>_meas_age; then h_ctrl_<name>, h_true_<pair>,
 // dist_<pair>, step_us, max_slack.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -59,11 +60,17 @@ class TruthMonitor {
   /// Per robot primitive: the smallest h_true at ticks; per obstacle: the smallest distance.
   const std::vector<double>& min_h_per_primitive() const { return min_h_prim_; }
   const std::vector<double>& min_distance_per_obstacle() const { return min_d_obs_; }
+  /// Pairs with a mesh obstacle primitive: the largest (distance to the mesh
+  /// - distance to its hull) seen, i.e. how conservative the hull was (m);
+  /// 0 without mesh obstacles. has_meshes(): any such pair.
+  double max_hull_gap() const { return max_hull_gap_; }
+  bool has_meshes() const { return has_meshes_; }
 
  private:
   struct Pair {
     int robot = 0, obstacle = 0, primitive = 0;
     FclShape fa, fb;
+    std::optional<FclShape> hull;  // fb is a mesh: its hull (the controller's shape)
   };
   const Scenario* s_;
   const std::vector<Shape>* robot_shapes_;
@@ -72,6 +79,8 @@ class TruthMonitor {
   std::vector<MotionState> truth_;
   std::vector<double> h_true_, dist_, min_h_prim_, min_d_obs_;
   double beta_;
+  double max_hull_gap_ = 0;
+  bool has_meshes_ = false;
 };
 
 /// What a harness reports of its controller's tick.

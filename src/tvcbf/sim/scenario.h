@@ -24,6 +24,7 @@
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/common/enum_names.h"
 #include "tvcbf/geometry/shape.h"
+#include "tvcbf/geometry/triangle_mesh.h"
 #include "tvcbf/kinematics/serial_chain.h"
 #include "tvcbf/sim/motion.h"
 
@@ -118,6 +119,10 @@ struct ObstacleSpec {
   std::string name;
   std::vector<Shape> shapes;  ///< primitives (>= 1)
   std::vector<Pose> X_OP;     ///< per primitive, in the obstacle frame; empty: all at the origin
+  /// Per primitive (or empty): the mesh a polytope primitive is the convex
+  /// hull of, in the primitive's body frame. The controller uses the hull;
+  /// the ground truth (FCL) uses the mesh itself.
+  std::vector<std::shared_ptr<const TriangleMesh>> meshes;
   Motion motion;
 };
 

@@ -246,7 +246,25 @@ TEST_P(Ur5eScenario, StillArmIsStruckFilteredArmIsNot) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Ur5e, Ur5eScenario, ::testing::Values("ur5e_board_top", "ur5e_two_boxes"));
+INSTANTIATE_TEST_SUITE_P(Ur5e, Ur5eScenario, ::testing::Values("ur5e_board_top", "ur5e_two_boxes", "ur5e_bracket"));
+
+// An obstacle given as a mesh: the controller uses its hull, FCL the mesh.
+TEST(MeshObstacle, HullForTheControllerMeshForTheTruth) {
+  const Scenario s = Load("ur5e_bracket");
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  const ObstacleSpec& o = s.obstacles[0];
+  ASSERT_EQ(o.meshes.size(), 1u);
+  ASSERT_NE(o.meshes[0], nullptr);
+  EXPECT_EQ(o.shapes[0].type(), ShapeType::kPolytope);
+  // Every mesh vertex (body frame) is inside the hull polytope.
+  for (const Eigen::Vector3d& v : o.meshes[0]->vertices) EXPECT_LE(o.shapes[0].Gauge(v), 1 + 1e-9);
+  const RunResult ours = RunScenario(s);
+  ASSERT_TRUE(ours.summary.max_hull_gap.has_value());
+  // The L's inner corner: the mesh is farther than its hull somewhere along the run.
+  EXPECT_GT(*ours.summary.max_hull_gap, 0.01);
+  // No mesh obstacle: no gap reported.
+  EXPECT_FALSE(RunScenario(Load("ur5e_two_boxes", {"duration=0.1"})).summary.max_hull_gap.has_value());
+}
 
 // Self-collision rows hold an arm off itself: the UR5e driven toward a
 // folded configuration (elbow closing onto the shoulder), no obstacles.
