@@ -2,14 +2,16 @@
 #
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DTVCBF_FUZZ=ON -DTVCBF_VIEWER=OFF \
 #       -DTVCBF_BUILD_TESTS=OFF -DTVCBF_BUILD_BENCHMARKS=OFF
-#   cmake --build build-fuzz --target fuzz_scenario_loader fuzz_scaling_query fuzz_scaling_solver
+#   cmake --build build-fuzz --target fuzz_scenario_loader fuzz_scaling_query fuzz_scaling_solver \
+#       fuzz_urdf_robot
 #
 # The project's own libraries are compiled with coverage instrumentation for
 # libFuzzer plus ASan and UBSan (-fsanitize=fuzzer-no-link,address,undefined);
 # the fuzz executables are linked with -fsanitize=fuzzer,address,undefined
-# (libFuzzer's main()). Third-party libraries (yaml-cpp, urdfdom, FCL, MuJoCo)
-# are the system's uninstrumented builds; the header-only ones (Eigen,
-# nlohmann/json) are instrumented where they are instantiated.
+# (libFuzzer's main()). Third-party libraries (yaml-cpp, urdfdom, FCL, MuJoCo,
+# assimp, qhull, tinyxml2) are the system's uninstrumented builds; the
+# header-only ones (Eigen, nlohmann/json) are instrumented where they are
+# instantiated.
 
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "TVCBF_FUZZ needs clang++ (libFuzzer); configure with CC=clang CXX=clang++ (got "
@@ -45,3 +47,4 @@ endfunction()
 tvcbf_add_fuzzer(fuzz_scenario_loader fuzz_scenario_loader.cc tvcbf_tool yaml-cpp)
 tvcbf_add_fuzzer(fuzz_scaling_query fuzz_scaling_query.cc tvcbf_tool)
 tvcbf_add_fuzzer(fuzz_scaling_solver fuzz_scaling_solver.cc tvcbf::tvcbf)
+tvcbf_add_fuzzer(fuzz_urdf_robot fuzz_urdf_robot.cc tvcbf::io tvcbf::hull tinyxml2)

@@ -62,6 +62,7 @@ pybind11_add_module(tvcbf_python MODULE NO_EXTRAS
   src/estimation.cc
   src/kinematics.cc
   src/scenario.cc
+  src/robot_io.cc
 )
 # $<1:...>: no per-configuration subdirectory with multi-config generators.
 set_target_properties(tvcbf_python PROPERTIES

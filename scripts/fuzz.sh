@@ -3,7 +3,7 @@
 # runs each for TVCBF_FUZZ_SECONDS seconds (default 60). Exits non-zero if any
 # target reports a crash, a leak, a timeout, an out-of-memory or a sanitizer error
 # (the reproducer is left in build-fuzz/fuzz/work/<target>/artifacts/).
-# Usage: scripts/fuzz.sh [TARGET ...]   (default: all three; fuzz/README.md)
+# Usage: scripts/fuzz.sh [TARGET ...]   (default: all four; fuzz/README.md)
 # The checked-in corpora (fuzz/corpus/<target>/) are copied, never written to.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +12,7 @@ seconds="${TVCBF_FUZZ_SECONDS:-60}"
 jobs="${TVCBF_JOBS:-$(nproc)}"
 dir="${TVCBF_FUZZ_BUILD_DIR:-build-fuzz}"
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(fuzz_scenario_loader fuzz_scaling_query fuzz_scaling_solver)
+[ ${#targets[@]} -eq 0 ] && targets=(fuzz_scenario_loader fuzz_scaling_query fuzz_scaling_solver fuzz_urdf_robot)
 
 # RelWithDebInfo without -DNDEBUG: Eigen's and the library's assertions stay on.
 CC=clang CXX=clang++ cmake -S . -B "$dir" -DTVCBF_FUZZ=ON -DTVCBF_VIEWER=OFF \
@@ -36,6 +36,7 @@ for t in "${targets[@]}"; do
   case "$t" in
     fuzz_scenario_loader) args+=(-dict=fuzz/dict/scenario.dict); seeds=("$root/scenarios" "$root/tests/malformed/scenarios") ;;
     fuzz_scaling_query) args+=(-dict=fuzz/dict/scaling_query.dict); seeds=("$root/tests/malformed/json") ;;
+    fuzz_urdf_robot) args+=(-dict=fuzz/dict/urdf.dict); seeds=("$root/models") ;;
   esac
   # Extra seed directories, read only (libFuzzer writes new inputs to the first directory only).
   existing=()

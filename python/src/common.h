@@ -150,6 +150,7 @@ void BindFilter(py::module_& m);      // barrier and safety filter (filter.cc)
 void BindEstimation(py::module_& m);  // CvKalmanFilter, PoseEkf (estimation.cc)
 void BindKinematics(py::module_& m);  // RobotModel, RobotData, FK, Jacobians (kinematics.cc)
 void BindScenario(py::module_& m);    // load_scenario, run_scenario (scenario.cc)
+void BindRobotIo(py::module_& m);     // load_robot, URDF robots, meshes, hulls, self-collision pairs (robot_io.cc)
 
 }  // namespace tvcbf::python
 

@@ -45,6 +45,21 @@ void CheckStepSizes(const SafetyFilter& f, int num_robot_shapes, int num_obstacl
   }
 }
 
+/// list[(a, b)] <-> SafetyFilterConfig::self_pairs.
+std::vector<SelfCollisionPair> ToSelfPairs(const std::vector<std::pair<int, int>>& pairs) {
+  std::vector<SelfCollisionPair> out;
+  out.reserve(pairs.size());
+  for (const auto& [a, b] : pairs) out.push_back({a, b});
+  return out;
+}
+
+std::vector<std::pair<int, int>> FromSelfPairs(const std::vector<SelfCollisionPair>& pairs) {
+  std::vector<std::pair<int, int>> out;
+  out.reserve(pairs.size());
+  for (const SelfCollisionPair& p : pairs) out.emplace_back(p.a, p.b);
+  return out;
+}
+
 /// SafetyFilter plus what the C++ class does not expose (its sizes).
 struct PySafetyFilter {
   PySafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> robot_shapes,
@@ -229,12 +244,18 @@ its pose gradients and dh/dt. Out-of-range options.params raise ValueError
 Configuration of the TVCBF-QP: num_inputs, global BarrierParams (an obstacle
 may override them), the input set u_min <= u <= u_max (+-inf allowed), the
 diagonal weights of W, the dh/dt, danger and inflation modes, the scaling and
-QP settings and the relaxation weight rho. Validated by SafetyFilter(...),
-which raises ValueError naming the field ("safety_filter.u_min[0] ...").
+QP settings, the relaxation weight rho, and the self-collision rows:
+self_pairs, a list of (a, b) robot-primitive indices, one row
+h_ab = alpha*(a, b) - self_beta >= ... each with gain self_gamma (None: the
+global params' gamma / beta; see self_collision_pairs(model, q) for the
+pairs the arm harness uses). Validated by SafetyFilter(...), which raises
+ValueError naming the field ("safety_filter.u_min[0] ...").
 )doc");
   cfg.def(py::init([](int num_inputs, const BarrierParams& p, ArrayLike u_min, ArrayLike u_max, ArrayLike weights,
                       const std::string& dhdt, const std::string& danger, const std::string& inflation,
-                      std::optional<ScalingSettings> scaling, double relaxation_weight, std::optional<QpSettings> qps) {
+                      std::optional<ScalingSettings> scaling, double relaxation_weight, std::optional<QpSettings> qps,
+                      const std::vector<std::pair<int, int>>& self_pairs, std::optional<double> self_gamma,
+                      std::optional<double> self_beta) {
             SafetyFilterConfig c;
             c.num_inputs = num_inputs;
             c.params = p;
@@ -248,15 +269,20 @@ which raises ValueError naming the field ("safety_filter.u_min[0] ...").
             if (scaling) c.scaling = *scaling;
             c.relaxation_weight = relaxation_weight;
             if (qps) c.qp = *qps;
+            c.self_pairs = ToSelfPairs(self_pairs);
+            c.self_gamma = self_gamma;
+            c.self_beta = self_beta;
             return c;
           }),
           py::arg("num_inputs") = 2, py::arg("params") = BarrierParams{}, py::arg("u_min") = py::none(),
           py::arg("u_max") = py::none(), py::arg("weights") = py::none(), py::arg("dhdt") = "analytic",
           py::arg("danger") = "paper", py::arg("inflation") = "right_hand_side", py::arg("scaling") = py::none(),
           py::arg("relaxation_weight") = 1e6, py::arg("qp") = py::none(),
+          py::arg("self_pairs") = std::vector<std::pair<int, int>>{}, py::arg("self_gamma") = py::none(),
+          py::arg("self_beta") = py::none(),
           "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
           "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
-          "relaxation_weight=1e6, qp=QpSettings()).");
+          "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None).");
   cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
   cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
   EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
@@ -268,6 +294,15 @@ which raises ValueError naming the field ("safety_filter.u_min[0] ...").
   cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
   cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");
   cfg.def_readwrite("qp", &SafetyFilterConfig::qp, "QpSettings.");
+  cfg.def_property(
+      "self_pairs", [](const SafetyFilterConfig& c) { return FromSelfPairs(c.self_pairs); },
+      [](SafetyFilterConfig& c, const std::vector<std::pair<int, int>>& pairs) { c.self_pairs = ToSelfPairs(pairs); },
+      "Self-collision rows: list of (a, b), indices into robot_shapes, a != b (a copy; assign to change). Empty: "
+      "no self rows.");
+  cfg.def_readwrite("self_gamma", &SafetyFilterConfig::self_gamma,
+                    "gamma of the self rows (finite, > 0); None: params.gamma (the filter's config has it filled in).");
+  cfg.def_readwrite("self_beta", &SafetyFilterConfig::self_beta,
+                    "beta of the self rows, h = alpha* - self_beta (finite, > 0); None: params.beta.");
   Copyable(cfg);
 
   py::class_<ObstacleModel> model(m, "ObstacleModel", R"doc(
@@ -316,6 +351,27 @@ v_WR (for a_v) and its 6 x num_inputs world-aligned Jacobian ([v; w] = J u).
       "Jacobian (6, num_inputs).");
   Copyable(rps);
 
+  py::class_<SelfPairBarrier> spb(m, "SelfPairBarrier", R"doc(
+The barrier of one self-collision pair (a, b) as the filter used it:
+h = alpha*(a, b) - self_beta with the pose gradients of alpha* for both
+primitives. status "scaling_failed": alpha = 0, h = -self_beta, zero gradients.
+)doc");
+  spb.def_property_readonly(
+      "status",
+      [](const SelfPairBarrier& p) { return std::string(p.status == PairStatus::kOk ? "ok" : "scaling_failed"); },
+      "\"ok\" or \"scaling_failed\".");
+  spb.def_readonly("alpha", &SelfPairBarrier::alpha, "alpha*(primitive a, primitive b).");
+  spb.def_readonly("h", &SelfPairBarrier::h, "alpha - self_beta.");
+  spb.def_property_readonly(
+      "grad_a", [](const SelfPairBarrier& p) -> Vector6d { return p.grad_a; },
+      "d alpha*/d pose of primitive a (6,), [d/dp, d/dtheta], world frame.");
+  spb.def_property_readonly(
+      "grad_b", [](const SelfPairBarrier& p) -> Vector6d { return p.grad_b; }, "d alpha*/d pose of primitive b (6,).");
+  spb.def("__repr__", [](const SelfPairBarrier& p) {
+    return "<SelfPairBarrier h=" + Fmt(p.h) + " alpha=" + Fmt(p.alpha) + ">";
+  });
+  Copyable(spb);
+
   py::class_<FilterOutput> out(m, "FilterOutput", "The result of one SafetyFilter.step (a copy).");
   out.def_property_readonly(
       "status", [](const FilterOutput& o) { return std::string(FilterStatusName(o.status)); },
@@ -323,19 +379,21 @@ v_WR (for a_v) and its 6 x num_inputs world-aligned Jacobian ([v; w] = J u).
   out.def_property_readonly(
       "u", [](const FilterOutput& o) -> Eigen::VectorXd { return o.u; }, "The command (num_inputs,), finite, in U.");
   out.def_readonly("pairs", &FilterOutput::pairs, "list[PairBarrier], robot primitive major.");
+  out.def_readonly("self", &FilterOutput::self, "list[SelfPairBarrier], one per config.self_pairs entry, in order.");
   out.def_property_readonly(
       "active",
       [](const FilterOutput& o) {
         std::vector<bool> a(o.active.begin(), o.active.end());
         return a;
       },
-      "Per pair: the barrier row is active at the solution.");
+      "Per QP row (num_pairs obstacle rows in `pairs` order, then num_self_pairs self rows): active at the solution.");
   out.def_property_readonly(
       "qp_status", [](const FilterOutput& o) { return std::string(QpStatusName(o.qp_status)); },
       "\"solved\", \"primal_infeasible\", \"max_iterations\", \"numerical_error\", \"non_convex\" or "
       "\"invalid_input\".");
   out.def_readonly("max_slack", &FilterOutput::max_slack, "status 'relaxed': the largest slack.");
-  out.def_readonly("num_pairs", &FilterOutput::num_pairs, "Number of pairs.");
+  out.def_readonly("num_pairs", &FilterOutput::num_pairs, "Number of obstacle pairs (len(pairs)).");
+  out.def_readonly("num_self_pairs", &FilterOutput::num_self_pairs, "Number of self-collision pairs (len(self)).");
   out.def("__repr__", [](const FilterOutput& o) {
     std::string u;
     for (int i = 0; i < o.u.size(); ++i) u += (i ? ", " : "") + Fmt(o.u[i]);
@@ -348,6 +406,7 @@ The TVCBF-QP safety filter over every robot primitive x obstacle primitive:
 
   min (u - u_ref)^T W (u - u_ref)  s.t.  u_min <= u <= u_max,
       grad_robot^T J_i u >= -gamma h_ij - dh_ij/dt,
+      (grad_a^T J_a + grad_b^T J_b) u >= -self_gamma h_ab   (config.self_pairs),
 
 with the slack relaxation when infeasible and the fallback command (the point
 of U nearest to zero) on failure.
@@ -378,7 +437,20 @@ raise ValueError; non-finite values give status "invalid_input" (the C++
 contract). Returns a FilterOutput.
 )doc");
   filter.def_property_readonly(
-      "num_pairs", [](const PySafetyFilter& f) { return f.filter.num_pairs(); }, "Number of barrier rows.");
+      "num_pairs", [](const PySafetyFilter& f) { return f.filter.num_pairs(); },
+      "Number of obstacle pairs (robot primitives x obstacle primitives).");
+  filter.def_property_readonly(
+      "num_self_pairs", [](const PySafetyFilter& f) { return f.filter.num_self_pairs(); },
+      "Number of self-collision pairs (len(config.self_pairs)).");
+  filter.def_property_readonly(
+      "num_rows", [](const PySafetyFilter& f) { return f.filter.num_rows(); },
+      "Number of QP barrier rows: num_pairs + num_self_pairs.");
+  filter.def_property_readonly(
+      "barrier_rows", [](const PySafetyFilter& f) -> Eigen::MatrixXd { return f.filter.barrier_rows(); },
+      "The last step's barrier rows C (num_rows, num_inputs), C u >= l: obstacle rows, then self rows.");
+  filter.def_property_readonly(
+      "barrier_bounds", [](const PySafetyFilter& f) -> Eigen::VectorXd { return f.filter.barrier_bounds(); },
+      "The last step's bounds l (num_rows,).");
   filter.def_property_readonly(
       "config", [](const PySafetyFilter& f) { return f.filter.config(); }, "The configuration (a copy).");
   filter.def_property_readonly(

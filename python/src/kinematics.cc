@@ -5,7 +5,6 @@
 
 #include "common.h"
 #include "tvcbf/kinematics/serial_chain.h"
-#include "tvcbf/io/robot_file.h"
 #include "tvcbf/common/check.h"
 
 namespace tvcbf::python {
@@ -32,8 +31,8 @@ Eigen::MatrixXd AxisRows(const std::vector<Eigen::Vector3d>& v) {
 void BindKinematics(py::module_& m) {
   py::class_<RobotModel> model(m, "RobotModel", R"doc(
 A serial chain (frames, joints, limits) with convex collision primitives
-attached to its frames. Load one with load_robot_file(path). Frame 0 is the
-base, placed in the world at base_pose.
+attached to its frames. Load one with load_robot(path) (a URDF or a robot
+YAML file). Frame 0 is the base, placed in the world at base_pose.
 )doc");
   model.def_property_readonly(
       "nq", [](const RobotModel& r) { return r.chain.nq(); }, "Number of joints.");
@@ -111,11 +110,7 @@ base, placed in the world at base_pose.
   });
   Copyable(model);
 
-  m.def("load_robot_file", &io::LoadRobotFile, py::arg("path"), R"doc(
-Reads a robot file (YAML: URDF chain + collision primitives, e.g.
-models/fr3/collision.yaml) into a RobotModel. Problems raise RobotFileError
-(a ValueError) whose message starts with the file and names the field.
-)doc");
+  // load_robot_file, load_robot: robot_io.cc.
 
   py::class_<RobotData> data(m, "RobotData", R"doc(
 Workspace of a RobotModel: the results of the last forward_kinematics
@@ -159,6 +154,19 @@ Workspace of a RobotModel: the results of the last forward_kinematics
       py::arg("model"), py::arg("data"), py::arg("i"),
       "Jacobian (6, nq) of primitive i's origin at the last forward_kinematics: [v; w] = J qdot, v the origin's "
       "velocity, w the angular velocity, world coordinates.");
+  m.def(
+      "joint_inertia_diagonal",
+      [](const RobotModel& model, const RobotData& data) {
+        Eigen::VectorXd d(model.chain.nq());
+        JointInertiaDiagonal(model.chain, data.chain, d);
+        return d;
+      },
+      py::arg("model"), py::arg("data"), R"doc(
+The diagonal of the joint-space inertia matrix at the last forward_kinematics
+(nq,): for joint i, the inertia about its axis of every link it moves with
+the other joints locked (revolute: kg m^2; prismatic: the moved mass, kg),
+from the URDF <inertial> elements (0 for links without one).
+)doc");
   m.def(
       "frame_jacobian",
       [](const RobotModel& model, const RobotData& data, const std::variant<int, std::string>& frame) {

@@ -4,9 +4,7 @@
 #include <stdexcept>
 
 #include "common.h"
-#include "tvcbf/io/robot_file.h"
-#include "tvcbf/io/scenario_file.h"
-#include "tvcbf/io/shape_json.h"
+#include "tvcbf/io/errors.h"
 
 #ifndef TVCBF_VERSION
 #define TVCBF_VERSION "unknown"
@@ -20,18 +18,26 @@ PYBIND11_MODULE(_tvcbf, m) {
       "(compiled bindings; import the package `tvcbf`, not this module).";
   m.attr("__version__") = TVCBF_VERSION;
 
-  // std::invalid_argument -> ValueError is pybind11's default translation;
-  // the tool layer's input errors become ValueError subclasses.
-  py::register_exception<io::ScenarioError>(m, "ScenarioError", PyExc_ValueError).doc() =
-      "A problem with a scenario file or an override (a ValueError); the message names the file and field.";
-  py::register_exception<io::RobotFileError>(m, "RobotFileError", PyExc_ValueError).doc() =
-      "A problem with a robot file or its URDF (a ValueError); the message names the file and field.";
-  py::register_exception<io::JsonInputError>(m, "InputError", PyExc_ValueError).doc() =
-      "An invalid field of a JSON/YAML document (a ValueError); the message names the field.";
+  // std::invalid_argument -> ValueError is pybind11's default translation.
+  // tvcbf::InputError, the base of every input error of the library (a
+  // parameter, a JSON/YAML field, a URDF, a mesh, ...), is tvcbf.InputError,
+  // a ValueError subclass; the io errors with their own Python class are its
+  // subclasses, the others (JsonInputError, UrdfError, MeshError) raise
+  // tvcbf.InputError itself. pybind11 tries the translators registered last
+  // first, so the base is registered before the derived classes.
+  auto& input_error = py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  input_error.doc() =
+      "Invalid input (a ValueError): a parameter, a JSON/YAML field, a URDF, a mesh file, ...; the message "
+      "names the file (where there is one), the field and the value. Base of ScenarioError and RobotFileError.";
+  py::register_exception<io::ScenarioError>(m, "ScenarioError", input_error).doc() =
+      "A problem with a scenario file or an override (an InputError); the message names the file and field.";
+  py::register_exception<io::RobotFileError>(m, "RobotFileError", input_error).doc() =
+      "A problem with a robot file or its URDF (an InputError); the message names the file and field.";
 
   python::BindGeometry(m);
   python::BindFilter(m);
   python::BindEstimation(m);
   python::BindKinematics(m);
   python::BindScenario(m);
+  python::BindRobotIo(m);
 }

@@ -7,6 +7,7 @@
 #include "common.h"
 #include "tvcbf/io/run_output.h"
 #include "tvcbf/io/scenario_file.h"
+#include "tvcbf/sim/arm_sim.h"
 #include "tvcbf/sim/run.h"
 #include "tvcbf/common/check.h"
 
@@ -89,6 +90,16 @@ change it with overrides (load_scenario(file, ["controller.k=2"])).
         return *s.scenario.arm.model;
       },
       "Arm scenarios: the RobotModel (a copy); planar: None.");
+  sc.def_property_readonly(
+      "self_collision_pairs",
+      [](const PyScenario& s) {
+        std::vector<std::pair<int, int>> pairs;
+        if (s.scenario.robot_type != sim::RobotType::kArm) return pairs;
+        for (const SelfCollisionPair& p : sim::SelfCollisionPairs(s.scenario.arm)) pairs.emplace_back(p.a, p.b);
+        return pairs;
+      },
+      "Arm scenarios: the self-collision pairs (a, b) of the filter (empty with arm.self_collision: false); "
+      "planar: [].");
   sc.def_property_readonly(
       "resolved", [](const PyScenario& s) { return JsonToPython(s.resolved); },
       "The scenario tree as run (YAML as a dict, overrides applied).");

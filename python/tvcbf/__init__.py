@@ -11,17 +11,30 @@ Geometry and collision (tvcbf/geometry, tvcbf/collision)
 Barrier and safety filter (tvcbf/barrier, tvcbf/filter)
     BarrierParams, ObstacleState, PrimitiveState, PairOptions, PairBarrier,
     evaluate_pair, danger_position, approach_speed; QpSettings,
-    SafetyFilterConfig, ObstacleModel, RobotPrimitiveState, SafetyFilter
-    (step(robot, obstacles, u_ref[, u_min, u_max]) -> FilterOutput).
+    SafetyFilterConfig (self_pairs=[(a, b), ...], self_gamma, self_beta for
+    self-collision rows), ObstacleModel, RobotPrimitiveState, SafetyFilter
+    (step(robot, obstacles, u_ref[, u_min, u_max]) -> FilterOutput with
+    pairs and self: list[SelfPairBarrier]).
 
 Estimation (tvcbf/estimation)
     CvKalmanSettings, CvKalmanEstimate, CvKalmanFilter; PoseEkfSettings,
     PoseEstimate, PoseEkf.
 
-Kinematics (tvcbf/kinematics)
-    load_robot_file(path) -> RobotModel, RobotData(model),
-    forward_kinematics(model, data, q), primitive_poses,
-    primitive_jacobian(model, data, i) -> (6, nq), frame_jacobian, point_jacobian.
+Robots and kinematics (tvcbf/io, tvcbf/kinematics; docs/quickstart.md)
+    load_robot(path, base_link="", tip_link="", package_dirs=[],
+    fuse_capsules=True, hull_max_faces=32, use_ros_package_path=True) ->
+    RobotModel from a URDF or a robot YAML file; load_urdf_robot(...) ->
+    UrdfRobot (model, sources: list[CollisionSource]), parse_urdf_robot(xml,
+    ...), load_robot_file(yaml), load_srdf_disabled_collisions(srdf),
+    self_collision_pairs(model, q, margin=0.01, disabled=[]);
+    RobotData(model), forward_kinematics(model, data, q), primitive_poses,
+    primitive_jacobian(model, data, i) -> (6, nq), frame_jacobian,
+    point_jacobian, joint_inertia_diagonal(model, data).
+
+Meshes and convex hulls (tvcbf/io/mesh_file.h, tvcbf/hull)
+    load_mesh(path, scale=[1, 1, 1]) -> (vertices (n, 3), triangles (m, 3)),
+    convex_hull_polytope(points (n, 3), max_faces=32) -> HullPolytope (shape,
+    p_MC, hull_facets, approximated, hausdorff).
 
 Scenarios (docs/scenarios.md)
     load_scenario(file, overrides=[]) -> Scenario, run_scenario(scenario) ->
@@ -32,8 +45,10 @@ derivatives [d/dp, d/dtheta] with world-frame small rotations. Enumerations are
 strings ("analytic", "solved", ...). Array attributes return copies; assign
 the whole attribute to change it. Invalid arguments raise ValueError with the
 C++ library's message, which names the field, e.g.
-"sphere.radius must be finite and > 0, got -1"; scenario and robot-file
-problems raise ScenarioError / RobotFileError, both ValueError subclasses.
+"sphere.radius must be finite and > 0, got -1". Every input error of the
+library (a parameter, a YAML field, a URDF, a mesh) raises InputError, a
+ValueError subclass; scenario and robot-file problems raise its subclasses
+ScenarioError / RobotFileError.
 Per-tick calls keep the C++ contract for bad values: statuses such as
 "invalid_input" or "rejected_invalid" rather than exceptions.
 """
@@ -64,6 +79,7 @@ from ._tvcbf import (
     SafetyFilterConfig,
     ObstacleModel,
     RobotPrimitiveState,
+    SelfPairBarrier,
     FilterOutput,
     SafetyFilter,
     # estimation
@@ -76,12 +92,24 @@ from ._tvcbf import (
     # kinematics
     RobotModel,
     RobotData,
+    load_robot,
+    load_urdf_robot,
+    parse_urdf_robot,
+    UrdfRobot,
+    CollisionSource,
     load_robot_file,
+    load_srdf_disabled_collisions,
+    self_collision_pairs,
+    joint_inertia_diagonal,
     forward_kinematics,
     primitive_poses,
     primitive_jacobian,
     frame_jacobian,
     point_jacobian,
+    # meshes and convex hulls
+    load_mesh,
+    HullPolytope,
+    convex_hull_polytope,
     # scenarios
     Scenario,
     RunResult,

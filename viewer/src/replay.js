@@ -10,16 +10,19 @@
 //
 // Status for tests and scripts: #status has data-state ("ok" or "error"),
 // data-frames (frames in the data), data-rendered (renders so far), data-frame
-// (the frame shown), data-errors / data-warnings (console.error / .warn calls)
-// and data-view-rect / data-plot-rect ("left,top,width,height" in CSS pixels).
+// (the frame shown), data-errors / data-warnings (console.error / .warn calls),
+// data-view-rect / data-plot-rect ("left,top,width,height" in CSS pixels) and
+// data-shapes (how each primitive is drawn, "type:source" for the robot's then
+// the obstacles' primitives, "polytope:halfspaces:V" with V vertices; see
+// paramGeometry).
 // URL query: ?selftest renders every frame once on load, then shows the
 // closest approach (summary.min_h_true_time); ?t=1.5 seeks to t = 1.5 s;
 // ?play starts playing; ?speed=2 sets the speed (one of the menu's values).
 
 import {
-  AmbientLight, BoxGeometry, BufferAttribute, BufferGeometry, CapsuleGeometry, Color, CylinderGeometry,
+  AmbientLight, BoxGeometry, BufferAttribute, BufferGeometry, CapsuleGeometry, Color, ConeGeometry, CylinderGeometry,
   DirectionalLight, EdgesGeometry, ExtrudeGeometry, GridHelper, Group, HemisphereLight, Line, LineBasicMaterial,
-  LineSegments, Mesh, MeshLambertMaterial, PerspectiveCamera, Quaternion, Scene, Shape, SphereGeometry, Vector2,
+  LineSegments, Matrix4, Mesh, MeshLambertMaterial, PerspectiveCamera, Quaternion, Scene, Shape, SphereGeometry, Vector2,
   Vector3, WebGLRenderer, AxesHelper, Box3, Sphere,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -96,9 +99,26 @@ function applyPose(obj, pose, i) {
 
 // ------------------------------------------------------------------ geometry
 // A primitive with its parameters (arm geometry.json, shape_json keys): the
-// three.js geometry in the primitive's body frame (capsules and cylinders
-// along body x, boxes with full edge lengths, others from support points).
+// three.js geometry in the primitive's body frame (DCOL conventions, see
+// src/tvcbf/geometry/shape.h): capsules, cylinders and cones along body x
+// (a cone's apex at x = -3h/4, its base at +h/4), boxes with full edge
+// lengths, ellipsoids from "semi_axes" or "P" (x^T P x <= 1), polytopes from
+// "A", "b" (A x <= b: the hull of the vertices where three planes meet), or
+// from "vertices"; any shape whose parameters are missing from its 26
+// "support_points" (a rough hull). geometry.userData.source says which was
+// used ("params", "halfspaces:V" or "vertices:V" with V vertices, or
+// "support_points").
 function paramGeometry(p) {
+  const g = shapeGeometry(p);
+  if (g) {
+    g.userData.source = g.userData.source || 'params';
+    return g;
+  }
+  const h = hullGeometry(p.support_points);
+  h.userData.source = 'support_points';
+  return h;
+}
+function shapeGeometry(p) {
   switch (p.type) {
     case 'sphere':
       return new SphereGeometry(num(p.radius, 0.05), 24, 16);
@@ -112,28 +132,138 @@ function paramGeometry(p) {
       g.rotateZ(-Math.PI / 2);
       return g;
     }
+    case 'cone': {
+      const h = num(p.height, NaN), a = num(p.half_angle, NaN);
+      if (!(h > 0 && a > 0 && a < Math.PI / 2)) return null;
+      const g = new ConeGeometry(h * Math.tan(a), h, 24);  // apex at +y h/2
+      g.rotateZ(Math.PI / 2);  // apex at -x h/2
+      g.translate(-h / 4, 0, 0);  // the origin at the centroid
+      return g;
+    }
+    case 'ellipsoid': {
+      const m = ellipsoidMatrix(p);
+      if (!m) return null;
+      const g = new SphereGeometry(1, 24, 16);
+      g.applyMatrix4(m);
+      return g;
+    }
     case 'box': {
       const s = Array.isArray(p.size) ? p.size : [0.1, 0.1, 0.1];
       return new BoxGeometry(num(s[0], 0.1), num(s[1], 0.1), num(s[2], 0.1));
     }
+    case 'polytope': {
+      let source = 'halfspaces';
+      let verts = polytopeVertices(p.A, p.b);
+      if (verts.length < 4 && Array.isArray(p.vertices)) {
+        source = 'vertices';
+        verts = p.vertices.filter(isVec3);
+      }
+      const g = verts.length >= 4 ? convexGeometry(verts) : null;
+      if (g) g.userData.source = source + ':' + verts.length;  // and the number of vertices
+      return g;
+    }
     default:
-      return hullGeometry(p.support_points);
+      return null;
   }
 }
-function hullGeometry(points) {
-  const pts = (points || []).filter((q) => Array.isArray(q) && q.every(Number.isFinite)).map((q) => new Vector3(q[0], q[1], q[2]));
-  if (pts.length >= 4) {
-    try {
-      const g = new ConvexGeometry(pts);
-      if (g.attributes.position && g.attributes.position.count > 0) return g;
-    } catch (e) { /* degenerate: fall through */ }
+
+const isVec3 = (v) => Array.isArray(v) && v.length === 3 && v.every((x) => typeof x === 'number' && Number.isFinite(x));
+
+// The map of the unit ball onto an ellipsoid: diag(semi_axes), or L^-T for
+// P = L L^T (then |L^T x| = |u| <= 1 for x = L^-T u, i.e. x^T P x <= 1).
+// null if neither is given or P is not symmetric positive definite.
+function ellipsoidMatrix(p) {
+  const m = new Matrix4();
+  if (isVec3(p.semi_axes) && p.semi_axes.every((v) => v > 0)) {
+    const [a, b, c] = p.semi_axes;
+    return m.makeScale(a, b, c);
   }
+  const P = p.P;
+  if (!Array.isArray(P) || P.length !== 3 || !P.every(isVec3)) return null;
+  // Cholesky P = L L^T (lower L).
+  const L = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
+  for (let i = 0; i < 3; ++i) {
+    for (let j = 0; j <= i; ++j) {
+      let s = 0.5 * (P[i][j] + P[j][i]);
+      for (let k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
+      if (i === j) {
+        if (!(s > 0)) return null;
+        L[i][i] = Math.sqrt(s);
+      } else {
+        L[i][j] = s / L[j][j];
+      }
+    }
+  }
+  // L^T is upper triangular; M = (L^T)^-1.
+  m.set(L[0][0], L[1][0], L[2][0], 0, 0, L[1][1], L[2][1], 0, 0, 0, L[2][2], 0, 0, 0, 0, 1);
+  return m.invert();
+}
+
+// The vertices of the polytope {x : A x <= b}: every point where three of
+// the planes meet (independent normals) that satisfies all the inequalities
+// to a tolerance relative to the polytope's size, without duplicates (more
+// than three planes meet at a vertex of a pyramid). [] if A, b are malformed
+// or give fewer than four vertices.
+const kMaxPolytopeRows = 128;
+function polytopeVertices(A, b) {
+  if (!Array.isArray(A) || !Array.isArray(b) || A.length !== b.length || A.length < 4 || A.length > kMaxPolytopeRows) {
+    return [];
+  }
+  const rows = [];  // unit normals with their offsets
+  for (let i = 0; i < A.length; ++i) {
+    if (!isVec3(A[i]) || typeof b[i] !== 'number' || !Number.isFinite(b[i])) return [];
+    const n = Math.hypot(A[i][0], A[i][1], A[i][2]);
+    if (n < 1e-300) {
+      if (b[i] < 0) return [];  // 0 <= b < 0: empty
+      continue;
+    }
+    rows.push([A[i][0] / n, A[i][1] / n, A[i][2] / n, b[i] / n]);
+  }
+  const scale = Math.max(1e-12, ...rows.map((r) => Math.abs(r[3])));
+  const tol = 1e-9 * scale, dupTol = 1e-7 * scale;
+  const cross = (u, v) => [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+  const dot = (u, v) => u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  const verts = [];
+  const m = rows.length;
+  for (let i = 0; i < m; ++i) {
+    for (let j = i + 1; j < m; ++j) {
+      const cij = cross(rows[i], rows[j]);
+      if (Math.hypot(...cij) < 1e-9) continue;  // parallel planes
+      for (let k = j + 1; k < m; ++k) {
+        const det = dot(rows[k], cij);
+        if (Math.abs(det) < 1e-9) continue;
+        const cjk = cross(rows[j], rows[k]), cki = cross(rows[k], rows[i]);
+        const x = [0, 1, 2].map((c) => (rows[i][3] * cjk[c] + rows[j][3] * cki[c] + rows[k][3] * cij[c]) / det);
+        if (!rows.every((r) => dot(r, x) <= r[3] + tol)) continue;
+        if (verts.some((v) => Math.hypot(v[0] - x[0], v[1] - x[1], v[2] - x[2]) <= dupTol)) continue;
+        verts.push(x);
+      }
+    }
+  }
+  return verts.length >= 4 ? verts : [];
+}
+
+// A solid convex mesh through points ([x, y, z] lists): three's ConvexGeometry,
+// or null if the points do not span a volume.
+function convexGeometry(points) {
+  const pts = (points || []).filter(isVec3).map((q) => new Vector3(q[0], q[1], q[2]));
+  if (pts.length < 4) return null;
+  try {
+    const g = new ConvexGeometry(pts);
+    if (g.attributes.position && g.attributes.position.count > 0) return g;
+  } catch (e) { /* degenerate */ }
+  return null;
+}
+function hullGeometry(points) {
+  const g = convexGeometry(points);
+  if (g) return g;
+  const pts = (points || []).filter(isVec3).map((q) => new Vector3(q[0], q[1], q[2]));
   const box = new Box3().setFromPoints(pts.length ? pts : [new Vector3(-0.05, -0.05, -0.05), new Vector3(0.05, 0.05, 0.05)]);
   const size = box.getSize(new Vector3()).max(new Vector3(1e-3, 1e-3, 1e-3));
-  const g = new BoxGeometry(size.x, size.y, size.z);
+  const b = new BoxGeometry(size.x, size.y, size.z);
   const c = box.getCenter(new Vector3());
-  g.translate(c.x, c.y, c.z);
-  return g;
+  b.translate(c.x, c.y, c.z);
+  return b;
 }
 
 // A planar primitive (outline_xy only): a sphere for a sphere, otherwise the
@@ -234,8 +364,16 @@ function buildScene(D, container) {
     for (const p of rprims) if (p.outline_xy && p.outline_xy.length) rmax = Math.max(rmax, outlineStats(p.outline_xy).r);
     planarHeight = Math.max(0.05, 1.2 * (rmax || 0.1));
   }
+  // How each primitive was drawn, for #status data-shapes: "type:source", the
+  // robot's primitives, then every obstacle's.
+  const drawn = [];
+  const geometryOf = (p) => {
+    const g = isArm || !p.outline_xy ? paramGeometry(p) : outlineGeometry(p, planarHeight);
+    drawn.push(String(p.type) + ':' + (g.userData.source || 'outline'));
+    return g;
+  };
   rprims.forEach((p, i) => {
-    const mesh = solid(isArm ? paramGeometry(p) : outlineGeometry(p, planarHeight), COLORS.robot);
+    const mesh = solid(geometryOf(p), COLORS.robot);
     robotMat.push(mesh.material);
     if (isArm) {
       const pose = poseColumns(cols, 'prim' + i);
@@ -262,7 +400,7 @@ function buildScene(D, container) {
   (G.obstacles || []).forEach((o, j) => {
     const tru = new Group(), est = new Group();
     for (const p of o.primitives || []) {
-      const geom = isArm || !p.outline_xy ? paramGeometry(p) : outlineGeometry(p, planarHeight);
+      const geom = geometryOf(p);
       const a = solid(geom, COLORS.obs), b = wire(geom, COLORS.est);
       for (const m of [a, b]) {
         if (Array.isArray(p.position)) m.position.set(num(p.position[0]), num(p.position[1]), num(p.position[2]));
@@ -277,6 +415,7 @@ function buildScene(D, container) {
     scene.add(tru, est);
     obstacles.push({ tru, est, pose: poseColumns(cols, 'obs' + j), estPose: poseColumns(cols, 'obs' + j + '_est') });
   });
+  statusEl.dataset.shapes = drawn.join(',');
 
   // Paths: the robot's (planar) or the hand's (arm: the last primitive), the
   // obstacles' true and estimated; faint for the whole run, solid up to now.

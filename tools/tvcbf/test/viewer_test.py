@@ -189,11 +189,13 @@ class ViewerTest(TempDirTestCase):
         self.assertNotRegex(html, r"@TVCBF_[A-Z_]+@")  # every placeholder filled
 
     def check_in_browser(self, page, frames, want_estimate=True):
+        """Renders every frame, checks the screenshot and plays; returns the #status of the render."""
         if not CHROMIUM:
             SKIPPED_NO_BROWSER.append(page)
             self.skipTest("chromium not installed")
         shot = page + ".png"
         status, stderr = load_in_chromium(page, "selftest", self.tmp.name, screenshot=shot)
+        shot_status = status
         self.assertEqual(status.get("data-state"), "ok", status)
         self.assertEqual(int(status["data-frames"]), frames)
         self.assertGreaterEqual(int(status["data-rendered"]), frames)
@@ -232,7 +234,7 @@ class ViewerTest(TempDirTestCase):
         self.assertGreaterEqual(int(status["data-rendered"]), 2, status)
         self.assertEqual(status.get("data-errors"), "0", status)
         self.assertEqual(page_problems(stderr), [])
-        return v
+        return shot_status
 
     def test_planar_run_viewer(self):
         d, page = self.run_with_viewer("circles_tvcbf")
@@ -285,6 +287,77 @@ class ViewerTest(TempDirTestCase):
         self.assertNotIn("q0", cols)
         self.assertLess(os.path.getsize(page), 3 << 20)
         self.check_in_browser(page, data["frames"])
+
+    def check_shapes_drawn(self, status, geometry):
+        """#status data-shapes: one "type:source" per primitive, the robot's then the obstacles'. Every
+        primitive is drawn from its parameters ("params"; a polytope: "halfspaces:V" from its A and b,
+        V vertices, or "vertices:V"); only one without them from its support points. Returns the
+        entries."""
+        prims = geometry["robot"]["primitives"] + [p for o in geometry["obstacles"] for p in o["primitives"]]
+        drawn = status.get("data-shapes", "").split(",")
+        self.assertEqual(len(drawn), len(prims), status)
+        for p, d in zip(prims, drawn):
+            kind, source = d.split(":", 1)
+            self.assertEqual(kind, p["type"], drawn)
+            if p["type"] == "polytope":
+                want = "halfspaces" if "A" in p else "vertices" if "vertices" in p else "support_points"
+                self.assertEqual(source.split(":")[0], want, (p.keys(), d))
+            elif p["type"] in ("cone", "ellipsoid") and not set(p) & {"height", "semi_axes", "P"}:
+                self.assertEqual(source, "support_points", d)
+            else:
+                self.assertEqual(source, "params", d)
+        return drawn
+
+    def test_arm_polytope_viewer(self):
+        # The UR5e's wrist 3 is the convex hull of its mesh: a polytope.
+        d, page = self.run_with_viewer("ur5e_board_top", "--set", "duration=1.0")
+        with open(page) as f:
+            html = f.read()
+        self.check_self_contained(html)
+        data = page_data(html)
+        self.assertEqual(data["frames"], len(log_rows(d)))
+        g = data["geometry"]
+        self.assertEqual(g["robot"]["type"], "arm")
+        polytopes = [p for p in g["robot"]["primitives"] if p["type"] == "polytope"]
+        self.assertEqual([p["link"] for p in polytopes], ["ur5e_link6"], g["robot"]["primitives"])
+        self.assertEqual(len(polytopes[0]["support_points"]), 26)
+        status = self.check_in_browser(page, data["frames"])
+        drawn = self.check_shapes_drawn(status, g)
+        self.assertEqual(sum(s.startswith("polytope:") for s in drawn), 1, drawn)
+
+        # Every shape type the replay draws from its parameters, as obstacle primitives (the log's
+        # poses are per obstacle, so the board can carry more): a cube with its corners cut (14
+        # half-spaces, 24 vertices), a square pyramid (four planes meet at the apex: 5 vertices),
+        # a tetrahedron from vertices, a cone and two ellipsoids (semi-axes; P, rotated). None has
+        # support points: each must be drawn from its parameters.
+        cube = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]]
+        corners = [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+        pyramid = [[0, 0, -1]] + [[sx * 2, sy * 2, 1] for sx, sy in ((1, 0), (-1, 0), (0, 1), (0, -1))]
+        yaw = [0.9553, 0, 0, 0.2955]  # about 34 degrees about z
+        extra = [
+            dict(type="polytope", A=cube + corners, b=[0.08] * 6 + [0.2] * 8, position=[-0.3, 0.15, 0.12],
+                 quaternion=yaw),
+            dict(type="polytope", A=pyramid, b=[0.05] + [0.1] * 4, position=[-0.1, -0.15, 0.07]),
+            dict(type="polytope", vertices=[[0, 0, 0.1], [0.1, 0, -0.05], [-0.05, 0.09, -0.05],
+                                            [-0.05, -0.09, -0.05]], position=[-0.3, -0.15, 0.07]),
+            dict(type="cone", height=0.2, half_angle=0.4, position=[0.0, 0.15, 0.12]),
+            dict(type="ellipsoid", semi_axes=[0.1, 0.06, 0.04], position=[0.3, 0.15, 0.05]),
+            dict(type="ellipsoid", P=[[1 / 0.12 ** 2, 0, 0], [0, 1 / 0.05 ** 2, 0], [0, 0, 1 / 0.03 ** 2]],
+                 position=[0.3, -0.15, 0.04], quaternion=yaw),
+        ]
+        shapes = self.out("shapes")
+        os.makedirs(shapes)
+        for name in ("log.csv", "summary.json"):
+            shutil.copy(os.path.join(d, name), shapes)
+        g["obstacles"][0]["primitives"] += extra
+        with open(os.path.join(shapes, "geometry.json"), "w") as f:
+            json.dump(g, f)
+        r = tvcbf("view", shapes, "--quiet")
+        self.assertEqual((r.returncode, r.stdout), (0, ""), r.stderr)
+        status = self.check_in_browser(os.path.join(shapes, "replay.html"), data["frames"])
+        drawn = self.check_shapes_drawn(status, g)
+        self.assertEqual(drawn[-len(extra):], ["polytope:halfspaces:24", "polytope:halfspaces:5", "polytope:vertices:4",
+                                               "cone:params", "ellipsoid:params", "ellipsoid:params"])
 
     def test_view_command_downsamples(self):
         d = self.out("rect")
