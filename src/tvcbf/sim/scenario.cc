@@ -70,13 +70,11 @@ void ValidateArm(const Scenario& s) {
     ThrowInputError("robot.self_collision_margin", "must be finite and >= 0, got " + FormatNumber(a.self_collision_margin));
   }
   for (size_t k = 0; k < a.self_collision_disabled.size(); ++k) {
-    for (const std::string* link : {&a.self_collision_disabled[k].first, &a.self_collision_disabled[k].second}) {
-      if (!a.model->chain.HasFrame(*link)) {
-        ThrowInputError("robot.srdf", "disables \"" + *link + "\" (pair " + std::to_string(k) + "), which is not a link of the chain");
-      }
+    // Links off the chain (a gripper's fingers, say) carry no primitive: their pairs are moot.
+    if (a.self_collision_disabled[k].first.empty() || a.self_collision_disabled[k].second.empty()) {
+      ThrowInputError("robot.srdf", "pair " + std::to_string(k) + " must name two links");
     }
   }
-  Positive(a.joint_limit_gain, "robot.joint_limit_gain");
   if (s.plant == PlantType::kMujoco) {
     Sized(a.servo_kp, n, "robot.servo_kp");
     Sized(a.servo_kd, n, "robot.servo_kd");

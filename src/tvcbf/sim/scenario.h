@@ -85,7 +85,7 @@ struct ArmSpec {
   bool self_collision = true;
   double self_collision_margin = kDefaultSelfCollisionMargin;
   Eigen::VectorXd self_collision_q;  ///< where the margin is checked (empty: qbar)
-  std::vector<std::pair<std::string, std::string>> self_collision_disabled;  ///< link names
+  std::vector<std::pair<std::string, std::string>> self_collision_disabled;  ///< link names (links off the chain are ignored)
 };
 
 inline constexpr EnumNames<RobotType, 2> kRobotTypeNames{{{RobotType::kPlanar, "planar"}, {RobotType::kArm, "arm"}}};

@@ -313,6 +313,34 @@ TEST(SelfCollision, RowsHoldAFoldingArmOff) {
   EXPECT_LT(final_q(with_rows)[2], final_q(without)[2] - 0.1) << "the rows stop the elbow short of the fold";
 }
 
+// An SRDF's <disable_collisions> removes the pairs of those links.
+TEST(SelfCollision, SrdfDisablesLinkPairs) {
+  const Scenario s = Load("ur5e_board_top");
+  const std::vector<SelfCollisionPair> all = SelfCollisionPairs(s.arm);
+  ASSERT_FALSE(all.empty());
+  const RobotModel& m = *s.arm.model;
+  const std::string a = m.chain.frame(m.attachments[all[0].a].frame).name, b = m.chain.frame(m.attachments[all[0].b].frame).name;
+  const std::string srdf = ::testing::TempDir() + "/tvcbf_test.srdf";
+  {
+    std::FILE* f = std::fopen(srdf.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "<robot name=\"ur5e\">\n  <disable_collisions link1=\"%s\" link2=\"%s\" reason=\"Never\"/>\n"
+                    "  <disable_collisions link1=\"gripper_finger\" link2=\"%s\" reason=\"off the chain\"/>\n</robot>\n",
+                 b.c_str(), a.c_str(), a.c_str());
+    std::fclose(f);
+  }
+  const Scenario t = Load("ur5e_board_top", {"robot.srdf=" + srdf});
+  ASSERT_EQ(t.arm.self_collision_disabled.size(), 2u);
+  const std::vector<SelfCollisionPair> some = SelfCollisionPairs(t.arm);
+  size_t between = 0;
+  for (const SelfCollisionPair& p : all) {
+    between += (m.attachments[p.a].frame == m.attachments[all[0].a].frame && m.attachments[p.b].frame == m.attachments[all[0].b].frame) ||
+               (m.attachments[p.b].frame == m.attachments[all[0].a].frame && m.attachments[p.a].frame == m.attachments[all[0].b].frame);
+  }
+  EXPECT_EQ(some.size(), all.size() - between);
+  EXPECT_TRUE(SelfCollisionPairs([&] { ArmSpec off = s.arm; off.self_collision = false; return off; }()).empty());
+}
+
 // The joint-space inertia diagonal (servo-gain defaults) against MuJoCo's
 // mass matrix of the same model (minus the joints' armature).
 TEST(ArmDefaults, JointInertiaMatchesMujocoMassMatrix) {
