@@ -25,6 +25,7 @@ naming the file. Needs numpy and matplotlib only.
 """
 
 import csv
+import itertools
 import json
 import math
 import os
@@ -68,6 +69,7 @@ ROBOT_ALPHA, OBS_ALPHA = 0.85, 0.4
 # Mesh resolution (kept low: six panels of a seven-primitive arm draw in about a second).
 N_AROUND = 12
 N_CAP = 4  # latitude steps per hemisphere
+MAX_POLYTOPE_ROWS = 128  # rows of a polytope's A (the library allows 32); half as many "vertices"
 
 
 class InputError(Exception):
@@ -158,11 +160,26 @@ def vector(v, n, path, what):
     return a
 
 
+def matrix_rows(v, cols, path, what):
+    """A list of rows of `cols` finite numbers -> (n, cols) array."""
+    try:
+        a = np.array(v, dtype=float)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
+    if a.ndim != 2 or a.shape[1] != cols or not len(a) or not np.all(np.isfinite(a)):
+        raise InputError("%s: %s must be a list of [%s] rows" % (path, what, ", ".join("x y z".split()[:cols])))
+    return a
+
+
 def parse_shape(p, path, what):
-    """A primitive of geometry.json -> dict(type, faces (local, F x 4 x 3), edges (local, E x 2 x 3), reach)."""
+    """A primitive of geometry.json -> dict(type, faces (local, F x N x 3, N >= 4), edges (local, E x 2 x 3),
+    reach). Drawn from the shape's parameters (shape_json keys; a polytope from "A", "b" or "vertices",
+    a cone from "height", "half_angle", an ellipsoid from "semi_axes" or "P"), or, when they are missing,
+    as the hull of its 26 "support_points"."""
     if not isinstance(p, dict) or not isinstance(p.get("type"), str):
         raise InputError("%s: %s must be an object with a \"type\"" % (path, what))
     kind = p["type"]
+    faces = edges = None
     if kind == "sphere":
         faces = sphere_faces(number(p.get("radius"), path, what + " radius", True))
     elif kind == "capsule":
@@ -176,13 +193,59 @@ def parse_shape(p, path, what):
         if np.any(size < 0):
             raise InputError("%s: %s \"size\" must not be negative" % (path, what))
         faces = box_faces(size)
-    else:  # any other convex shape: the rough hull through its 26 support points
+    elif kind == "cone" and ("height" in p or "half_angle" in p):
+        h = number(p.get("height"), path, what + " height", True)
+        a = number(p.get("half_angle"), path, what + " half_angle", True)
+        if a >= math.pi / 2:
+            raise InputError("%s: %s half_angle must be in (0, pi/2)" % (path, what))
+        faces = cone_faces(h, a)
+    elif kind == "ellipsoid" and ("semi_axes" in p or "P" in p):
+        if "semi_axes" in p:
+            axes = vector(p.get("semi_axes"), 3, path, what + " \"semi_axes\"")
+            if np.any(axes <= 0):
+                raise InputError("%s: %s \"semi_axes\" must be positive" % (path, what))
+            M = np.diag(axes)
+        else:
+            P = matrix_rows(p.get("P"), 3, path, what + " \"P\"")
+            if P.shape != (3, 3):
+                raise InputError("%s: %s \"P\" must be 3 rows" % (path, what))
+            try:
+                M = np.linalg.inv(np.linalg.cholesky(0.5 * (P + P.T)).T)  # x = M u, |u| <= 1: x^T P x <= 1
+            except np.linalg.LinAlgError:
+                raise InputError("%s: %s \"P\" must be symmetric positive definite" % (path, what))
+        faces = sphere_faces(1.0) @ M.T
+    elif kind == "polytope" and ("A" in p or "b" in p or "vertices" in p):
+        if "A" in p or "b" in p:
+            A = matrix_rows(p.get("A"), 3, path, what + " \"A\"")
+            if len(A) > MAX_POLYTOPE_ROWS:
+                raise InputError("%s: %s \"A\" has %d rows, more than %d" % (path, what, len(A), MAX_POLYTOPE_ROWS))
+            b = vector(p.get("b"), len(A), path, what + " \"b\"")
+            verts = polytope_vertices(A, b)
+            if len(verts) < 4:
+                raise InputError("%s: %s \"A\", \"b\" must bound a polytope with a volume" % (path, what))
+            faces = hull_faces(verts, A, b)
+        else:
+            verts = matrix_rows(p.get("vertices"), 3, path, what + " \"vertices\"")
+            if len(verts) > MAX_POLYTOPE_ROWS // 2:
+                raise InputError("%s: %s has %d \"vertices\", more than %d" % (path, what, len(verts),
+                                                                           MAX_POLYTOPE_ROWS // 2))
+            faces = hull_faces(verts)
+            if faces is None:
+                raise InputError("%s: %s \"vertices\" must span a volume" % (path, what))
+        edges = polyhedron_edges(faces)
+    if faces is None:  # any other convex shape: the hull through its 26 support points
         pts = np.array(p.get("support_points", []), dtype=float) if isinstance(p.get("support_points"), list) \
             else np.zeros(0)
         if pts.shape != (26, 3) or not np.all(np.isfinite(pts)):
             raise InputError("%s: %s (type %r) needs \"support_points\": 26 [x, y, z] points" % (path, what, kind))
-        faces = support_hull_faces(pts)
-    edges = box_edges(faces) if kind == "box" else grid_edges(faces)
+        if kind == "polytope":  # its support points are vertices: their hull, with the true edges
+            faces = hull_faces(pts)
+            if faces is not None:
+                edges = polyhedron_edges(faces)
+        if faces is None:
+            faces = support_hull_faces(pts)
+    if edges is None:
+        edges = polyhedron_edges(faces) if kind == "box" else grid_edges(faces)
     return dict(type=kind, faces=faces, edges=edges, reach=float(np.linalg.norm(faces, axis=2).max()))
 
 
@@ -316,14 +379,111 @@ def box_faces(size):
     return c[np.array(idx)]
 
 
-def box_edges(faces):
-    """The 12 edges of a box given by its 6 faces."""
+def cone_faces(height, half_angle):
+    """Apex at x = -3h/4, base disk of radius h tan(half_angle) at x = +h/4 (the origin at the centroid)."""
+    r = height * math.tan(half_angle)
+    return revolve([-0.75 * height, 0.25 * height, 0.25 * height], [0.0, r, 0.0])
+
+
+def polytope_vertices(A, b):
+    """The vertices of {x : A x <= b}: the points where three planes with independent normals meet that
+    satisfy every inequality (to a tolerance relative to the size), without duplicates (more than three
+    planes may meet at a vertex). (V, 3); fewer than 4 rows if A, b bound no volume."""
+    A, b = np.asarray(A, dtype=float), np.asarray(b, dtype=float)
+    n = np.linalg.norm(A, axis=1)
+    if np.any((n <= 1e-300) & (b < 0)):
+        return np.zeros((0, 3))  # 0 <= b < 0: empty
+    keep = n > 1e-300
+    A, b = A[keep] / n[keep, None], b[keep] / n[keep]
+    if len(A) < 4:
+        return np.zeros((0, 3))
+    scale = max(float(np.abs(b).max()), 1e-12)
+    i, j, k = np.array([t for t in itertools.combinations(range(len(A)), 3)]).T
+    M = np.stack((A[i], A[j], A[k]), axis=1)
+    ok = np.abs(np.linalg.det(M)) > 1e-9
+    X = np.linalg.solve(M[ok], np.stack((b[i], b[j], b[k]), axis=1)[ok][..., None])[..., 0]
+    X = X[np.all(X @ A.T <= b + 1e-9 * scale, axis=1)]
+    verts = []
+    for x in X:
+        if not any(np.linalg.norm(x - v) <= 1e-7 * scale for v in verts):
+            verts.append(x)
+    return np.array(verts).reshape(-1, 3)
+
+
+def hull_faces(points, normals=None, offsets=None):
+    """The faces of the convex hull of points (V, 3): each the corners on one face plane in order about its
+    outward normal, all padded to the longest face by repeating the last corner (F, N >= 4, 3). The
+    planes are normals . x <= offsets when known (a polytope's A, b), otherwise every plane through
+    three of the points with all of them on one side. None if the points span no volume."""
+    V = np.unique(np.round(np.asarray(points, dtype=float), 12), axis=0)
+    if len(V) < 4:
+        return None
+    scale = max(float(np.linalg.norm(V - V.mean(axis=0), axis=1).max()), 1e-12)
+    tol = 1e-7 * scale
+    if normals is None:
+        i, j, k = np.array([t for t in itertools.combinations(range(len(V)), 3)]).T
+        n = np.cross(V[j] - V[i], V[k] - V[i])
+        ln = np.linalg.norm(n, axis=1)
+        ok = ln > 1e-9 * scale * scale
+        n, p0 = n[ok] / ln[ok, None], V[i][ok]
+        s = V @ n.T - np.einsum("ij,ij->i", n, p0)  # (V, planes)
+        below, above = np.all(s <= tol, axis=0), np.all(s >= -tol, axis=0)  # all points on one side
+        n, p0 = np.concatenate((n[below], -n[above])), np.concatenate((p0[below], p0[above]))
+        d = np.einsum("ij,ij->i", n, p0)
+    else:
+        n = np.asarray(normals, dtype=float)
+        ln = np.linalg.norm(n, axis=1)
+        ok = ln > 1e-300
+        n, d = n[ok] / ln[ok, None], np.asarray(offsets, dtype=float)[ok] / ln[ok]
+    faces, seen = [], set()
+    for nk, dk in zip(n, d):
+        idx = np.flatnonzero(np.abs(V @ nk - dk) <= tol)
+        if len(idx) < 3 or tuple(idx) in seen:
+            continue  # touches the hull in an edge or a vertex only, or the same face again
+        seen.add(tuple(idx))
+        on = V[idx]
+        c = on.mean(axis=0)
+        u = on[np.argmax(np.linalg.norm(on - c, axis=1))] - c
+        u /= np.linalg.norm(u)
+        w = np.cross(nk, u)
+        corners = convex_polygon((on - c) @ u, (on - c) @ w, tol)  # counter-clockwise about nk
+        if len(corners) >= 3:
+            faces.append(on[corners])
+    if len(faces) < 4:
+        return None
+    size = max(4, max(len(f) for f in faces))
+    return np.array([np.concatenate((f, np.repeat(f[-1:], size - len(f), axis=0))) for f in faces])
+
+
+def convex_polygon(x, y, tol):
+    """Indices of the corners of the convex hull of the points (x, y), counter-clockwise (Andrew's
+    monotone chain); points inside it or on its sides (a face centre, an edge midpoint) left out."""
+    order = sorted(range(len(x)), key=lambda i: (x[i], y[i]))
+
+    def chain(idx):
+        out = []
+        for i in idx:
+            while len(out) >= 2:
+                a, b = out[-2], out[-1]
+                if (x[b] - x[a]) * (y[i] - y[a]) - (y[b] - y[a]) * (x[i] - x[a]) > tol * tol:
+                    break
+                out.pop()
+            out.append(i)
+        return out
+
+    lower, upper = chain(order), chain(order[::-1])
+    return lower[:-1] + upper[:-1]
+
+
+def polyhedron_edges(faces):
+    """The edges of a polyhedron given by its faces (F, N, 3; repeated corners allowed): a box's 12."""
     segs = {}
     for f in faces:
-        for k in range(4):
-            a, b = f[k], f[(k + 1) % 4]
-            key = tuple(sorted((tuple(np.round(a, 9)), tuple(np.round(b, 9)))))
-            segs[key] = (a, b)
+        for k in range(len(f)):
+            a, b = f[k - 1], f[k]
+            ka, kb = tuple(np.round(a, 9)), tuple(np.round(b, 9))
+            if ka != kb:
+                segs[tuple(sorted((ka, kb)))] = (a, b)
     return np.array(list(segs.values()))
 
 

@@ -38,6 +38,13 @@ BOX = np.array([0.3, 0.2, 0.1])  # full edge lengths
 BOX_OFFSET = np.array([0.0, 0.0, 0.05])  # the box primitive in the obstacle frame
 POSE = ("x", "y", "z", "qw", "qx", "qy", "qz")
 NAMES = ("upper", "hand")
+# A cube (half edge 0.08) with its corners cut (x + y + z <= 0.2 and the like): 24 vertices.
+CUT_CUBE_A = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]] + \
+    [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+CUT_CUBE_B = [0.08] * 6 + [0.2] * 8
+# A square pyramid, apex (0, 0, 0.1), base z = -0.05.
+PYRAMID_A = [[0, 0, -1], [2, 0, 1], [-2, 0, 1], [0, 2, 1], [0, -2, 1]]
+PYRAMID_B = [0.05, 0.1, 0.1, 0.1, 0.1]
 
 
 def directions():
@@ -244,7 +251,7 @@ class PlotArmTest(unittest.TestCase):
         r = np.linalg.norm(faces[..., 1:], axis=-1)
         self.assertAlmostEqual(float(np.abs(faces[..., 0]).max()), CAPSULE_L / 2 + CAPSULE_R)
         self.assertAlmostEqual(float(r.max()), CAPSULE_R)
-        self.assertEqual(len(plot_arm.box_edges(plot_arm.box_faces(BOX))), 12)
+        self.assertEqual(len(plot_arm.polyhedron_edges(plot_arm.box_faces(BOX))), 12)
         sq = np.array([[-1.0, -1, 0], [2, -1, 0], [2, 1, 0], [-1, 1, 0]])
         clipped = plot_arm.clip_polygon(sq, np.array([0.0, -5, -5]), np.array([1.0, 5, 5]))
         np.testing.assert_allclose(clipped[:, 0].min(), 0.0)
@@ -253,6 +260,78 @@ class PlotArmTest(unittest.TestCase):
         segs = plot_arm.clip_segments(np.array([[[-2.0, 0, 0], [2, 0, 0]], [[9, 9, 9], [9, 9, 8]]]),
                                       np.array([-1.0, -1, -1]), np.array([1.0, 1, 1]))
         np.testing.assert_allclose(segs, [[[-1.0, 0, 0], [1, 0, 0]]])
+
+    def test_polytope_helpers(self):
+        # A cube with its corners cut: 14 planes, 24 vertices, 14 faces (6 octagons, 8 triangles), 36 edges.
+        v = plot_arm.polytope_vertices(CUT_CUBE_A, CUT_CUBE_B)
+        self.assertEqual(v.shape, (24, 3))
+        self.assertTrue(np.all(v @ np.array(CUT_CUBE_A, dtype=float).T <= np.array(CUT_CUBE_B) + 1e-12))
+        for faces in (plot_arm.hull_faces(v, CUT_CUBE_A, CUT_CUBE_B), plot_arm.hull_faces(v)):
+            self.assertEqual(faces.shape, (14, 8, 3))
+            self.assertEqual(len(plot_arm.polyhedron_edges(faces)), 36)
+        # A square pyramid: four planes meet at the apex, counted once.
+        v = plot_arm.polytope_vertices(PYRAMID_A, PYRAMID_B)
+        self.assertEqual(len(v), 5)
+        np.testing.assert_allclose(v[np.argmax(v[:, 2])], [0.0, 0.0, 0.1], atol=1e-12)
+        self.assertEqual(len(plot_arm.polyhedron_edges(plot_arm.hull_faces(v, PYRAMID_A, PYRAMID_B))), 8)
+        # Unbounded (no -z plane): fewer than 4 vertices.
+        self.assertLess(len(plot_arm.polytope_vertices(PYRAMID_A[1:], PYRAMID_B[1:])), 4)
+        # A polytope with support points only: the hull through them. A box's support points include
+        # face centres and edge midpoints; the faces are its 6 rectangles all the same.
+        pts = [support("box", u).tolist() for u in directions()]
+        s = plot_arm.parse_shape(dict(type="polytope", support_points=pts), "g.json", "p")
+        self.assertEqual(s["faces"].shape, (6, 4, 3))
+        self.assertEqual(len(s["edges"]), 12)
+        self.assertAlmostEqual(s["reach"], float(np.linalg.norm(BOX / 2)))
+        # Cone (apex at -3h/4 on body x, base radius h tan(half_angle) at +h/4) and ellipsoids.
+        s = plot_arm.parse_shape(dict(type="cone", height=0.2, half_angle=0.4), "g.json", "p")
+        x = s["faces"][..., 0]
+        self.assertAlmostEqual(float(x.min()), -0.15)
+        self.assertAlmostEqual(float(x.max()), 0.05)
+        self.assertAlmostEqual(float(np.linalg.norm(s["faces"][..., 1:], axis=-1).max()), 0.2 * math.tan(0.4))
+        for p in (dict(type="ellipsoid", semi_axes=[0.1, 0.06, 0.04]),
+                  dict(type="ellipsoid", P=[[100.0, 0, 0], [0, 1 / 0.06 ** 2, 0], [0, 0, 1 / 0.04 ** 2]])):
+            f = plot_arm.parse_shape(p, "g.json", "p")["faces"].reshape(-1, 3)
+            np.testing.assert_allclose(np.abs(f).max(axis=0), [0.1, 0.06, 0.04], rtol=1e-9)
+        for bad in (dict(type="polytope", A=PYRAMID_A[1:], b=PYRAMID_B[1:]),
+                    dict(type="polytope", A=PYRAMID_A, b=PYRAMID_B[1:]),
+                    dict(type="polytope", vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0]]),
+                    dict(type="cone", height=0.2, half_angle=2.0),
+                    dict(type="ellipsoid", P=[[1.0, 0, 0], [0, -1, 0], [0, 0, 1]])):
+            with self.assertRaises(plot_arm.InputError, msg=str(bad)):
+                plot_arm.parse_shape(bad, "g.json", "p")
+
+    def test_polytopes_and_other_shapes_drawn(self):
+        # The obstacle carries every shape that is drawn from its parameters (no support points).
+        d = self.copy("shapes")
+        path = os.path.join(d, "geometry.json")
+        with open(path) as f:
+            geo = json.load(f)
+        geo["obstacles"][0]["primitives"] += [
+            dict(type="polytope", A=CUT_CUBE_A, b=CUT_CUBE_B, position=[0.0, 0.0, 0.2]),
+            dict(type="polytope", A=PYRAMID_A, b=PYRAMID_B, position=[0.1, 0.0, 0.2], quaternion=quat_z(0.3)),
+            dict(type="polytope", vertices=[[0, 0, 0.1], [0.1, 0, -0.05], [-0.05, 0.09, -0.05], [-0.05, -0.09, -0.05]],
+                 position=[-0.1, 0.0, 0.2]),
+            dict(type="cone", height=0.2, half_angle=0.4, position=[0.0, 0.1, 0.2]),
+            dict(type="ellipsoid", P=[[100.0, 0, 0], [0, 400, 0], [0, 0, 900]], position=[0.0, -0.1, 0.2])]
+        geo["robot"]["primitives"][1] = dict(type="polytope", A=CUT_CUBE_A, b=CUT_CUBE_B, name=NAMES[1], link="hand")
+        with open(path, "w") as f:
+            json.dump(geo, f)
+        runinfo = plot_arm.load_run(d)
+        self.assertEqual([s["type"] for s in runinfo["obstacles"][0]["prims"]],
+                         ["box", "polytope", "polytope", "polytope", "cone", "ellipsoid"])
+        self.assertEqual(runinfo["prims"][1]["faces"].shape, (14, 8, 3))
+        r = run(PLOT_ARM, d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        assert_nonblank_png(self, os.path.join(d, "snapshots.png"))
+        # An empty polytope (a corner cut beyond the opposite corner): an error naming geometry.json.
+        geo["obstacles"][0]["primitives"][1]["b"] = CUT_CUBE_B[:-1] + [-1.0]
+        with open(path, "w") as f:
+            json.dump(geo, f)
+        r = run(PLOT_ARM, d)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn(path, r.stderr)
+        self.assertIn("polytope", r.stderr)
 
 
 if __name__ == "__main__":

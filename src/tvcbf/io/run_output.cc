@@ -98,6 +98,26 @@ ordered_json ShapeParams(const Shape& sh) {
       p["length"] = sh.length();
       break;
     case ShapeType::kBox: p["size"] = Vec(2.0 * sh.half_size()); break;
+    case ShapeType::kCone:
+      p["height"] = sh.height();
+      p["half_angle"] = sh.half_angle();
+      break;
+    case ShapeType::kEllipsoid: {
+      ordered_json P = ordered_json::array();
+      for (int r = 0; r < 3; ++r) P.push_back(Vec(sh.P().row(r).transpose()));
+      p["P"] = P;
+      break;
+    }
+    case ShapeType::kPolytope: {  // A x <= b (mesh hulls included); the viewer and plot_arm.py draw it exactly
+      ordered_json A = ordered_json::array(), b = ordered_json::array();
+      for (int i = 0; i < sh.num_halfspaces(); ++i) {
+        A.push_back(Vec(sh.normals()[i]));
+        b.push_back(Num(sh.offsets()[i]));
+      }
+      p["A"] = A;
+      p["b"] = b;
+      break;
+    }
     default: break;
   }
   // Every shape: its vertices-free description by the support function in
