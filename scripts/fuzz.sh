@@ -23,6 +23,8 @@ cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
 # -rss_limit_mb (it otherwise grows by ~1.5 KB per execution for minutes).
 export ASAN_OPTIONS="${ASAN_OPTIONS:-quarantine_size_mb=64:detect_stack_use_after_return=1:strict_string_checks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# Leaks inside assimp and urdfdom on malformed input are suppressed (fuzz/lsan.supp says which and why).
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/fuzz/lsan.supp:print_suppressions=0}"
 failed=()
 summary=()
 for t in "${targets[@]}"; do
@@ -33,10 +35,13 @@ for t in "${targets[@]}"; do
   args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -seed=1 -print_final_stats=1
         -artifact_prefix="$work/artifacts/")
   seeds=()
+  target_env=()
   case "$t" in
     fuzz_scenario_loader) args+=(-dict=fuzz/dict/scenario.dict); seeds=("$root/scenarios" "$root/tests/malformed/scenarios") ;;
     fuzz_scaling_query) args+=(-dict=fuzz/dict/scaling_query.dict); seeds=("$root/tests/malformed/json") ;;
-    fuzz_urdf_robot) args+=(-dict=fuzz/dict/urdf.dict); seeds=("$root/models") ;;
+    # assimp hands strtol() line buffers that are not NUL-terminated (reads stay in bounds): fuzz/README.md.
+    fuzz_urdf_robot) args+=(-dict=fuzz/dict/urdf.dict); seeds=("$root/models")
+      target_env=("ASAN_OPTIONS=$ASAN_OPTIONS:strict_string_checks=0") ;;
   esac
   # Extra seed directories, read only (libFuzzer writes new inputs to the first directory only).
   existing=()
@@ -44,7 +49,7 @@ for t in "${targets[@]}"; do
   seeds=("${existing[@]}")
   echo "== fuzz $t (${seconds} s)"
   set +e
-  "$dir/fuzz/$t" "${args[@]}" "$work/corpus" "${seeds[@]}" > "$work/log.txt" 2>&1
+  env "${target_env[@]}" "$dir/fuzz/$t" "${args[@]}" "$work/corpus" "${seeds[@]}" > "$work/log.txt" 2>&1
   rc=$?
   set -e
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log.txt" | tail -1)
@@ -55,7 +60,7 @@ for t in "${targets[@]}"; do
   # Edge coverage of the final corpus per source file (libFuzzer's -print_coverage); this also
   # re-runs every corpus input once.
   set +e
-  "$dir/fuzz/$t" -runs=0 -print_coverage=1 -artifact_prefix="$work/artifacts/" "$work/corpus" "${seeds[@]}" \
+  env "${target_env[@]}" "$dir/fuzz/$t" -runs=0 -print_coverage=1 -artifact_prefix="$work/artifacts/" "$work/corpus" "${seeds[@]}" \
     > "$work/coverage.txt" 2>&1
   rc_cov=$?
   set -e

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -101,9 +102,18 @@ std::vector<urdf::JointConstSharedPtr> PathJoints(const urdf::ModelInterface& mo
                                                   const std::string& tip_link, const std::string& source) {
   const urdf::LinkConstSharedPtr base = RequireLink(model, base_link, "base_link", source);
   std::vector<urdf::JointConstSharedPtr> path;
+  // A joint graph with a cycle (urdfdom accepts some) would make either walk
+  // endless: a link met twice is an error.
+  std::set<std::string> seen;
+  auto visit = [&](const urdf::LinkConstSharedPtr& link) {
+    if (!seen.insert(link->name).second) {
+      throw UrdfError(source + ": the joints form a cycle through link " + Quoted(link->name) + " (not a tree)");
+    }
+  };
   if (tip_link.empty()) {
     // Follow the only child to a leaf.
     urdf::LinkConstSharedPtr link = base;
+    visit(link);
     while (!link->child_joints.empty()) {
       if (link->child_joints.size() > 1) {
         std::string children;
@@ -116,10 +126,12 @@ std::vector<urdf::JointConstSharedPtr> PathJoints(const urdf::ModelInterface& mo
       path.push_back(j);
       link = model.getLink(j->child_link_name);
       if (!link) throw UrdfError(source + ": joint " + Quoted(j->name) + " has no child link");
+      visit(link);
     }
     return path;
   }
   urdf::LinkConstSharedPtr link = RequireLink(model, tip_link, "tip_link", source);
+  visit(link);
   while (link->name != base_link) {
     if (!link->parent_joint) {
       throw UrdfError(source + ": tip_link " + Quoted(tip_link) + " is not below base_link " + Quoted(base_link) +
@@ -128,6 +140,7 @@ std::vector<urdf::JointConstSharedPtr> PathJoints(const urdf::ModelInterface& mo
     path.push_back(link->parent_joint);
     link = model.getLink(link->parent_joint->parent_link_name);
     if (!link) throw UrdfError(source + ": joint " + Quoted(path.back()->name) + " has no parent link");
+    if (link->name != base_link) visit(link);
   }
   return {path.rbegin(), path.rend()};
 }
@@ -137,6 +150,16 @@ std::vector<urdf::JointConstSharedPtr> PathJoints(const urdf::ModelInterface& mo
 ChainModel ChainFromUrdfString(const std::string& urdf_xml, const std::string& base_link, const std::string& tip_link,
                                const std::string& source) {
   const urdf::ModelInterfaceSharedPtr model = Parse(urdf_xml, source);
+  // Links own their children (shared_ptr): a cyclic joint graph would leak
+  // the model. The links' child lists are cleared when we are done.
+  struct BreakCycles {
+    urdf::ModelInterface* m;
+    ~BreakCycles() {
+      for (auto& [name, link] : m->links_) {
+        if (link) link->child_links.clear();
+      }
+    }
+  } break_cycles{model.get()};
   // No base_link: the URDF's root link.
   const std::string base = base_link.empty() && model->getRoot() ? model->getRoot()->name : base_link;
   const std::vector<urdf::JointConstSharedPtr> path = PathJoints(*model, base, tip_link, source);

@@ -275,3 +275,69 @@ TEST(UrdfRobot, ChainWithoutBaseLinkStartsAtTheRoot) {
 
 }  // namespace
 }  // namespace tvcbf::io
+
+namespace tvcbf::io {
+namespace {
+
+// Inputs that made assimp 5.2.5 loop, read out of bounds or crash, and URDF
+// joint cycles that made the chain walk endless (fuzz/README.md): each is a
+// clear error now.
+TEST(UrdfRobot, FuzzFindingsAreErrors) {
+  auto mesh_error = [](const std::string& bytes, const std::string& hint) {
+    try {
+      ParseMeshBytes(bytes, hint, "m");
+    } catch (const MeshError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(mesh_error("<COLLADA><library_geometries><geometry><mesh><triangles count=\"1\"><p>x</p></triangles></mesh>"
+                       "</geometry></library_geometries></COLLADA>",
+                       "dae"),
+            "m: Collada <p> holds a non-integer \"x\"");
+  EXPECT_EQ(mesh_error("<COLLADA><library_geometries><geometry id=\"g\"><mesh><source id=\"s\"><float_array id=\"a\"/>"
+                       "<technique_common><accessor source=\"#a\" count=\"3\" stride=\"3\"/></technique_common></source>"
+                       "</mesh></geometry></library_geometries></COLLADA>",
+                       "dae"),
+            "m: Collada <float_array> count must be >= 1 and equal its 0 numbers, got none");
+  EXPECT_EQ(mesh_error("<COLLADA><library_geometries><geometry><mesh><source id=\"s\"><float_array id=\"a\" count=\"3\">0 0 0"
+                       "</float_array><technique_common><accessor source=\"#a\" count=\"3\" stride=\"3\"/></technique_common>"
+                       "</source></mesh></geometry></library_geometries></COLLADA>",
+                       "stl"),  // Collada content under another name is checked too
+            "m: Collada <accessor> of \"#a\" reaches beyond its 3 values");
+  EXPECT_EQ(mesh_error("<COLLADA><library_geometries><geometry><mesh><triangles count=\"99999999\"><p>0 1 2</p></triangles>"
+                       "</mesh></geometry></library_geometries></COLLADA>",
+                       "dae"),
+            "m: Collada <triangles> count 99999999 exceeds its 3 indices");
+  EXPECT_EQ(mesh_error("<COLLADA><x count=\"1e9\"/></COLLADA>", "dae"),
+            "m: Collada <x> count must be a non-negative integer below 1e9, got \"1e9\"");
+  // OBJ material libraries are dropped (no file is opened, no crash).
+  const std::string obj = "mtllib none.mtl\nmap_Kd y\n";
+  EXPECT_EQ(mesh_error(obj, "obj").rfind("m: ", 0), 0u);
+  const TriangleMesh cube = LoadMeshFile(kMeshes + "/cube.obj");
+  std::ifstream in(kMeshes + "/cube.obj");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(ParseMeshBytes("mtllib /etc/passwd\n" + text, "obj", "m").vertices.size(), cube.vertices.size());
+  // Joint cycles.
+  const std::vector<std::pair<std::string, std::string>> cycles = {
+      {R"(<robot name="c"><link name="base"/><link name="l1"/><link name="l2"/>
+<joint name="j1" type="fixed"><parent link="base"/><child link="l1"/></joint>
+<joint name="j2" type="fixed"><parent link="l1"/><child link="l2"/></joint>
+<joint name="j3" type="fixed"><parent link="l2"/><child link="l1"/></joint></robot>)", ""},
+      {R"(<robot name="c"><link name="base"/><link name="a"/>
+<joint name="s" type="fixed"><parent link="a"/><child link="a"/></joint></robot>)", "a"}};
+  for (const auto& [xml, tip] : cycles) {
+    UrdfRobotOptions o;
+    o.base_link = "base";
+    o.tip_link = tip;
+    try {
+      ParseUrdfRobot(xml, o, "c.urdf", kMeshes);
+      ADD_FAILURE() << "no error";
+    } catch (const UrdfError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a tree"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace tvcbf::io

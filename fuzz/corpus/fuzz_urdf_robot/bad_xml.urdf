@@ -1,0 +1,1 @@
+<robot name="r"><link name="a"><collision><geometry><sphere radius="1"/></geometry></link></robot>
