@@ -218,6 +218,37 @@ TEST(ArmFromUrdf, Fr3UrdfReproducesTheRobotFile) {
   }
 }
 
+// robot.collision: a robot-file YAML whose primitives replace the URDF's of
+// the same name and add the others.
+TEST(ArmFromUrdf, CollisionFileReplacesAndAdds) {
+  const std::vector<std::string> urdf = {"robot.model=../models/fr3/fr3.urdf", "robot.base_link=fr3_link0",
+                                         "robot.tip_link=fr3_hand_tcp"};
+  std::vector<std::string> same = urdf;
+  same.push_back("robot.collision=../models/fr3/collision.yaml");
+  const Scenario a = Load("fr3_board_top"), b = Load("fr3_board_top", same);
+  ASSERT_EQ(a.arm.model->num_primitives(), b.arm.model->num_primitives());  // every name replaced, none added
+  const std::string extra = ::testing::TempDir() + "/tvcbf_collision_extra.yaml";
+  {
+    std::FILE* f = std::fopen(extra.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "primitives:\n"
+                    "  - {name: hand, link: fr3_hand, type: sphere, radius: 0.2, position: [0, 0, 0.05]}\n"
+                    "  - {name: tool, link: fr3_hand_tcp, type: box, size: [0.05, 0.05, 0.1]}\n");
+    std::fclose(f);
+  }
+  std::vector<std::string> more = urdf;
+  more.push_back("robot.collision=" + extra);
+  const Scenario c = Load("fr3_board_top", more);
+  const RobotModel& m = *c.arm.model;
+  ASSERT_EQ(m.num_primitives(), a.arm.model->num_primitives() + 1);
+  const int hand = m.num_primitives() - 2;
+  EXPECT_EQ(m.attachments[hand].name, "hand");
+  EXPECT_DOUBLE_EQ(m.shapes[hand].radius(), 0.2);  // replaced in place
+  EXPECT_EQ(m.attachments.back().name, "tool");   // added
+  EXPECT_EQ(m.shapes.back().type(), ShapeType::kBox);
+  EXPECT_EQ(m.attachments.back().frame, m.chain.FrameIndex("fr3_hand_tcp"));
+}
+
 // The UR5e (our URDF: capsules written the franka way and a mesh wrist)
 // stays clear on both plants, and a still arm is struck.
 class Ur5eScenario : public ::testing::TestWithParam<const char*> {};
