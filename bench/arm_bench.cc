@@ -39,6 +39,7 @@ void BM_ArmTick(benchmark::State& state, const char* scenario_name) {
     }
   }
   state.counters["pairs"] = controller->num_pairs();
+  state.counters["self_pairs"] = static_cast<double>(controller->filter().config().self_pairs.size());
   state.counters["ticks_per_run"] = static_cast<double>(run.arm_inputs.size());
   state.counters["relaxed_fraction"] = benchmark::Counter(static_cast<double>(relaxed), benchmark::Counter::kAvgIterations);
 }
@@ -47,6 +48,10 @@ BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_top, "fr3_board_top");
 BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_behind, "fr3_board_behind");
 BENCHMARK_CAPTURE(BM_ArmTick, fr3_two_boxes, "fr3_two_boxes");
 BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_top_plain, "fr3_board_top_plain");
+// The UR5e from its URDF (capsules, a mesh-hull wrist, self-collision rows).
+BENCHMARK_CAPTURE(BM_ArmTick, ur5e_board_top, "ur5e_board_top");
+BENCHMARK_CAPTURE(BM_ArmTick, ur5e_two_boxes, "ur5e_two_boxes");
+BENCHMARK_CAPTURE(BM_ArmTick, ur5e_bracket, "ur5e_bracket");
 
 }  // namespace
 

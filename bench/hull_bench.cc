@@ -8,8 +8,8 @@
 //    default settings) of a hull polytope with at most <faces> half-spaces
 //    against a sphere, a capsule, a box and another hull, cycling through 16
 //    poses (8 separated, 8 overlapping); target < 3 us at <= 32 faces.
-// Also the whole arm tick of the UR5e scenarios (URDF model, mesh wrist,
-// self-collision rows): ArmTick/<scenario>.
+// The UR5e scenarios' whole tick (URDF model, mesh wrist, self-collision
+// rows) is in arm_bench.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -24,13 +24,7 @@
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/hull/convex_hull.h"
 #include "tvcbf/io/mesh_file.h"
-#include "tvcbf/io/scenario_file.h"
 #include "tvcbf/io/urdf_robot.h"
-#include "tvcbf/sim/arm_sim.h"
-
-#ifndef TVCBF_SOURCE_DIR
-#define TVCBF_SOURCE_DIR "."
-#endif
 
 namespace {
 
@@ -159,31 +153,6 @@ BENCHMARK_CAPTURE(BM_HullScaling, sphere, "sphere")->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK_CAPTURE(BM_HullScaling, capsule, "capsule")->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK_CAPTURE(BM_HullScaling, box, "box")->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK_CAPTURE(BM_HullScaling, hull, "hull")->Arg(8)->Arg(16)->Arg(32);
-
-void BM_ArmTick(benchmark::State& state, const char* scenario_name) {
-  const std::string file = std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + scenario_name + ".yaml";
-  const tvcbf::sim::Scenario scenario = tvcbf::io::LoadScenario(file, {});
-  tvcbf::sim::RunOptions options;
-  options.record_inputs = true;
-  const tvcbf::sim::RunResult run = tvcbf::sim::RunScenario(scenario, options);
-  auto controller = std::make_unique<tvcbf::sim::ArmController>(scenario);
-  size_t i = 0;
-  for (auto _ : state) {
-    const tvcbf::FilterOutput& out = controller->Step(run.arm_inputs[i]);
-    benchmark::DoNotOptimize(out.u.data());
-    if (++i == run.arm_inputs.size()) {
-      state.PauseTiming();
-      i = 0;
-      controller = std::make_unique<tvcbf::sim::ArmController>(scenario);
-      state.ResumeTiming();
-    }
-  }
-  state.counters["pairs"] = controller->num_pairs();
-  state.counters["self_pairs"] = static_cast<double>(controller->filter().config().self_pairs.size());
-}
-BENCHMARK_CAPTURE(BM_ArmTick, ur5e_board_top, "ur5e_board_top");
-BENCHMARK_CAPTURE(BM_ArmTick, ur5e_two_boxes, "ur5e_two_boxes");
-BENCHMARK_CAPTURE(BM_ArmTick, ur5e_bracket, "ur5e_bracket");
 
 }  // namespace
 

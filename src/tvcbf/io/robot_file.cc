@@ -38,6 +38,37 @@ std::string FrameList(const ChainModel& chain) {
   return list;
 }
 
+// base_pose (optional) sets the chain's base pose.
+void ApplyBasePose(const json& doc, ChainModel* chain) {
+  if (const auto it = doc.find("base_pose"); it != doc.end()) {
+    static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
+    RequireObject(*it, "base_pose");
+    RequireKnownKeys(*it, "base_pose", kPose);
+    chain->set_base_pose(ParsePose(*it, "base_pose"));
+  }
+}
+
+// Each entry of `primitives`: its shape, link frame, X_LP and name, given to `use`.
+template <class Use>
+void ForEachPrimitive(const json& doc, const ChainModel& chain, Use&& use) {
+  const json& prims = RequireMember(doc, "", "primitives");
+  if (!prims.is_array()) ThrowInputError<JsonInputError>("primitives", "must be a list, got " + DescribeJson(prims));
+  for (size_t i = 0; i < prims.size(); ++i) {
+    static constexpr std::array<std::string_view, 4> kOther = {"name", "link", "position", "quaternion"};
+    const std::string p = "primitives." + std::to_string(i);
+    const json& e = prims[i];
+    const Shape shape = ParseShape(e, p, kOther);
+    const std::string link = RequireString(e, p, "link");
+    if (!chain.HasFrame(link)) {
+      ThrowInputError<JsonInputError>(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain " + chain.frame(0).name +
+                                                           " -> " + chain.frames().back().name + " (links: " + FrameList(chain) + ")");
+    }
+    json placed = e;
+    if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
+    use(shape, chain.FrameIndex(link), ParsePose(placed, p), OptionalString(e, p, "name"));
+  }
+}
+
 }  // namespace
 
 RobotModel ParseRobotFile(const json& doc, const std::string& file) {
@@ -58,30 +89,10 @@ RobotModel ParseRobotFile(const json& doc, const std::string& file) {
       throw RobotFileError(file + ": " + e.what());
     }
 
-    if (const auto it = doc.find("base_pose"); it != doc.end()) {
-      static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
-      RequireObject(*it, "base_pose");
-      RequireKnownKeys(*it, "base_pose", kPose);
-      robot.chain.set_base_pose(ParsePose(*it, "base_pose"));
-    }
-
-    const json& prims = RequireMember(doc, "", "primitives");
-    if (!prims.is_array()) ThrowInputError<JsonInputError>("primitives", "must be a list, got " + DescribeJson(prims));
-    for (size_t i = 0; i < prims.size(); ++i) {
-      static constexpr std::array<std::string_view, 4> kOther = {"name", "link", "position", "quaternion"};
-      const std::string p = "primitives." + std::to_string(i);
-      const json& e = prims[i];
-      const Shape shape = ParseShape(e, p, kOther);
-      const std::string link = RequireString(e, p, "link");
-      if (!robot.chain.HasFrame(link)) {
-        ThrowInputError<JsonInputError>(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain " + base_link + " -> " + tip_link +
-                                  " (links: " + FrameList(robot.chain) + ")");
-      }
-      json placed = e;
-      if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
-      const Pose X_LP = ParsePose(placed, p);
-      robot.AddPrimitive(shape, robot.chain.FrameIndex(link), X_LP, OptionalString(e, p, "name"));
-    }
+    ApplyBasePose(doc, &robot.chain);
+    ForEachPrimitive(doc, robot.chain, [&](const Shape& shape, int frame, const Pose& X_LP, const std::string& name) {
+      robot.AddPrimitive(shape, frame, X_LP, name);
+    });
     return robot;
   } catch (const RobotFileError&) {
     throw;
@@ -101,40 +112,18 @@ void ApplyCollisionFile(const std::string& file, RobotModel* robot) {
     static constexpr std::array<std::string_view, 5> kTop = {"urdf", "base_link", "tip_link", "base_pose", "primitives"};
     RequireObject(doc, "collision file");
     RequireKnownKeys(doc, "collision file", kTop);
-    if (const auto it = doc.find("base_pose"); it != doc.end()) {
-      static constexpr std::array<std::string_view, 2> kPose = {"position", "quaternion"};
-      RequireObject(*it, "base_pose");
-      RequireKnownKeys(*it, "base_pose", kPose);
-      robot->chain.set_base_pose(ParsePose(*it, "base_pose"));
-    }
-    const json& prims = RequireMember(doc, "", "primitives");
-    if (!prims.is_array()) ThrowInputError<JsonInputError>("primitives", "must be a list, got " + DescribeJson(prims));
-    for (size_t i = 0; i < prims.size(); ++i) {
-      static constexpr std::array<std::string_view, 4> kOther = {"name", "link", "position", "quaternion"};
-      const std::string p = "primitives." + std::to_string(i);
-      const json& e = prims[i];
-      const Shape shape = ParseShape(e, p, kOther);
-      const std::string link = RequireString(e, p, "link");
-      if (!robot->chain.HasFrame(link)) {
-        ThrowInputError<JsonInputError>(Join(p, "link"), DescribeJson(e["link"]) + " is not in the chain (links: " +
-                                                             FrameList(robot->chain) + ")");
-      }
-      json placed = e;
-      if (!placed.contains("position")) placed["position"] = json::array({0, 0, 0});
-      const Pose X_LP = ParsePose(placed, p);
-      const std::string name = OptionalString(e, p, "name");
-      const int frame = robot->chain.FrameIndex(link);
-      bool replaced = false;
-      for (int k = 0; k < robot->num_primitives() && !name.empty() && !replaced; ++k) {
+    ApplyBasePose(doc, &robot->chain);
+    ForEachPrimitive(doc, robot->chain, [&](const Shape& shape, int frame, const Pose& X_LP, const std::string& name) {
+      for (int k = 0; k < robot->num_primitives() && !name.empty(); ++k) {
         if (robot->attachments[k].name != name) continue;
         RobotModel single(robot->chain);
         single.AddPrimitive(shape, frame, X_LP, name);  // validates the pose
         robot->shapes[k] = shape;
         robot->attachments[k] = single.attachments[0];
-        replaced = true;
+        return;
       }
-      if (!replaced) robot->AddPrimitive(shape, frame, X_LP, name);
-    }
+      robot->AddPrimitive(shape, frame, X_LP, name);
+    });
   } catch (const RobotFileError&) {
     throw;
   } catch (const std::invalid_argument& e) {
