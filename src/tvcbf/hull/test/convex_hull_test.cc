@@ -12,23 +12,10 @@
 
 #include <Eigen/Geometry>
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wall"
-#pragma GCC diagnostic ignored "-Wextra"
-#endif
-#include <fcl/geometry/shape/convex.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/narrowphase/distance.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/common/check.h"
 #include "tvcbf/hull/convex_hull.h"
-#include "fcl_oracle.h"
+#include "fcl_oracle.h"  // FCL (convex, sphere, distance, collide) and the certified reference
 
 namespace tvcbf {
 namespace {
