@@ -7,7 +7,11 @@
 // in the timing loop. Benchmarks (names are parsed by scripts/benchmark_table.py):
 //
 //   BM_Scaling/<method>/<variant>/<A>/<B>
-//       method  ipm | raycast   (each alone, no fallback to the other)
+//       method  ipm | raycast   (each alone, no fallback to the other;
+//                                raycast with closed_form = false)
+//               auto            (the default: closed form for sphere /
+//                                capsule / box pairs, else the ray cast;
+//                                no fallback)
 //       variant alpha           (compute_gradients = false)
 //               grad            (alpha + both pose gradients)
 //   BM_FclDistance/<A>/<B>      fcl::distance (GST_INDEP, nearest points,
@@ -124,9 +128,10 @@ std::vector<Config> MakeConfigs(const Shape& A, const Shape& B, std::uint64_t se
   return configs;
 }
 
-ScalingSettings Settings(ScalingMethod method, bool gradients) {
+ScalingSettings Settings(ScalingMethod method, bool gradients, bool closed_form) {
   ScalingSettings s;
   s.method = method;
+  s.closed_form = closed_form;
   s.fallback_to_interior_point = false;
   s.compute_gradients = gradients;
   return s;
@@ -148,10 +153,17 @@ void RegisterAll(const std::vector<Shape>& shapes, std::vector<std::shared_ptr<P
       data->configs = MakeConfigs(shapes[i], shapes[j], 1000 + 16 * i + j);
       keep.push_back(data);
       const std::string pair = std::string(shapes[i].type_name()) + "/" + std::string(shapes[j].type_name());
-      for (const auto& [method, mname] : {std::pair{ScalingMethod::kInteriorPoint, "ipm"},
-                                          std::pair{ScalingMethod::kSupportRaycast, "raycast"}}) {
+      struct Variant {
+        ScalingMethod method;
+        bool closed_form;
+        const char* name;
+      };
+      for (const Variant& v : {Variant{ScalingMethod::kInteriorPoint, false, "ipm"},
+                               Variant{ScalingMethod::kSupportRaycast, false, "raycast"},
+                               Variant{ScalingMethod::kSupportRaycast, true, "auto"}}) {
+        const char* mname = v.name;
         for (const bool grad : {false, true}) {
-          const ScalingSettings settings = Settings(method, grad);
+          const ScalingSettings settings = Settings(v.method, grad, v.closed_form);
           const std::string name = std::string("BM_Scaling/") + mname + (grad ? "/grad/" : "/alpha/") + pair;
           benchmark::RegisterBenchmark(name.c_str(), [data, settings](benchmark::State& state) {
             int k = 0, failures = 0;

@@ -14,7 +14,15 @@ The benchmark is run as
            --benchmark_format=json [--benchmark_min_time=T] [--benchmark_filter=F]
 
 and the tables report the median (over the repetitions) CPU time per call, per
-ordered pair (row = shape A, column = shape B). Standard library only.
+ordered pair (row = shape A, column = shape B). Standard library only, except the
+figure of the "Scaling with obstacles" section (matplotlib; skipped without it).
+
+An --extra binary whose benchmarks are bench/clutter_bench.cc's (BM_PlanarClutter,
+BM_ArmClutter, BM_PlanarFar, BM_ArmFar) also gets the "Scaling with obstacles" section:
+the medians per N x robot x culling, the marginal cost per obstacle (least-squares
+slope over N >= 20) and per far obstacle (slope over the far-obstacle benchmarks), and
+the figure --clutter-figure (default docs/figures/clutter_scaling.png). --extra also
+takes a saved benchmark JSON file (a path ending in .json) instead of a binary.
 """
 
 import argparse
@@ -63,11 +71,19 @@ def parse_args():
     p.add_argument("--extra", action="append", default=[],
                    help="another benchmark binary (e.g. build/filter_bench, build/qp_bench) whose medians are "
                         "appended as a table of their own; repeatable")
+    p.add_argument("--clutter-figure", default=os.path.join(ROOT, "docs", "figures", "clutter_scaling.png"),
+                   help="where the figure of the scaling-with-obstacles section goes ('' for none)")
     return p.parse_args()
 
 
 def run_extra(binary, args):
-    """Runs another benchmark binary; returns (command, [(name, median_us, counters)])."""
+    """Runs another benchmark binary (or reads its saved JSON output, a path ending in .json);
+    returns (command, [(name, median_us, counters)])."""
+    if binary.endswith(".json"):
+        with open(binary) as f:
+            data = json.load(f)
+        cmd = data.get("tvcbf_command", "(read from %s; command not recorded)" % binary)
+        return cmd, extra_rows(data)
     binary = os.path.abspath(binary)
     cmd = [binary, "--benchmark_repetitions=%d" % args.repetitions, "--benchmark_report_aggregates_only=true",
            "--benchmark_format=json"]
@@ -75,6 +91,11 @@ def run_extra(binary, args):
         cmd.append("--benchmark_min_time=%s" % args.min_time)
     print("running: " + " ".join(shlex.quote(c) for c in cmd), file=sys.stderr)
     data = json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, check=True).stdout.decode())
+    return " ".join(shlex.quote(c) for c in cmd), extra_rows(data)
+
+
+def extra_rows(data):
+    """[(name, median_us, counters)] of a benchmark JSON (the medians if it has aggregates)."""
     rows = []
     for b in data.get("benchmarks", []):
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
@@ -84,7 +105,132 @@ def run_extra(binary, args):
                 "per_family_instance_index"}
         counters = {k: v for k, v in b.items() if k not in skip and isinstance(v, (int, float))}
         rows.append((b.get("run_name", b["name"]), b["cpu_time"] * TO_US[b.get("time_unit", "ns")], counters))
-    return " ".join(shlex.quote(c) for c in cmd), rows
+    return rows
+
+
+# ----------------------------------------------------------------------------- scaling with obstacles
+
+CLUTTER_RE = re.compile(r"^BM_(Planar|Arm)(Clutter|Far)/(?:n|far):(\d+)/cull:([01])$")
+CLUTTER_ROBOTS = (("Planar", "planar"), ("Arm", "FR3"))
+# The lead's targets (issue 14): the tick of a crowd_planar-sized room (N = 100, planar) and of an
+# fr3_clutter-sized one (N = 50, FR3), culling on, and the marginal cost of a far obstacle.
+CLUTTER_TARGETS = {("Planar", 100): 40.0, ("Arm", 50): 200.0}
+TARGET_FAR_US = 0.1
+
+
+def clutter_data(rows):
+    """{(robot, kind, cull): {N: (median_us, counters)}} of the clutter_bench rows (empty if none)."""
+    out = {}
+    for name, us, counters in rows:
+        m = CLUTTER_RE.match(name)
+        if m:
+            out.setdefault((m.group(1), m.group(2), m.group(4) == "1"), {})[int(m.group(3))] = (us, counters)
+    return out
+
+
+def slope(points):
+    """Least-squares slope of [(x, y)] (None with fewer than two distinct x)."""
+    if len({x for x, _ in points}) < 2:
+        return None
+    mx = sum(x for x, _ in points) / len(points)
+    my = sum(y for _, y in points) / len(points)
+    return sum((x - mx) * (y - my) for x, y in points) / sum((x - mx) ** 2 for x, _ in points)
+
+
+def fmt_slope(v):
+    return "n/a" if v is None else "%.3f" % v
+
+
+def clutter_section(data, figure):
+    """Markdown lines of the "Scaling with obstacles" section; writes the figure if asked."""
+    out = ["## Scaling with obstacles\n"]
+    out.append("`bench/clutter_bench.cc`: the whole control tick (as in planar_bench / arm_bench: the planar "
+               "controller's Step; the FR3's pose-EKF updates, kinematics, Jacobians and filter) in a cluttered "
+               "room of N moving obstacles (a reproducible random mix of spheres, capsules and boxes, some "
+               "rotating; a few near the robot, most far: planar 20 m x 20 m, FR3 4.5 m x 5 m x 2 m), with "
+               "the exact culling of far pairs on and off (`SafetyFilterConfig::cull_far_pairs`), replaying one "
+               "recorded closed-loop run per N. Median CPU time per tick, microseconds.\n")
+    ns = sorted({n for (r, k, c), v in data.items() if k == "Clutter" for n in v})
+    cols = [(r, label, c) for r, label in CLUTTER_ROBOTS for c in (True, False)]
+    out.append("| N | " + " | ".join("%s, cull %s" % (label, "on" if c else "off") for _, label, c in cols)
+               + " | FR3 pairs culled per tick |")
+    out.append("|---:|" + "---:|" * len(cols) + "---:|")
+    for n in ns:
+        cells = []
+        for r, _, c in cols:
+            v = data.get((r, "Clutter", c), {}).get(n)
+            cells.append(fmt(v[0]) if v else "n/a")
+        arm = data.get(("Arm", "Clutter", True), {}).get(n)
+        culled = "%.0f of %.0f" % (arm[1].get("culled_per_tick", 0), arm[1].get("pairs", 0)) if arm else "n/a"
+        out.append("| %d | %s | %s |" % (n, " | ".join(cells), culled))
+    out.append("")
+    out.append("Marginal cost (us per obstacle; least-squares slopes): per obstacle of the room over N >= 20, and "
+               "per far obstacle (`BM_*Far`: the 10-obstacle room plus 0 to 200 obstacles that stay far, planar "
+               "12-25 m from the path, FR3 2.5-4 m from the arm; target <= %g us with culling on).\n"
+               % TARGET_FAR_US)
+    out.append("| robot | culling | per obstacle (room, N >= 20) | per far obstacle |")
+    out.append("|---|---|---:|---:|")
+    for r, label in CLUTTER_ROBOTS:
+        for c in (True, False):
+            room = data.get((r, "Clutter", c), {})
+            far = data.get((r, "Far", c), {})
+            s_room = slope([(n, v[0]) for n, v in room.items() if n >= 20])
+            s_far = slope([(n, v[0]) for n, v in far.items()])
+            verdict = ""
+            if c and s_far is not None:
+                verdict = " **%s**" % ("met" if s_far <= TARGET_FAR_US else "missed")
+            out.append("| %s | %s | %s | %s%s |" % (label, "on" if c else "off", fmt_slope(s_room), fmt_slope(s_far),
+                                                     verdict))
+    out.append("")
+    for (r, n), target in CLUTTER_TARGETS.items():
+        v = data.get((r, "Clutter", True), {}).get(n)
+        label = dict(CLUTTER_ROBOTS)[r]
+        if v:
+            out.append("- %s, N = %d, culling on: %s us (target <= %g us, the %s scenario's size): **%s**"
+                       % (label, n, fmt(v[0]), target, "crowd_planar" if r == "Planar" else "fr3_clutter",
+                          "met" if v[0] <= target else "missed"))
+    out.append("")
+    if figure:
+        path = clutter_figure(data, figure)
+        if path:
+            out.append("![tick time against N](%s)\n" % os.path.relpath(path, os.path.join(ROOT, "docs")))
+    return out
+
+
+def clutter_figure(data, path):
+    """Tick time against N (log-log), one line per robot x culling; returns the path or None."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib not available: no %s" % path, file=sys.stderr)
+        return None
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    colors = {"Planar": "tab:blue", "Arm": "tab:orange"}
+    for r, label in CLUTTER_ROBOTS:
+        for c in (True, False):
+            for kind, a in (("Clutter", ax), ("Far", ax2)):
+                pts = sorted((n, v[0]) for n, v in data.get((r, kind, c), {}).items())
+                if pts:
+                    a.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=4, color=colors[r],
+                           ls="-" if c else "--", label="%s, cull %s" % (label, "on" if c else "off"))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("obstacles N (room: a few near, most far)")
+    ax.set_title("tick time vs obstacles")
+    ax2.set_xlabel("far obstacles added to the 10-obstacle room")
+    ax2.set_title("marginal cost of far obstacles")
+    for a in (ax, ax2):
+        a.set_ylabel("median tick [us]")
+        a.grid(True, which="both", color="0.9")
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print("wrote " + path, file=sys.stderr)
+    return path
 
 
 def default_binary():
@@ -319,6 +465,9 @@ def main():
             out.append("| %s | %s | %s |" % (name, fmt(us), ", ".join("%s = %.3g" % kv for kv in sorted(counters.items()))))
         out.append("")
         # Baseline ratios measured in the same run: X_mpc against X_tvcbf.
+        clutter = clutter_data(rows)
+        if clutter:
+            out.extend(clutter_section(clutter, args.clutter_figure))
         by_name = {name: us for name, us, _ in rows}
         for name, us in by_name.items():
             if name.endswith("_mpc"):

@@ -22,9 +22,9 @@ echo "== figures"
 /usr/bin/python3 scripts/plot_run.py "${dirs[@]}"
 echo "== summary -> out/summary.md"
 /usr/bin/python3 scripts/summary_table.py --out out/summary.md "${dirs[@]}"
-echo "== benchmarks (scaling engine, safety-filter tick, QP, planar control steps) -> docs/benchmarks.md"
+echo "== benchmarks (scaling engine, safety-filter tick, QP, planar control steps, scaling with obstacles) -> docs/benchmarks.md"
 /usr/bin/python3 scripts/benchmark_table.py --binary build/scaling_bench --output docs/benchmarks.md --save-json out/scaling_bench.json \
-  --extra build/filter_bench --extra build/qp_bench --extra build/planar_bench --extra build/arm_bench --extra build/hull_bench
+  --extra build/filter_bench --extra build/qp_bench --extra build/planar_bench --extra build/arm_bench --extra build/hull_bench --extra build/clutter_bench
 echo "== example query"
 build/tvcbf scaling --input examples/scaling_query.json > out/scaling_query_result.json
 echo "main job done: out/summary.md, out/<scenario>/{log.csv,summary.json,snapshots.png,h.png,distance.png}, docs/benchmarks.md"

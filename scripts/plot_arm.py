@@ -13,7 +13,8 @@ Each DIR must hold log.csv, geometry.json and summary.json as written by
                  and of h_ctrl_r{i}_* (dashed, same colour); shaded where any h_true < 0
                  (fig:cbf_real_robot)
   distance.png   per obstacle: the minimum FCL distance dist_*_o{j}_* over the robot's and the
-                 obstacle's primitives (fig:exp_minimum_distance)
+                 obstacle's primitives (fig:exp_minimum_distance); with more than 12 obstacles
+                 only the 6 that come closest are coloured and named, the others drawn grey
   snapshots.png  six 3D snapshots at evenly spaced times, one of them at the closest approach:
                  robot primitives blue, obstacles orange at their true pose, their estimated
                  pose as an orange wireframe, the chain of primitive centres as a thin line,
@@ -55,6 +56,12 @@ OBSTACLE_REACH = 0.6  # m: obstacle positions are clipped to the robot's bbox gr
 VIEW_PAD = 0.05  # m around the view window
 H_CAP = 5.0  # h values above this are clipped in h.png (as in plot_run.py)
 DIST_CAP = 2.0  # m, the same for distance.png
+# Cluttered runs (e.g. scenarios/fr3_clutter.yaml, 50 obstacles): with more than LEGEND_LIMIT
+# obstacles, distance.png colours and names only the LEGEND_NEAREST obstacles that come closest;
+# the others are thin grey lines under one legend entry. Runs with few obstacles are unchanged.
+LEGEND_LIMIT = 12
+LEGEND_NEAREST = 6
+OTHER_COLOR = "0.75"
 ELEV, AZIM = 20.0, -60.0
 
 ROBOT_COLOR = "tab:blue"
@@ -842,11 +849,27 @@ def plot_distance(run, path):
     fig, ax = plt.subplots(figsize=(10, 3.8))
     colors = plt.cm.Dark2.colors
     shown = []
+    labelled = None  # every obstacle
+    if len(run["obstacles"]) > LEGEND_LIMIT:
+        mins = {}
+        for j in range(len(run["obstacles"])):
+            d = min_over(run, "dist", j=j)
+            if d is not None:
+                mins[j] = np.nanmin(d) if np.isfinite(d).any() else np.inf
+        labelled = sorted(mins, key=lambda j: mins[j])[:LEGEND_NEAREST]
+        others = [j for j in mins if j not in labelled]
+        for n, j in enumerate(others):
+            d = min_over(run, "dist", j=j)
+            ax.plot(t, d, color=OTHER_COLOR, lw=0.6, zorder=1,
+                    label="%d farther obstacles" % len(others) if n == 0 else None)
+            shown.append(d)
     for j, obs in enumerate(run["obstacles"]):
+        if labelled is not None and j not in labelled:
+            continue
         d = min_over(run, "dist", j=j)
         if d is None:
             continue
-        col = colors[j % len(colors)]
+        col = colors[(j if labelled is None else labelled.index(j)) % len(colors)]
         label = obs["name"]
         k = mark_min(ax, t, d, col)
         if k is not None:

@@ -14,6 +14,11 @@ Each DIR must hold log.csv, geometry.json and summary.json as written by
   h.png          top: h_ctrl_* and h_true_* over time, bottom: FCL distance dist_*
   distance.png   the distance panel alone
 
+With more than 12 pairs, only the 6 pairs that come closest are coloured and named in the
+legends of h.png and distance.png; the other pairs are drawn thin and grey. With more than 12
+obstacles, snapshots.png draws the obstacle paths of the last 3 s and the estimated paths of the
+6 obstacles that come closest only.
+
 Exits non-zero (after trying every DIR) if an input file is missing or malformed,
 naming the file. Needs numpy and matplotlib only.
 """
@@ -55,6 +60,13 @@ OBS_COLOR = "tab:orange"
 OBS_PATH_COLOR = "#ffbf80"
 OBS_EST_COLOR = "#b34700"
 UNSAFE_COLOR = "#ffcccc"
+# Cluttered runs (e.g. scenarios/crowd_planar.yaml, 100 obstacles): with more than LEGEND_LIMIT
+# pairs, only the LEGEND_NEAREST pairs that come closest get a colour and a legend entry; the
+# others are drawn thin and grey under one entry. Runs with few pairs are drawn as before.
+LEGEND_LIMIT = 12
+LEGEND_NEAREST = 6
+OTHER_COLOR = "0.75"
+TRAIL = 3.0  # s: cluttered runs' snapshots draw the obstacle paths of the last TRAIL seconds only
 
 
 class InputError(Exception):
@@ -270,6 +282,14 @@ def unsafe_mask(run):
 
 # ----------------------------------------------------------------------------- figures
 
+def obstacle_distance(run, j):
+    """Per tick: the smallest dist_* of obstacle j's pairs (nan without such columns)."""
+    cols = [c for c in columns(run, "dist_") if PAIR_RE.match(c) and int(PAIR_RE.match(c).group(3)) == j]
+    if not cols:
+        return np.full(len(run["num"]["t"]), np.nan)
+    return np.nanmin(np.column_stack([finite(run["num"][c]) for c in cols]), axis=1)
+
+
 def plot_snapshots(run, path):
     n = run["num"]
     t = n["t"]
@@ -294,13 +314,25 @@ def plot_snapshots(run, path):
     rx, ry = n["robot_x"], n["robot_y"]
     for ax in axes.flat[len(ticks):]:
         ax.set_visible(False)
+    # Cluttered runs: the obstacle paths of the last TRAIL seconds only, the estimated paths of the
+    # LEGEND_NEAREST obstacles that come closest only.
+    crowded = run["n_obs"] > LEGEND_LIMIT
+    est_paths = range(run["n_obs"])
+    if crowded:
+        est_paths = nearest([obstacle_distance(run, j) for j in range(run["n_obs"])], LEGEND_NEAREST)
+    trail = int(round(TRAIL / max(t[1] - t[0], 1e-9))) if crowded and len(t) > 1 else len(t)
     for ax, k in zip(axes.flat, ticks):
         ax.plot(rx[:k + 1], ry[:k + 1], "--", color=ROBOT_PATH_COLOR, lw=1.2, label="robot path")
+        k0 = max(0, k - trail)
+        first_est = min(est_paths) if len(est_paths) else -1
         for j in range(run["n_obs"]):
-            ax.plot(n["obs%d_x" % j][:k + 1], n["obs%d_y" % j][:k + 1], "--", color=OBS_PATH_COLOR, lw=2.0,
-                    label="obstacle path" if j == 0 else None)
-            ax.plot(n["obs%d_est_x" % j][:k + 1], n["obs%d_est_y" % j][:k + 1], ":", color=OBS_EST_COLOR, lw=1.0,
-                    label="estimated obstacle path" if j == 0 else None)
+            ax.plot(n["obs%d_x" % j][k0:k + 1], n["obs%d_y" % j][k0:k + 1], "--", color=OBS_PATH_COLOR,
+                    lw=1.2 if crowded else 2.0,
+                    label=("obstacle path (last %g s)" % TRAIL if crowded else "obstacle path") if j == 0 else None)
+            if j in est_paths:
+                ax.plot(n["obs%d_est_x" % j][:k + 1], n["obs%d_est_y" % j][:k + 1], ":", color=OBS_EST_COLOR, lw=1.0,
+                        label=("estimated path (%d nearest)" % len(est_paths) if crowded else "estimated obstacle path")
+                        if j == first_est else None)
             ox, oy, th = obstacle_pose(run, j, k)
             if all(map(math.isfinite, (ox, oy, th))):
                 for i, xy in enumerate(run["obstacles"][j]):
@@ -336,6 +368,24 @@ def plot_snapshots(run, path):
     plt.close(fig)
 
 
+def nearest(values, count):
+    """Indices of the `count` series with the smallest minimum (all-nan series last)."""
+    mins = [np.nanmin(v) if np.isfinite(v).any() else np.inf for v in values]
+    return set(sorted(range(len(values)), key=lambda i: mins[i])[:count])
+
+
+def plot_series(ax, t, cols, vals, labelled, other_label, **style):
+    """Plots vals; only the indices in `labelled` get a colour and a legend entry, the others are
+    thin grey lines under one `other_label` entry (drawn first, below the labelled ones)."""
+    others = [i for i in range(len(cols)) if i not in labelled]
+    for n, i in enumerate(others):
+        ax.plot(t, vals[i], color=OTHER_COLOR, lw=0.6, ls=style.get("ls", "-"), zorder=1,
+                label=(other_label % len(others)) if n == 0 else None)
+    for i in range(len(cols)):
+        if i in labelled:
+            ax.plot(t, vals[i], lw=1.2, label=cols[i], zorder=2, **style)
+
+
 def mark_min(ax, t, cols, values, what):
     m = np.column_stack(values)
     if not np.isfinite(m).any():
@@ -350,8 +400,11 @@ def distance_panel(ax, run, mask):
     t = run["num"]["t"]
     cols = distance_columns(run)
     vals = [finite(run["num"][c]) for c in cols]
-    for c, v in zip(cols, vals):
-        ax.plot(t, v, lw=1.2, label=c)
+    if len(cols) > LEGEND_LIMIT:
+        plot_series(ax, t, cols, vals, nearest(vals, LEGEND_NEAREST), "%d farther pairs")
+    else:
+        for c, v in zip(cols, vals):
+            ax.plot(t, v, lw=1.2, label=c)
     ax.axhline(0.0, color="k", ls="--", lw=1.0)
     shade(ax, t, mask)
     if cols:
@@ -389,10 +442,19 @@ def plot_h(run, path):
     fig, (top, bot) = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
     ctrl = [c for c in columns(run, "h_ctrl_") if not ctrl_is_distance(run, c)]
     true = columns(run, "h_true_")
-    for c in ctrl:
-        top.plot(t, finite(run["num"][c]), lw=1.2, label=c)
-    for c in true:
-        top.plot(t, finite(run["num"][c]), lw=1.2, ls="-." if ctrl else "-", label=c)
+    if len(true) > LEGEND_LIMIT or len(ctrl) > LEGEND_LIMIT:
+        # Many pairs: colour the pairs whose h_true (else h_ctrl) comes lowest.
+        key = true if true else ctrl
+        low = {key[i].split("_", 2)[2] for i in nearest([finite(run["num"][c]) for c in key], LEGEND_NEAREST)}
+        for cols_, style, what in ((ctrl, {}, "%d other h_ctrl"), (true, {"ls": "-." if ctrl else "-"}, "%d other h_true")):
+            vals = [finite(run["num"][c]) for c in cols_]
+            plot_series(top, t, cols_, vals, {i for i, c in enumerate(cols_) if c.split("_", 2)[2] in low}, what,
+                        **style)
+    else:
+        for c in ctrl:
+            top.plot(t, finite(run["num"][c]), lw=1.2, label=c)
+        for c in true:
+            top.plot(t, finite(run["num"][c]), lw=1.2, ls="-." if ctrl else "-", label=c)
     top.axhline(0.0, color="k", ls="--", lw=1.0)
     shade(top, t, mask, "any h_true < 0")
     if true:

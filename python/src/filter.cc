@@ -171,8 +171,9 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
 
   py::class_<PairBarrier> pair(m, "PairBarrier", "The barrier of one robot primitive x obstacle primitive pair.");
   pair.def_property_readonly(
-      "status", [](const PairBarrier& p) { return std::string(p.status == PairStatus::kOk ? "ok" : "scaling_failed"); },
-      "\"ok\" or \"scaling_failed\" (then alpha = 0, h = -beta: treated as collision).");
+      "status", [](const PairBarrier& p) { return std::string(EnumName(p.status)); },
+      "\"ok\", \"scaling_failed\" (then alpha = 0, h = -beta: treated as collision) or \"culled\" (the "
+      "filter proved the row inactive without a solve; h and alpha are lower bounds, the rest unset).");
   pair.def_readonly("h", &PairBarrier::h, "alpha* - beta at psi_D with s_a (the -gamma h term).");
   pair.def_readonly("alpha", &PairBarrier::alpha, "alpha* at psi_D with s_a.");
   pair.def_readonly("alpha_lhs", &PairBarrier::alpha_lhs, "alpha* of the solve that gives the gradients.");
@@ -255,7 +256,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                       const std::string& dhdt, const std::string& danger, const std::string& inflation,
                       std::optional<ScalingSettings> scaling, double relaxation_weight, std::optional<QpSettings> qps,
                       const std::vector<std::pair<int, int>>& self_pairs, std::optional<double> self_gamma,
-                      std::optional<double> self_beta) {
+                      std::optional<double> self_beta, bool cull_far_pairs) {
             SafetyFilterConfig c;
             c.num_inputs = num_inputs;
             c.params = p;
@@ -272,6 +273,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
             c.self_pairs = ToSelfPairs(self_pairs);
             c.self_gamma = self_gamma;
             c.self_beta = self_beta;
+            c.cull_far_pairs = cull_far_pairs;
             return c;
           }),
           py::arg("num_inputs") = 2, py::arg("params") = BarrierParams{}, py::arg("u_min") = py::none(),
@@ -279,10 +281,11 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
           py::arg("danger") = "paper", py::arg("inflation") = "right_hand_side", py::arg("scaling") = py::none(),
           py::arg("relaxation_weight") = 1e6, py::arg("qp") = py::none(),
           py::arg("self_pairs") = std::vector<std::pair<int, int>>{}, py::arg("self_gamma") = py::none(),
-          py::arg("self_beta") = py::none(),
+          py::arg("self_beta") = py::none(), py::arg("cull_far_pairs") = true,
           "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
           "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
-          "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None).");
+          "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None, "
+          "cull_far_pairs=True).");
   cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
   cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
   EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
@@ -303,6 +306,10 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                     "gamma of the self rows (finite, > 0); None: params.gamma (the filter's config has it filled in).");
   cfg.def_readwrite("self_beta", &SafetyFilterConfig::self_beta,
                     "beta of the self rows, h = alpha* - self_beta (finite, > 0); None: params.beta.");
+  cfg.def_readwrite("cull_far_pairs", &SafetyFilterConfig::cull_far_pairs,
+                    "Exact culling of far obstacle pairs (default True): pairs whose row is provably satisfied get no "
+                    "alpha* solve and no QP row (status 'culled', h and alpha lower bounds); the command is the "
+                    "unculled filter's to the QP tolerance. False: every pair is solved.");
   Copyable(cfg);
 
   py::class_<ObstacleModel> model(m, "ObstacleModel", R"doc(
@@ -394,6 +401,7 @@ primitives. status "scaling_failed": alpha = 0, h = -self_beta, zero gradients.
   out.def_readonly("max_slack", &FilterOutput::max_slack, "status 'relaxed': the largest slack.");
   out.def_readonly("num_pairs", &FilterOutput::num_pairs, "Number of obstacle pairs (len(pairs)).");
   out.def_readonly("num_self_pairs", &FilterOutput::num_self_pairs, "Number of self-collision pairs (len(self)).");
+  out.def_readonly("num_culled", &FilterOutput::num_culled, "Obstacle pairs culled this tick (status 'culled').");
   out.def("__repr__", [](const FilterOutput& o) {
     std::string u;
     for (int i = 0; i < o.u.size(); ++i) u += (i ? ", " : "") + Fmt(o.u[i]);

@@ -61,8 +61,9 @@ std::string ShapeRepr(const Shape& s) {
 }
 
 ScalingSettings MakeScalingSettings(double tolerance, int max_iterations, const std::string& method,
-                                    bool fallback_to_interior_point, bool compute_gradients) {
+                                    bool fallback_to_interior_point, bool compute_gradients, bool closed_form) {
   ScalingSettings s;
+  s.closed_form = closed_form;
   s.tolerance = tolerance;
   s.max_iterations = max_iterations;
   s.method = ParseEnum(method, kScalingMethods, "scaling.method");
@@ -211,9 +212,9 @@ field, e.g. "sphere.radius must be finite and > 0, got -1".
                                        "Settings of compute_scaling (tvcbf/collision/scaling.h).");
   settings.def(py::init(&MakeScalingSettings), py::arg("tolerance") = 1e-12, py::arg("max_iterations") = 60,
                py::arg("method") = "raycast", py::arg("fallback_to_interior_point") = true,
-               py::arg("compute_gradients") = true,
+               py::arg("compute_gradients") = true, py::arg("closed_form") = true,
                "ScalingSettings(tolerance=1e-12, max_iterations=60, "
-               "method='raycast', fallback_to_interior_point=True, compute_gradients=True).");
+               "method='raycast', fallback_to_interior_point=True, compute_gradients=True, closed_form=True).");
   settings.def_readwrite("tolerance", &ScalingSettings::tolerance,
                          "Relative duality gap (IPM) or bracket width (ray cast) at which to stop.");
   settings.def_readwrite("max_iterations", &ScalingSettings::max_iterations, "Iteration cap.");
@@ -225,6 +226,9 @@ field, e.g. "sphere.radius must be finite and > 0, got -1".
   settings.def_readwrite("fallback_to_interior_point", &ScalingSettings::fallback_to_interior_point,
                          "With the ray cast: solve again with the IPM when it does not report 'solved'.");
   settings.def_readwrite("compute_gradients", &ScalingSettings::compute_gradients, "Fill grad_A and grad_B.");
+  settings.def_readwrite("closed_form", &ScalingSettings::closed_form,
+                         "With the ray cast: solve sphere / capsule / box pairs in closed form (certified; the ray "
+                         "cast otherwise). False: always the ray cast.");
   settings.def("__repr__", [](const ScalingSettings& s) {
     return "ScalingSettings(tolerance=" + Fmt(s.tolerance) + ", max_iterations=" + std::to_string(s.max_iterations) +
            ", method='" + EnumName(s.method, kScalingMethods) + "')";

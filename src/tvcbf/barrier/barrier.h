@@ -95,7 +95,12 @@ struct PairOptions {
   ScalingSettings scaling;
 };
 
-enum class PairStatus : std::uint8_t { kOk, kScalingFailed };
+/// kCulled: the filter proved the pair's row inactive without solving it
+/// (SafetyFilterConfig::cull_far_pairs); its h and alpha are lower bounds.
+enum class PairStatus : std::uint8_t { kOk, kScalingFailed, kCulled };
+
+inline constexpr EnumNames<PairStatus, 3> kPairStatusNames{{{PairStatus::kOk, "ok"}, {PairStatus::kScalingFailed, "scaling_failed"}, {PairStatus::kCulled, "culled"}}};
+constexpr const auto& NamesOf(PairStatus) { return kPairStatusNames; }
 
 struct PairBarrier {
   PairStatus status = PairStatus::kScalingFailed;

@@ -29,27 +29,33 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const 
     r.status = ScalingStatus::kInvalidInput;
     return r;
   }
-  // Work relative to r_A: coordinates far from the origin lose no precision.
-  const Pose X_A(Eigen::Vector3d::Zero(), X_WA.rotation());
-  const Pose X_B(X_WB.translation() - X_WA.translation(), X_WB.rotation());
   const double scale = std::max(sA * A.bounding_radius(), sB * B.bounding_radius());
-  if (X_B.translation().norm() <= 1e-15 * scale) {
+  if ((X_WB.translation() - X_WA.translation()).squaredNorm() <= (1e-15 * scale) * (1e-15 * scale)) {
     // Coincident origins: alpha* = 0, not differentiable there.
     r.status = ScalingStatus::kSolved;
     r.alpha = 0;
     r.p_W = X_WA.translation();
     return r;
   }
-  if (settings.method == ScalingMethod::kSupportRaycast) {
-    internal::SolveScalingSupportRaycast(A, X_A, sA, B, X_B, sB, settings, r);
-    if (r.status != ScalingStatus::kSolved && settings.fallback_to_interior_point) {
-      const int raycast_iterations = r.iterations;
-      r = ScalingResult{};
-      internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
-      r.iterations += raycast_iterations;
-    }
+  // The closed form works on r_B - r_A directly; the general solvers relative
+  // to r_A (coordinates far from the origin lose no precision).
+  if (settings.method == ScalingMethod::kSupportRaycast && settings.closed_form &&
+      internal::SolveScalingClosedForm(A, X_WA, sA, B, X_WB, sB, r)) {
+    // solved in closed form
   } else {
-    internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
+    const Pose X_A(Eigen::Vector3d::Zero(), X_WA.rotation());
+    const Pose X_B(X_WB.translation() - X_WA.translation(), X_WB.rotation());
+    if (settings.method == ScalingMethod::kSupportRaycast) {
+      internal::SolveScalingSupportRaycast(A, X_A, sA, B, X_B, sB, settings, r);
+      if (r.status != ScalingStatus::kSolved && settings.fallback_to_interior_point) {
+        const int raycast_iterations = r.iterations;
+        r = ScalingResult{};
+        internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
+        r.iterations += raycast_iterations;
+      }
+    } else {
+      internal::SolveScalingInteriorPoint(A, X_A, sA, B, X_B, sB, settings, r);
+    }
   }
   r.p_W += X_WA.translation();
   if (settings.compute_gradients) FillScalingGradients(X_WA, X_WB, r);

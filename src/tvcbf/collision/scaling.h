@@ -58,6 +58,12 @@ struct ScalingSettings {
   /// With the ray cast: if it does not report kSolved, solve again with the
   /// interior-point method and return that result (iterations add up).
   bool fallback_to_interior_point = true;
+  /// With the ray cast: pairs of spheres, capsules and boxes (any order) are
+  /// solved in closed form (closed_form.cc: the exit of a ray from a rounded
+  /// zonotope, accepted only when its primal and dual bounds agree to 1e-10);
+  /// the ray cast runs for the other pairs and whenever the closed form
+  /// declines. false: always the ray cast (the reference for tests).
+  bool closed_form = true;
   bool compute_gradients = true;
 };
 
@@ -96,6 +102,10 @@ void SolveScalingInteriorPoint(const Shape& A, const Pose& X_WA, double scale_A,
                                double scale_B, const ScalingSettings& settings, ScalingResult& result);
 void SolveScalingSupportRaycast(const Shape& A, const Pose& X_WA, double scale_A, const Shape& B, const Pose& X_WB,
                                 double scale_B, const ScalingSettings& settings, ScalingResult& result);
+// Closed form for sphere / capsule / box pairs: returns false (result
+// untouched) for other types or when its certificate fails.
+bool SolveScalingClosedForm(const Shape& A, const Pose& X_WA, double scale_A, const Shape& B, const Pose& X_WB,
+                            double scale_B, ScalingResult& result);
 }  // namespace internal
 
 }  // namespace tvcbf

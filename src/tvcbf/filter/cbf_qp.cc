@@ -79,6 +79,11 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
 
 FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
                           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
+  return Solve(u_ref, C, l, u_min, u_max, m_);
+}
+
+FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
+                          const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, int num_rows) {
   max_slack_ = 0;
   qp_status_ = QpStatus::kInvalidInput;
   const bool bounds_ok = u_min.size() == n_ && u_max.size() == n_ && !u_min.hasNaN() && !u_max.hasNaN() &&
@@ -86,26 +91,40 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
   if (bounds_ok) {
     fallback_ = Eigen::VectorXd::Zero(n_).cwiseMax(u_min).cwiseMin(u_max);
   }
-  if (!bounds_ok || u_ref.size() != n_ || C.rows() != m_ || C.cols() != n_ || l.size() != m_ || !u_ref.allFinite() ||
-      !C.allFinite() || l.hasNaN()) {
+  if (!bounds_ok || u_ref.size() != n_ || C.rows() != m_ || C.cols() != n_ || l.size() != m_ || num_rows < 0 ||
+      num_rows > m_ || !u_ref.allFinite()) {
     SetFallback(FilterStatus::kInvalidInput);
     return status_;
   }
+  // The rows in use: the first k (all of them unless the caller packs fewer).
+  const int k = num_rows;
+  const auto Ck = C.topRows(k);
+  const auto lk = l.head(k);
+  if (!Ck.allFinite() || lk.hasNaN()) {
+    SetFallback(FilterStatus::kInvalidInput);
+    return status_;
+  }
+  std::fill(active_.begin() + k, active_.end(), 0);
   lbr_.head(n_) = u_min;
   ubr_.head(n_) = u_max;
   g_.noalias() = -(settings_.weights.cwiseProduct(u_ref));
-  const QpStatus st = qp_.Solve(H_, g_, u_min, u_max, C, l, ub_rows_);
+  qp_.set_num_rows(k);
+  const QpStatus st = qp_.Solve(H_, g_, u_min, u_max, Ck, lk, ub_rows_.head(k));
   qp_status_ = st;
   if (st == QpStatus::kSolved) {
     status_ = FilterStatus::kOk;
     u_out_ = qp_.result().x;
     const Eigen::VectorXd& z = qp_.result().z_constraints;
-    for (int p = 0; p < m_; ++p) active_[p] = z[p] != 0;
+    for (int p = 0; p < k; ++p) active_[p] = z[p] != 0;
   } else if (st == QpStatus::kPrimalInfeasible) {
     gr_.head(n_) = g_;
-    Cr_.leftCols(n_) = C;
-    lr_ = l;
-    const QpStatus sr = relaxed_.Solve(Hr_, gr_, lbr_, ubr_, Cr_, lr_, ur_);
+    Cr_.topLeftCorner(k, n_) = Ck;
+    lr_.head(k) = lk;
+    // Slacks of unused rows are fixed at 0 (they would be 0 at the optimum).
+    ubr_.segment(n_, k).setConstant(kInf);
+    ubr_.tail(m_ - k).setZero();
+    relaxed_.set_num_rows(k);
+    const QpStatus sr = relaxed_.Solve(Hr_, gr_, lbr_, ubr_, Cr_.topRows(k), lr_.head(k), ur_.head(k));
     qp_status_ = sr;
     if (sr != QpStatus::kSolved) {
       SetFallback(FilterStatus::kFallback);
@@ -113,9 +132,9 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
     }
     status_ = FilterStatus::kRelaxed;
     u_out_ = relaxed_.result().x.head(n_);
-    max_slack_ = m_ > 0 ? relaxed_.result().x.tail(m_).maxCoeff() : 0.0;
+    max_slack_ = k > 0 ? relaxed_.result().x.segment(n_, k).maxCoeff() : 0.0;
     const Eigen::VectorXd& z = relaxed_.result().z_constraints;
-    for (int p = 0; p < m_; ++p) active_[p] = z[p] != 0;
+    for (int p = 0; p < k; ++p) active_[p] = z[p] != 0;
   } else {
     SetFallback(FilterStatus::kFallback);
     return status_;
@@ -133,7 +152,7 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
   u_out_ = u_out_.cwiseMax(u_min).cwiseMin(u_max);  // rounding-level excursions
   if (status_ == FilterStatus::kOk) {
     // ... and an answer said to satisfy every barrier row must do so.
-    for (int p = 0; p < m_; ++p) {
+    for (int p = 0; p < k; ++p) {
       if (!(l[p] > -kInf)) continue;
       const double r = C.row(p).dot(u_out_);
       const double scale = 1.0 + std::abs(l[p]) + C.row(p).cwiseAbs().dot(u_out_.cwiseAbs());

@@ -57,6 +57,12 @@ class CbfQp {
   /// these bounds nearest to zero.
   FilterStatus Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
                      const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
+  /// The same with only the first num_rows rows of C and l (in [0, m]; C
+  /// and l keep their m rows of storage, the rest is ignored): for callers
+  /// whose row count varies per solve. active() holds the used rows'
+  /// flags first, zeros after. Allocation-free like the others.
+  FilterStatus Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
+                     const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, int num_rows);
 
   int num_inputs() const { return n_; }
   int num_rows() const { return m_; }

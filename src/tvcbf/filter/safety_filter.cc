@@ -19,7 +19,34 @@ int CountPairs(const std::vector<Shape>& robot, const std::vector<ObstacleModel>
 
 bool Finite(const Pose& X) { return X.translation().allFinite() && X.rotation().allFinite(); }
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Relative margin of a culling certificate (see the top of safety_filter.h).
+constexpr double kCullMargin = 1e-6;
+// Witness-point error allowance in the torque arm, relative to the bounding radius.
+constexpr double kWitnessSlack = 1e-3;
+
 }  // namespace
+
+namespace internal {
+
+double TorqueArm(const Shape& s) {
+  double tau = s.bounding_radius();
+  switch (s.type()) {
+    case ShapeType::kSphere: tau = 0; break;                                       // a = r u
+    case ShapeType::kCapsule: tau = 0.5 * s.length(); break;                       // a = c + r u, |c| <= L/2
+    case ShapeType::kPaddedPolygon: tau = s.bounding_radius() - s.radius(); break;  // a = v + r u
+    default: break;
+  }
+  return tau + kWitnessSlack * s.bounding_radius();
+}
+
+double LambdaMaxBound(const Eigen::Matrix3d& S) {
+  const double a = std::abs(S(1, 0)), b = std::abs(S(2, 0)), c = std::abs(S(2, 1));
+  const double g = std::max({S(0, 0) + a + b, S(1, 1) + a + c, S(2, 2) + b + c});
+  return std::max(g, 0.0);
+}
+
+}  // namespace internal
 
 CbfQpSettings SafetyFilter::QpConfig(const SafetyFilterConfig& c) {
   CbfQpSettings q;
@@ -77,6 +104,59 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
   out_.num_self_pairs = num_self_;
   C_.resize(M, n);
   l_.resize(M);
+  // Culling (never under kFiniteDifference: no rigorous dh/dt bound).
+  cull_ = config_.cull_far_pairs && config_.dhdt != DhDtMode::kFiniteDifference;
+  if (cull_) {
+    for (const Shape& sh : robot_) robot_bounds_.push_back({sh.bounding_radius(), sh.inscribed_radius(), internal::TorqueArm(sh)});
+    for (size_t j = 0; j < obstacles_.size(); ++j) {
+      for (size_t l = 0; l < obstacles_[j].shapes.size(); ++l) {
+        const Shape& sh = obstacles_[j].shapes[l];
+        obs_bounds_.push_back({sh.bounding_radius(), sh.inscribed_radius(), internal::TorqueArm(sh)});
+        prim_body_.push_back(static_cast<int>(j));
+        prim_index_.push_back(static_cast<int>(l));
+      }
+    }
+    num_obs_prims_ = static_cast<int>(obs_bounds_.size());
+    prim_p_.resize(num_obs_prims_);
+    prim_v_.resize(num_obs_prims_);
+    prim_vn_.resize(num_obs_prims_);
+    body_wn_.resize(obstacles_.size());
+    body_delta_.resize(obstacles_.size());
+    for (std::vector<double>* v : {&tvU_, &twU_, &tv_, &tw_}) v->resize(robot_.size());
+    tentative_.reserve(P);
+    row_of_.resize(M);
+    Cp_.resize(M, n);
+    lp_.resize(M);
+  }
+}
+
+void SafetyFilter::EvaluateRow(int k, const std::vector<RobotPrimitiveState>& robot,
+                               const std::vector<ObstacleState>& obstacles, PairOptions& opt) {
+  const int i = k / num_obs_prims_;
+  const int q = k % num_obs_prims_;
+  const ObstacleModel& model = obstacles_[static_cast<size_t>(prim_body_[q])];
+  const ObstacleState& body = obstacles[static_cast<size_t>(prim_body_[q])];
+  const RobotPrimitiveState& rp = robot[static_cast<size_t>(i)];
+  const size_t l = static_cast<size_t>(prim_index_[q]);
+  opt.params = *model.params;
+  // As the unculled loop in Step.
+  ObstacleState prim = body;
+  const Pose& X_OP = model.X_OP[l];
+  prim.X_WO = body.X_WO * X_OP;
+  const Eigen::Vector3d r = prim.X_WO.translation() - body.X_WO.translation();
+  prim.v_WO = body.v_WO + body.w_WO.cross(r);
+  prim.X_WO_next = body.X_WO_next * X_OP;
+  PairBarrier& pb = out_.pairs[k];
+  pb = EvaluatePair(robot_[static_cast<size_t>(i)], rp.state, model.shapes[l], prim, opt);
+  C_.row(k).noalias() = pb.grad_robot.transpose() * rp.J;
+  l_[k] = -model.params->gamma * pb.h - pb.dhdt;
+}
+
+void SafetyFilter::PackRow(int k) {
+  Cp_.row(num_packed_) = C_.row(k);
+  lp_[num_packed_] = l_[k];
+  row_of_[num_packed_] = k;
+  ++num_packed_;
 }
 
 void SafetyFilter::Fallback(FilterStatus status) {
@@ -97,6 +177,8 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   const int n = config_.num_inputs;
   out_.max_slack = 0;
   out_.qp_status = QpStatus::kInvalidInput;
+  out_.num_culled = 0;
+  out_.num_solves = 0;
   // Input checks: sizes and finiteness.
   bool valid = robot.size() == robot_.size() && obstacles.size() == obstacles_.size() && u_ref.size() == n &&
                u_ref.allFinite();
@@ -112,6 +194,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
     Fallback(FilterStatus::kInvalidInput);
     return out_;
   }
+  if (cull_) return StepCulled(robot, obstacles, u_ref, u_min, u_max);
 
   // Barrier rows.
   PairOptions opt;
@@ -172,11 +255,194 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   }
 
   const FilterStatus st = qp_.Solve(u_ref, C_, l_, u_min, u_max);
+  out_.num_solves = 1;
   out_.status = st;
   out_.qp_status = qp_.qp_status();
   out_.u = qp_.u();
   out_.max_slack = qp_.max_slack();
   out_.active = qp_.active();
+  return out_;
+}
+
+}  // namespace tvcbf
+
+namespace tvcbf {
+
+const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveState>& robot,
+                                             const std::vector<ObstacleState>& obstacles, const Eigen::VectorXd& u_ref,
+                                             const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
+  const int n = config_.num_inputs;
+  PairOptions opt;
+  opt.dhdt = config_.dhdt;
+  opt.danger = config_.danger;
+  opt.inflation = config_.inflation;
+  opt.scaling = config_.scaling;
+  const bool whole = config_.inflation == InflationMode::kWholeConstraint;
+  const bool analytic = config_.dhdt == DhDtMode::kAnalytic;
+  // Per robot primitive: max over U of |J_v u| and |J_w u| (infinite when an
+  // input with a nonzero column is unbounded; NaN-free).
+  const bool bounds_ok = u_min.size() == n && u_max.size() == n;
+  for (size_t i = 0; i < robot_.size(); ++i) {
+    double tv = 0, tw = 0;
+    for (int c = 0; bounds_ok && c < n; ++c) {
+      const double nv = robot[i].J.col(c).head<3>().norm();
+      const double nw = robot[i].J.col(c).tail<3>().norm();
+      const double um = std::max(std::abs(u_min[c]), std::abs(u_max[c]));
+      if (nv > 0) tv += nv * um;
+      if (nw > 0) tw += nw * um;
+    }
+    tvU_[i] = bounds_ok && !std::isnan(tv) ? tv : kInf;
+    twU_[i] = bounds_ok && !std::isnan(tw) ? tw : kInf;
+  }
+  // Per obstacle body: |w_O| and the psi_D displacement bound delta.
+  for (size_t j = 0; j < obstacles_.size(); ++j) {
+    const ObstacleState& o = obstacles[j];
+    const double k = obstacles_[j].params->k;
+    body_wn_[j] = o.w_WO.norm();
+    if (!(k > 0)) {
+      body_delta_[j] = 0;
+    } else if (config_.danger == DangerMode::kExact && o.Sigma_p != o.Sigma_p.transpose()) {
+      body_delta_[j] = kInf;  // no bound on the exact refinement's offset: no culling
+    } else {
+      body_delta_[j] = k * std::sqrt(internal::LambdaMaxBound(o.Sigma_p));
+    }
+  }
+  // Per obstacle primitive: origin position and velocity, as Step computes them.
+  for (int q = 0; q < num_obs_prims_; ++q) {
+    const size_t j = static_cast<size_t>(prim_body_[q]);
+    const ObstacleState& body = obstacles[j];
+    prim_p_[q] = body.X_WO * obstacles_[j].X_OP[static_cast<size_t>(prim_index_[q])].translation();
+    const Eigen::Vector3d r = prim_p_[q] - body.X_WO.translation();
+    prim_v_[q] = body.v_WO + body.w_WO.cross(r);
+    prim_vn_[q] = prim_v_[q].norm();
+  }
+
+  num_packed_ = 0;
+  tentative_.clear();
+  int num_culled = 0;
+  int k = 0;
+  for (size_t i = 0; i < robot_.size(); ++i) {
+    const RobotPrimitiveState& rp = robot[i];
+    const PrimBounds& A = robot_bounds_[i];
+    const Eigen::Vector3d& r_A = rp.state.X_WR.translation();
+    for (int q = 0; q < num_obs_prims_; ++q, ++k) {
+      const size_t j = static_cast<size_t>(prim_body_[q]);
+      const BarrierParams& prm = *obstacles_[j].params;
+      const PrimBounds& B = obs_bounds_[q];
+      // s_a exactly as EvaluatePair (ApproachSpeed inlined: the same operations).
+      const Eigen::Vector3d d = r_A - prim_p_[q];
+      const double z0 = d.norm();
+      double a_v = 0;
+      if (z0 > 1e-12) a_v = (prim_v_[q] - rp.state.v_WR).dot(d) / z0;
+      double s_a = prm.b > 0 ? std::max(1.0, prm.b * a_v) : 1.0;
+      if (!std::isfinite(s_a)) s_a = 1.0;
+      const double s_l = whole ? s_a : 1.0;
+      const double delta = body_delta_[j];
+      const double zl = std::max(0.0, z0 - delta);
+      const double zu = z0 + delta;
+      const double alpha_lb = zl / (A.R + s_a * B.R);
+      const double N = 1.0 / (A.rho + s_l * B.rho);
+      const double alpha_ub = zu * N;
+      const double dhdt_ub = analytic ? N * (prim_vn_[q] + alpha_ub * s_l * B.tau * body_wn_[j]) : 0.0;
+      const double S = prm.gamma * (alpha_lb - prm.beta) - dhdt_ub;
+      const double scale = prm.gamma * (alpha_lb + prm.beta) + dhdt_ub;
+      const double cv = N;
+      const double cw = N * alpha_ub * A.tau;
+      bool culled = false;
+      if (S > kCullMargin * scale) {  // certified at u = 0 (false for NaN / inf)
+        const double tv = cv * tvU_[i], tw = cw * twU_[i];
+        culled = true;
+        if (!(S - tv - tw > kCullMargin * (scale + tv + tw))) {
+          tentative_.push_back({k, S, cv, cw, scale});  // check at the solution
+        }
+      }
+      if (!culled) {
+        EvaluateRow(k, robot, obstacles, opt);
+        PackRow(k);
+        continue;
+      }
+      ++num_culled;
+      PairBarrier& pb = out_.pairs[k];
+      pb = PairBarrier{};
+      pb.status = PairStatus::kCulled;
+      pb.alpha = pb.alpha_lhs = alpha_lb;
+      pb.h = alpha_lb - prm.beta;
+      pb.a_v = a_v;
+      pb.s_a = s_a;
+      pb.p_D = prim_p_[q];
+      C_.row(k).setZero();
+      l_[k] = -kInf;
+    }
+  }
+  // Self-collision rows (never culled), as in Step.
+  const double self_gamma = *config_.self_gamma;
+  const double self_beta = *config_.self_beta;
+  for (int s = 0; s < num_self_; ++s, ++k) {
+    const SelfCollisionPair& sp = config_.self_pairs[static_cast<size_t>(s)];
+    const RobotPrimitiveState& ra = robot[static_cast<size_t>(sp.a)];
+    const RobotPrimitiveState& rb = robot[static_cast<size_t>(sp.b)];
+    const ScalingResult r = ComputeScaling(robot_[static_cast<size_t>(sp.a)], ra.state.X_WR,
+                                           robot_[static_cast<size_t>(sp.b)], rb.state.X_WR, config_.scaling);
+    SelfPairBarrier& sb = out_.self[static_cast<size_t>(s)];
+    if (r.ok()) {
+      sb.status = PairStatus::kOk;
+      sb.alpha = r.alpha;
+      sb.h = r.alpha - self_beta;
+      sb.grad_a = r.grad_A;
+      sb.grad_b = r.grad_B;
+    } else {
+      sb.status = PairStatus::kScalingFailed;
+      sb.alpha = 0;
+      sb.h = -self_beta;
+      sb.grad_a.setZero();
+      sb.grad_b.setZero();
+    }
+    C_.row(k).noalias() = sb.grad_a.transpose() * ra.J;
+    C_.row(k).noalias() += sb.grad_b.transpose() * rb.J;
+    l_[k] = -self_gamma * sb.h;
+    PackRow(k);
+  }
+
+  // Solve over the kept rows; check the tentatively dropped rows at the
+  // command and solve again while any that fails its check binds.
+  FilterStatus st = qp_.Solve(u_ref, Cp_, lp_, u_min, u_max, num_packed_);
+  int num_solves = 1;
+  while (!tentative_.empty() && (st == FilterStatus::kOk || st == FilterStatus::kRelaxed)) {
+    const Eigen::VectorXd& u = qp_.u();
+    for (size_t i = 0; i < robot_.size(); ++i) {
+      tv_[i] = (robot[i].J.topRows<3>() * u).norm();
+      tw_[i] = (robot[i].J.bottomRows<3>() * u).norm();
+    }
+    bool resolve = false;
+    for (size_t t = 0; t < tentative_.size();) {
+      const Tentative& c = tentative_[t];
+      const size_t i = static_cast<size_t>(c.k / num_obs_prims_);
+      const double tv = c.cv * tv_[i], tw = c.cw * tw_[i];
+      if (c.S - tv - tw > kCullMargin * (c.scale + tv + tw)) {
+        ++t;
+        continue;
+      }
+      // Not certified at u*: evaluate exactly and keep the row from now on.
+      EvaluateRow(c.k, robot, obstacles, opt);
+      if (!(C_.row(c.k).dot(u) >= l_[c.k])) resolve = true;
+      PackRow(c.k);
+      --num_culled;
+      tentative_[t] = tentative_.back();
+      tentative_.pop_back();
+    }
+    if (!resolve) break;
+    st = qp_.Solve(u_ref, Cp_, lp_, u_min, u_max, num_packed_);
+    ++num_solves;
+  }
+  out_.num_culled = num_culled;
+  out_.num_solves = num_solves;
+  out_.status = st;
+  out_.qp_status = qp_.qp_status();
+  out_.u = qp_.u();
+  out_.max_slack = qp_.max_slack();
+  std::fill(out_.active.begin(), out_.active.end(), 0);
+  const std::vector<char>& act = qp_.active();
+  for (int p = 0; p < num_packed_; ++p) out_.active[static_cast<size_t>(row_of_[p])] = act[static_cast<size_t>(p)];
   return out_;
 }
 

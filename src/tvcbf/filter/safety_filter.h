@@ -31,6 +31,76 @@
 // point of U nearest to zero (stop), with kFallback / kInvalidInput. The
 // command is always finite. Everything is allocated in the constructor; Step
 // allocates nothing.
+//
+// Exact culling of far pairs (SafetyFilterConfig::cull_far_pairs, default on)
+// ---------------------------------------------------------------------------
+// A pair whose row is provably inactive gets no alpha* solve and no QP row.
+// Notation (all vectors in the world frame W): robot primitive A at origin
+// r_A (X_WR), obstacle primitive B at origin mu (X_WO X_OP, the mean),
+// z0 = |mu - r_A|; R_X = bounding_radius(), rho_X = inscribed_radius() of
+// shape X about its own origin; tau_X >= |u x a| for every unit u and every
+// support point a of X in direction u (the torque arm: 0 for a sphere, L/2
+// for a capsule, R - r for a padded polygon, R otherwise), plus 1e-3 R_X to
+// cover the solvers' witness-point error (documented ~sqrt(tolerance)).
+//
+// alpha* of (A, scale 1) and (B, scale s) is the gauge of
+// D = R_WA A (-) s R_WB B at z = p - r_A (p the obstacle position used).
+// D contains the ball of radius rho(s) = rho_A + s rho_B and lies in the ball
+// of radius R(s) = R_A + s R_B, hence
+//   (1) |z| / R(s) <= alpha* <= |z| / rho(s),
+//   (2) |n| = |d alpha*/d r_B| <= 1 / rho(s)   (n lies in the polar of D),
+//   (3) the witness p* = r_A + alpha R_WA a* = r_B + alpha s R_WB b* with a*,
+//       b* support points in directions +-n, so the rotational gradient parts
+//       |n x (p* - r_A)| <= |n| alpha tau_A, |n x (p* - r_B)| <= |n| alpha s tau_B.
+// psi_D moves the obstacle by at most delta = k sqrt(lambda_max(Sigma_p))
+// (eq:p_danger and DangerMode::kExact stay in the k-ellipsoid); lambda_max is
+// bounded by Gershgorin's bound on the lower triangle LLT reads (kExact needs
+// a symmetric Sigma_p, else the obstacle is not culled), so
+// |z| in [zl, zu] = [max(0, z0 - delta), z0 + delta]. s_a = max(1, b a_v) is
+// computed exactly (ApproachSpeed); the solve giving the gradients and dh/dt
+// uses s_l = s_a under kWholeConstraint, 1 under kRightHandSide, and h uses
+// s_a. With N = 1 / rho(s_l) and alpha_l <= zu N (1), every term of the row
+//   grad_robot^T J u + gamma h + dh/dt >= 0   (the row, moved to one side)
+// is bounded:
+//   gamma h                >= gamma (zl / R(s_a) - beta)
+//   |dh/dt| (kAnalytic)    <= N |v_o| + N (zu N) s_l tau_B |w_o|   (v_o of the
+//                             primitive's origin: v_O + w_O x (mu - p_O); 0 for kStatic)
+//   |grad_robot^T J u|     <= N |J_v u| + N (zu N) tau_A |J_w u|,
+// i.e. the row's value is >= LB(t_v, t_w) = S - N t_v - N zu N tau_A t_w
+// with S = gamma (zl / R(s_a) - beta) - |dh/dt|_ub and any t_v >= |J_v u|,
+// t_w >= |J_w u| (J_v, J_w: the translational and rotational rows of the
+// primitive's Jacobian). The upper bound zu N on alpha is what makes the
+// alpha-growing rotational terms rigorous. A row is certified at (t_v, t_w)
+// when LB > 1e-6 (gamma (alpha_lb + beta) + |dh/dt|_ub + N t_v + N zu N tau_A t_w)
+// (a relative margin well above the solvers' accuracy, so rounding cannot
+// flip it).
+//  - For every u in U: t_v = sum_i |J_v e_i| max(|u_min_i|, |u_max_i|), same
+//    for t_w (per robot primitive per tick; infinite if a used input is
+//    unbounded). A row certified there is dropped outright.
+//  - Otherwise, if S > 0 (certified at u = 0), the row is dropped
+//    tentatively: the QP is solved over the kept rows, then every tentative
+//    pair is checked at the command (t_v = |J_v u*|, t_w = |J_w u*|); a pair
+//    that fails is evaluated exactly (EvaluatePair) and its row added; if any
+//    added row is violated at u* (C u* < l) the QP is solved again (at most
+//    one solve per tentative pair).
+// Why the command is unchanged: both problems are strictly convex (W > 0,
+// rho > 0). If the kept-row QP is feasible with optimum u* and every dropped
+// row holds at u*, u* is feasible for the full QP and optimal (the kept-row
+// problem is a relaxation of it), so it is the unique full optimum; if the
+// kept-row QP is infeasible so is the full one, and for the slack relaxation
+// (u*, s*) extended by zero slacks is feasible for the full relaxation with
+// the same cost, while dropping rows and slacks from any full-relaxation
+// point gives a kept-row point of no larger cost: again the same optimum. So
+// the command, status and max_slack equal the unculled filter's up to the QP
+// tolerance (and the solvers' rounding; the equivalence assumes the far
+// pairs' solves would have succeeded). Culled pairs report
+// PairStatus::kCulled with h = zl / R(s_a) - beta and alpha = alpha_lhs =
+// zl / R(s_a): LOWER BOUNDS, not the exact values (loggers of h get a lower
+// bound); a_v and s_a are exact, p_D = mu, dhdt = 0, zero gradients. Their
+// rows are inactive in `active` and zero rows with bound -inf in
+// barrier_rows() / barrier_bounds() (0 >= -inf: no constraint). Self rows
+// and DhDtMode::kFiniteDifference (no rigorous dh/dt bound) are never culled.
+// With cull_far_pairs = false the filter is exactly the unculled one.
 
 #include <cstdint>
 #include <optional>
@@ -82,6 +152,13 @@ struct SafetyFilterConfig {
   /// beta of the self rows, h = alpha* - self_beta (finite, > 0). Unset:
   /// params.beta. The constructor fills it in.
   std::optional<double> self_beta;
+  /// Exact culling of far obstacle pairs (see the top of this file): a pair
+  /// whose row is provably satisfied gets no alpha* solve and no QP row; the
+  /// command is the unculled filter's (to the QP tolerance). Culled pairs
+  /// report PairStatus::kCulled with lower bounds for h and alpha. Off: every
+  /// pair is solved, exactly as without this option. No effect (nothing is
+  /// culled) under DhDtMode::kFiniteDifference; self rows are never culled.
+  bool cull_far_pairs = true;
 };
 
 /// A robot primitive's current state: pose, origin velocity (for a_v) and its
@@ -109,7 +186,9 @@ struct SelfPairBarrier {
 struct FilterOutput {
   FilterStatus status = FilterStatus::kFallback;
   Eigen::VectorXd u;                 ///< the command (always finite, within U)
-  std::vector<PairBarrier> pairs;    ///< per obstacle pair (robot primitive major), as the controller used them
+  /// Per obstacle pair (robot primitive major), as the controller used them;
+  /// culled pairs (status kCulled) hold lower bounds of h and alpha only.
+  std::vector<PairBarrier> pairs;
   std::vector<SelfPairBarrier> self; ///< per self pair (config.self_pairs order)
   /// Per QP row, num_pairs + num_self_pairs entries: the obstacle rows (in
   /// `pairs` order) then the self rows (in `self` order); active at the solution.
@@ -118,7 +197,18 @@ struct FilterOutput {
   double max_slack = 0;              ///< kRelaxed: the largest slack (over every row)
   int num_pairs = 0;                 ///< obstacle pairs (size of `pairs`)
   int num_self_pairs = 0;            ///< self pairs (size of `self`)
+  int num_culled = 0;                ///< obstacle pairs culled this tick (status kCulled)
+  int num_solves = 0;                ///< CbfQp solves this tick (> 1: culled rows bound at the first solution)
 };
+
+namespace internal {
+/// The culling bounds' shape constants (top of this file): the torque arm
+/// tau >= |u x a| over unit u and support points a in direction u (with the
+/// witness allowance), and an upper bound on lambda_max of the symmetric
+/// matrix of Sigma's lower triangle (Gershgorin, >= 0).
+double TorqueArm(const Shape& shape);
+double LambdaMaxBound(const Eigen::Matrix3d& Sigma);
+}  // namespace internal
 
 class SafetyFilter {
  public:
@@ -143,6 +233,7 @@ class SafetyFilter {
   int num_rows() const { return num_pairs_ + num_self_; }
   /// The last Step's barrier rows C (num_rows x num_inputs) and bounds l,
   /// C u >= l (obstacle rows then self rows; stale after an invalid input).
+  /// A culled pair's row is zero with bound -inf (no constraint).
   const Eigen::MatrixXd& barrier_rows() const { return C_; }
   const Eigen::VectorXd& barrier_bounds() const { return l_; }
   const SafetyFilterConfig& config() const { return config_; }
@@ -152,7 +243,35 @@ class SafetyFilter {
  private:
   void Fallback(FilterStatus status);
   static CbfQpSettings QpConfig(const SafetyFilterConfig& config);
+  // Pair k = i * num_obstacle_prims + q evaluated exactly into out_.pairs[k], C_, l_.
+  void EvaluateRow(int k, const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
+                   PairOptions& opt);
+  // Appends full row k to the packed rows Cp_, lp_.
+  void PackRow(int k);
+  const FilterOutput& StepCulled(const std::vector<RobotPrimitiveState>& robot,
+                                 const std::vector<ObstacleState>& obstacles, const Eigen::VectorXd& u_ref,
+                                 const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
 
+  // Culling data (allocated in the constructor).
+  struct PrimBounds {
+    double R = 0, rho = 0, tau = 0;  // bounding, inscribed radius, torque arm
+  };
+  struct Tentative {
+    int k = 0;
+    double S = 0, cv = 0, cw = 0, scale = 0;  // LB = S - cv t_v - cw t_w; margin 1e-6 (scale + cv t_v + cw t_w)
+  };
+  bool cull_ = false;
+  int num_obs_prims_ = 0;
+  std::vector<PrimBounds> robot_bounds_, obs_bounds_;
+  std::vector<int> prim_body_, prim_index_;  // obstacle primitive q -> (body j, shape l)
+  std::vector<Eigen::Vector3d> prim_p_, prim_v_;
+  std::vector<double> prim_vn_, body_wn_, body_delta_;
+  std::vector<double> tvU_, twU_, tv_, tw_;
+  std::vector<Tentative> tentative_;
+  std::vector<int> row_of_;  // packed row -> full row
+  int num_packed_ = 0;
+  Eigen::MatrixXd Cp_;
+  Eigen::VectorXd lp_;
   SafetyFilterConfig config_;
   std::vector<Shape> robot_;
   std::vector<ObstacleModel> obstacles_;

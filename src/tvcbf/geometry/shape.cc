@@ -53,6 +53,7 @@ Shape Shape::Sphere(double radius) {
   Shape s(ShapeType::kSphere);
   s.radius_ = radius;
   s.bounding_radius_ = radius;
+  s.inscribed_radius_ = radius;
   return s;
 }
 
@@ -63,6 +64,7 @@ Shape Shape::Capsule(double radius, double length) {
   s.radius_ = radius;
   s.length_ = length;
   s.bounding_radius_ = 0.5 * length + radius;
+  s.inscribed_radius_ = radius;
   return s;
 }
 
@@ -73,6 +75,7 @@ Shape Shape::Cylinder(double radius, double length) {
   s.radius_ = radius;
   s.length_ = length;
   s.bounding_radius_ = std::hypot(0.5 * length, radius);
+  s.inscribed_radius_ = std::min(radius, 0.5 * length);
   return s;
 }
 
@@ -87,6 +90,10 @@ Shape Shape::Cone(double height, double half_angle) {
   s.tan_half_angle_ = std::tan(half_angle);
   s.radius_ = height * s.tan_half_angle_;  // base radius
   s.bounding_radius_ = std::max(0.75 * height, std::hypot(0.25 * height, s.radius_));
+  // Base plane at h/4; the lateral surface's line through the apex (3h/4
+  // away, at half_angle to the axis) is 3h/4 sin(half_angle) away, and the
+  // foot of that perpendicular lies on the slant segment.
+  s.inscribed_radius_ = std::min(0.25 * height, 0.75 * height * std::sin(half_angle));
   return s;
 }
 
@@ -117,6 +124,7 @@ Shape Shape::EllipsoidFromMatrix(const Eigen::Matrix3d& P) {
   Eigen::LLT<Eigen::Matrix3d> llt(Ps);
   s.U_ = llt.matrixU();
   s.bounding_radius_ = 1.0 / std::sqrt(lmin);
+  s.inscribed_radius_ = 1.0 / std::sqrt(lmax);
   return s;
 }
 
@@ -141,6 +149,7 @@ Shape Shape::Box(const Eigen::Vector3d& size) {
                              (k & 4 ? 1 : -1) * s.half_size_.z());
   }
   s.bounding_radius_ = s.half_size_.norm();
+  s.inscribed_radius_ = s.half_size_.minCoeff();
   return s;
 }
 
@@ -215,6 +224,8 @@ void Shape::FinishPolytope() {
   }
   bounding_radius_ = 0;
   for (const auto& v : vertices_) bounding_radius_ = std::max(bounding_radius_, v.norm());
+  // The ball of radius rho is inside iff rho <= b_i for every (unit-normal) half-space.
+  inscribed_radius_ = *std::min_element(offsets_.begin(), offsets_.end());
   // Offsets near the largest double overflow the vertex computation (no
   // vertex, or an infinite one); Support() needs the vertices.
   if (vertices_.size() < 4 || !std::isfinite(bounding_radius_)) {
@@ -296,6 +307,8 @@ void Shape::FinishPolygon() {
   bounding_radius_ = 0;
   for (const auto& v : vertices_) bounding_radius_ = std::max(bounding_radius_, v.norm());
   bounding_radius_ += radius_;
+  // Support function h(u) = h_polygon(u) + r >= r, with equality for u normal to the plane.
+  inscribed_radius_ = radius_;
   if (vertices_.size() < 3 || !std::isfinite(bounding_radius_)) {  // as for polytopes
     ThrowInputError("padded_polygon.d", "must give at least 3 finite vertices (offsets or radius too large?), got " +
                                             std::to_string(vertices_.size()) + " with bounding radius " +

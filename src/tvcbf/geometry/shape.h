@@ -68,6 +68,14 @@ class Shape {
 
   /// Radius of the smallest origin-centred ball containing the shape.
   double bounding_radius() const { return bounding_radius_; }
+  /// Radius of the largest origin-centred ball contained in the shape (> 0:
+  /// the origin is strictly inside every shape): sphere, capsule, padded
+  /// polygon r; cylinder min(r, L/2); box the smallest half size; ellipsoid
+  /// the smallest semi-axis; cone min(h/4, 3h/4 sin(half_angle)); polytope
+  /// the smallest (normalised) offset. Equivalently min over unit u of the
+  /// support function; with bounding_radius() it brackets the gauge:
+  /// |x| / bounding_radius() <= Gauge(x) <= |x| / inscribed_radius().
+  double inscribed_radius() const { return inscribed_radius_; }
 
   // Parameters (meaning depends on the type; unused ones are zero).
   double radius() const { return radius_; }
@@ -103,6 +111,7 @@ class Shape {
   std::vector<double> offsets_;
   std::vector<Eigen::Vector3d> vertices_;
   double bounding_radius_ = 0;
+  double inscribed_radius_ = 0;
 };
 
 }  // namespace tvcbf

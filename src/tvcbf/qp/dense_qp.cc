@@ -57,7 +57,7 @@ struct DenseQp::Problem {
 };
 
 DenseQp::DenseQp(int n, int m, const QpSettings& settings)
-    : n_(n), m_(m), settings_(settings), llt_(std::max(n, 0)) {
+    : n_(n), m_(m), mc_(std::max(m, 0)), settings_(settings), llt_(std::max(n, 0)) {
   if (n < 1) ThrowInputError("DenseQp.n", "must be >= 1, got " + std::to_string(n));
   if (m < 0) ThrowInputError("DenseQp.m", "must be >= 0, got " + std::to_string(m));
   if (!std::isfinite(settings.tolerance) || !(settings.tolerance > 0)) {
@@ -86,11 +86,13 @@ DenseQp::DenseQp(int n, int m, const QpSettings& settings)
   in_set_.assign(n + m, 0);
 }
 
+void DenseQp::set_num_rows(int m) { mc_ = std::min(std::max(m, 0), m_); }
+
 QpStatus DenseQp::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
                         const Eigen::Ref<const Eigen::VectorXd>& lb, const Eigen::Ref<const Eigen::VectorXd>& ub,
                         const Eigen::Ref<const Eigen::MatrixXd>& C, const Eigen::Ref<const Eigen::VectorXd>& l,
                         const Eigen::Ref<const Eigen::VectorXd>& u) {
-  const int n = n_, m = m_;
+  const int n = n_, m = mc_;
   result_.iterations = 0;
   result_.num_active = 0;
   result_.num_warm_start = 0;
@@ -320,9 +322,9 @@ bool DenseQp::SelectViolated(const Problem& p, int& id, int& side, double& slack
       if (v > tol * (1 + std::abs(hi)) && v > best) best = v, id = j, side = -1, slack = -v;
     }
   }
-  if (m_ > 0) {
-    cx_.noalias() = p.C * x_;
-    for (int i = 0; i < m_; ++i) {
+  if (mc_ > 0) {
+    cx_.head(mc_).noalias() = p.C * x_;
+    for (int i = 0; i < mc_; ++i) {
       const double norm = row_norm_[i];
       if (in_set_[n_ + i] || norm == 0 || n_ + i == ignore_id_) continue;
       const double lo = p.l[i], hi = p.u[i];
@@ -340,11 +342,11 @@ bool DenseQp::SelectViolated(const Problem& p, int& id, int& side, double& slack
 }
 
 QpStatus DenseQp::Run(const Problem& p) {
-  const int n = n_, m = m_, max_it = max_iterations_;
+  const int n = n_, m = mc_, max_it = max_iterations_;
   q_ = 0;
   ignore_id_ = -1;
   std::fill(in_set_.begin(), in_set_.end(), 0);
-  if (m > 0) row_norm_.noalias() = p.C.rowwise().norm();
+  if (m > 0) row_norm_.head(m).noalias() = p.C.rowwise().norm();
   // A zero row constrains nothing, or is infeasible on its own.
   for (int i = 0; i < m; ++i) {
     if (row_norm_[i] != 0) continue;
@@ -361,6 +363,7 @@ QpStatus DenseQp::Run(const Problem& p) {
   if (settings_.warm_start) {
     for (int k = 0; k < prev_q_; ++k) {
       const int id = prev_id_[k], side = prev_side_[k];
+      if (id >= n + m) continue;  // a row beyond this solve's num_rows()
       if ((side > 0 ? p.Lo(id) : p.Hi(id)) == (side > 0 ? -kInf : kInf)) continue;
       if (id >= n && row_norm_[id - n] == 0) continue;
       ComputeD(p, id, side);

@@ -105,6 +105,14 @@ class DenseQp {
   void ResetWarmStart() { prev_q_ = 0; }
   int n() const { return n_; }
   int m() const { return m_; }
+  /// The number of general constraints the next solves use, m' in [0, m()]
+  /// (clamped; default m()): C, l and u must then have m' rows and
+  /// result().z_constraints holds their multipliers in its first m' entries
+  /// (the rest zero). For callers whose row count varies per solve (a
+  /// filter that drops provably inactive rows); allocation-free. The warm
+  /// start skips stored rows >= m'.
+  void set_num_rows(int m);
+  int num_rows() const { return mc_; }
   const QpSettings& settings() const { return settings_; }
 
  private:
@@ -122,6 +130,7 @@ class DenseQp {
   void Finish(const Problem& p, QpStatus status);
 
   int n_, m_;
+  int mc_;  // rows of the current solves (set_num_rows), <= m_
   QpSettings settings_;
   QpResult result_;
 

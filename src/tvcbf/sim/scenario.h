@@ -196,6 +196,7 @@ struct ControllerSpec {
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
   double relaxation_weight = 1e6;
+  bool cull_far_pairs = true;  ///< kTvcbf: SafetyFilterConfig::cull_far_pairs
   std::vector<CircleCover> circles;  ///< kCircularCbf: one per obstacle
   baselines::MpcSettings mpc;        ///< kMpc
 };

@@ -3,6 +3,7 @@
 // allocates no heap memory.
 #include <atomic>
 #include <cstdlib>
+#include <limits>
 #include <new>
 
 #include <gtest/gtest.h>
@@ -40,6 +41,60 @@ TEST(SafetyFilterAllocation, ArmSizedTickWithSelfPairs) {
   ASSERT_EQ(first.self.size(), 5u);
   for (const SelfPairBarrier& sb : first.self) EXPECT_EQ(sb.status, PairStatus::kOk);
   ExpectNoAllocation(std::move(fc), 100);
+}
+
+// Culling (on by default): far spheres culled outright (bounded U) or
+// tentatively (unbounded U), and a far pair whose row binds at the first
+// solution, so every tick runs the check-and-solve-again path.
+TEST(SafetyFilterAllocation, CulledTickWithResolve) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const bool bounded : {false, true}) {
+    SafetyFilterConfig c;
+    c.num_inputs = 2;
+    c.u_min = Eigen::Vector2d::Constant(bounded ? -60.0 : -kInf);
+    c.u_max = Eigen::Vector2d::Constant(bounded ? 60.0 : kInf);
+    c.params.k = 1;
+    c.params.b = 1;
+    std::vector<ObstacleModel> models;
+    std::vector<ObstacleState> obs;
+    for (int j = 0; j < 60; ++j) {
+      ObstacleModel m;
+      m.shapes = {Shape::Sphere(0.3), Shape::Box({0.4, 0.2, 0.3})};
+      m.X_OP = {Pose(), Pose(Eigen::Vector3d(0.3, 0, 0), Eigen::Matrix3d::Identity())};
+      models.push_back(m);
+      ObstacleState os;
+      const double a = 0.1 * j;
+      os.X_WO = Pose((15.0 + j) * Eigen::Vector3d(std::cos(a), std::sin(a), 0), Eigen::Matrix3d::Identity());
+      os.v_WO = Eigen::Vector3d(0.2, -0.1, 0);
+      os.w_WO = Eigen::Vector3d(0, 0, 0.3);
+      os.Sigma_p = 0.01 * Eigen::Matrix3d::Identity();
+      obs.push_back(os);
+    }
+    ObstacleModel near;
+    near.shapes = {Shape::Sphere(0.5)};
+    models.push_back(near);
+    ObstacleState os;
+    os.X_WO = Pose(Eigen::Vector3d(10, 0, 0), Eigen::Matrix3d::Identity());
+    obs.push_back(os);
+    SafetyFilter f(c, {Shape::Sphere(0.5)}, models);
+    RobotPrimitiveState rp;
+    rp.state.X_WR = Pose(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+    rp.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
+    rp.J(0, 0) = rp.J(1, 1) = 1;
+    const std::vector<RobotPrimitiveState> robot{rp};
+    const Eigen::VectorXd u_ref = Eigen::Vector2d(50, 1);  // binds the row of the sphere at 10 m
+    const FilterOutput& first = f.Step(robot, obs, u_ref);
+    ASSERT_EQ(first.status, FilterStatus::kOk);
+    ASSERT_GE(first.num_solves, 2) << bounded;
+    ASSERT_GT(first.num_culled, 0) << bounded;
+    g_allocations = 0;
+    g_counting = true;
+    int resolved = 0;
+    for (int t = 0; t < 50; ++t) resolved += f.Step(robot, obs, u_ref).num_solves >= 2;
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0) << bounded;
+    EXPECT_EQ(resolved, 50) << bounded;
+  }
 }
 
 }  // namespace

@@ -485,6 +485,7 @@ TEST(SafetyFilterSelfCollision, ScalingFailureIsConservativeAndFinite) {
   SafetyFilterConfig c = PlanarConfig(-1, 1, -1, 1);
   c.scaling.max_iterations = 1;
   c.scaling.fallback_to_interior_point = false;
+  c.scaling.closed_form = false;  // the closed form would solve the box pair exactly
   c.self_pairs = {{0, 1}};
   SafetyFilter f(c, {Shape::Box({1, 0.5, 0.3}), Shape::Box({0.4, 0.7, 0.2})}, {});
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 1, 1).normalized()).toRotationMatrix();

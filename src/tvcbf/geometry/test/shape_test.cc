@@ -1,6 +1,9 @@
 #include "tvcbf/geometry/shape.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -141,6 +144,37 @@ TEST(Shape, GeneralEllipsoidMatchesSemiAxes) {
   }
   EXPECT_NEAR(a.bounding_radius(), 0.7, 1e-14);
   EXPECT_NEAR(a.Gauge(Eigen::Vector3d(0, 0, 0.35)), 0.5, 1e-14);
+}
+
+// inscribed_radius(): the largest origin-centred ball inside the shape. Every
+// point of that ball has gauge <= 1, and the support function's minimum over
+// directions (sampled, plus the face normals and axes) comes down to it.
+TEST(Shape, InscribedRadiusIsTheLargestContainedBall) {
+  PoseSampler sampler(7);
+  for (const auto& [name, s] : AllTestShapes()) {
+    const double rho = s.inscribed_radius();
+    ASSERT_GT(rho, 0) << name;
+    ASSERT_LE(rho, s.bounding_radius()) << name;
+    double min_support = std::numeric_limits<double>::infinity();
+    std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                         -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
+    for (const auto& nrm : s.normals()) dirs.push_back(nrm.normalized());
+    if (s.type() == ShapeType::kCone) dirs.emplace_back(-std::sin(s.half_angle()), std::cos(s.half_angle()), 0);
+    for (int k = 0; k < 20000; ++k) dirs.push_back(sampler.Gaussian3(1.0).normalized());
+    for (const auto& u : dirs) {
+      EXPECT_LE(s.Gauge(rho * u), 1 + 1e-9) << name;
+      min_support = std::min(min_support, u.dot(s.Support(u)));
+    }
+    EXPECT_GE(min_support, rho * (1 - 1e-9)) << name;
+    EXPECT_LE(min_support, rho * (1 + 1e-3)) << name;
+  }
+  EXPECT_DOUBLE_EQ(Shape::Sphere(0.7).inscribed_radius(), 0.7);
+  EXPECT_DOUBLE_EQ(Shape::Capsule(0.2, 1.0).inscribed_radius(), 0.2);
+  EXPECT_DOUBLE_EQ(Shape::Cylinder(0.5, 0.4).inscribed_radius(), 0.2);
+  EXPECT_DOUBLE_EQ(Shape::Box({0.4, 1.0, 2.0}).inscribed_radius(), 0.2);
+  EXPECT_NEAR(Shape::Ellipsoid({0.3, 0.9, 0.5}).inscribed_radius(), 0.3, 1e-12);
+  EXPECT_NEAR(Shape::Cone(1.0, 0.3).inscribed_radius(), 0.75 * std::sin(0.3), 1e-15);
+  EXPECT_NEAR(Shape::Cone(1.0, 1.2).inscribed_radius(), 0.25, 1e-15);
 }
 
 }  // namespace
