@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <string>
+#include <vector>
 
 #include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/arm_sim.h"
@@ -17,9 +18,9 @@
 
 namespace {
 
-void BM_ArmTick(benchmark::State& state, const char* scenario_name) {
+void BM_ArmTick(benchmark::State& state, const char* scenario_name, std::vector<std::string> overrides = {}) {
   const std::string file = std::string(TVCBF_SOURCE_DIR) + "/scenarios/" + scenario_name + ".yaml";
-  const tvcbf::sim::Scenario scenario = tvcbf::io::LoadScenario(file, {});
+  const tvcbf::sim::Scenario scenario = tvcbf::io::LoadScenario(file, overrides);
   tvcbf::sim::RunOptions options;
   options.record_inputs = true;
   const tvcbf::sim::RunResult run = tvcbf::sim::RunScenario(scenario, options);
@@ -52,6 +53,10 @@ BENCHMARK_CAPTURE(BM_ArmTick, fr3_board_top_plain, "fr3_board_top_plain");
 BENCHMARK_CAPTURE(BM_ArmTick, ur5e_board_top, "ur5e_board_top");
 BENCHMARK_CAPTURE(BM_ArmTick, ur5e_two_boxes, "ur5e_two_boxes");
 BENCHMARK_CAPTURE(BM_ArmTick, ur5e_bracket, "ur5e_bracket");
+BENCHMARK_CAPTURE(BM_ArmTick, fr3_clutter, "fr3_clutter");
+// The same without the estimator's share (the true obstacle poses, no pose
+// EKF: 50 obstacles x 2 motion-capture updates per tick in fr3_clutter).
+BENCHMARK_CAPTURE(BM_ArmTick, fr3_clutter_truth, "fr3_clutter", std::vector<std::string>{"estimator.type=truth"});
 
 }  // namespace
 

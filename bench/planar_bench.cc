@@ -43,6 +43,7 @@ BENCHMARK_CAPTURE(BM_ControlStep, rectangle_mpc, "rectangle_mpc");
 BENCHMARK_CAPTURE(BM_ControlStep, rectangle_fast_world, "rectangle_fast_world");
 BENCHMARK_CAPTURE(BM_ControlStep, rectangle_fast_circular, "rectangle_fast_circular");
 BENCHMARK_CAPTURE(BM_ControlStep, circles_noise_aware, "circles_noise_aware");
+BENCHMARK_CAPTURE(BM_ControlStep, crowd_planar, "crowd_planar");
 
 }  // namespace
 

@@ -42,6 +42,7 @@ FCL_TYPES = TYPES[:-1]
 SMALL_SET = ["sphere", "capsule", "box"]  # the "sphere/capsule/box pairs" target
 TARGET_SMALL_US = 2.0  # alpha + gradients, max over sphere/capsule/box pairs
 TARGET_ALL_US = 3.0  # alpha + gradients, max over all pairs
+TARGET_CLOSED_FORM_RATIO = 1.0  # closed form / FCL distance, per sphere/capsule/box pair
 
 VARIANTS = [
     # (key, title)
@@ -49,10 +50,12 @@ VARIANTS = [
     ("ipm/grad", "Interior point, alpha + both gradients"),
     ("raycast/alpha", "Support ray cast, alpha only"),
     ("raycast/grad", "Support ray cast, alpha + both gradients"),
+    ("auto/alpha", "Default settings (closed form for sphere/capsule/box pairs, else the ray cast), alpha only"),
+    ("auto/grad", "Default settings (closed form for sphere/capsule/box pairs, else the ray cast), alpha + both gradients"),
     ("fcl", "FCL 0.7 `fcl::distance` (GST_INDEP, nearest points) on the same poses"),
 ]
 
-NAME_RE = re.compile(r"^BM_Scaling/(ipm|raycast)/(alpha|grad)/([a-z_]+)/([a-z_]+)$")
+NAME_RE = re.compile(r"^BM_Scaling/(ipm|raycast|auto)/(alpha|grad)/([a-z_]+)/([a-z_]+)$")
 FCL_RE = re.compile(r"^BM_FclDistance/([a-z_]+)/([a-z_]+)$")
 
 TO_US = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
@@ -408,7 +411,8 @@ def main():
     out.append("| method | max over sphere/capsule/box pairs (target <= %.0f us) | max over all pairs (target <= "
                "%.0f us) | mean over all pairs |" % (TARGET_SMALL_US, TARGET_ALL_US))
     out.append("|---|---|---|---:|")
-    for key, label in (("ipm/grad", "interior point"), ("raycast/grad", "support ray cast")):
+    for key, label in (("ipm/grad", "interior point"), ("raycast/grad", "support ray cast"),
+                       ("auto/grad", "default (closed form where it applies)")):
         vals = med[key]
         ts, ps = maximum(vals, SMALL_SET)
         ta, pa = maximum(vals, TYPES)
@@ -434,6 +438,25 @@ def main():
     if ratios:
         out.append("\nRay cast with gradients vs FCL distance, per FCL-representable pair: median ratio %.2f "
                    "(range %.2f to %.2f).\n" % (ratios[len(ratios) // 2], ratios[0], ratios[-1]))
+    auto = med.get("auto/grad", {})
+    if auto and fcl:
+        out.append("## Closed-form pairs against FCL\n")
+        out.append("alpha* with both gradients under the default settings (`ScalingSettings::closed_form`: sphere, "
+                   "capsule and box pairs in closed form, `src/tvcbf/collision/closed_form.cc`) against the general "
+                   "ray cast (`closed_form = false`) and FCL's distance on the same poses. Target: ratio to FCL "
+                   "<= %.1f for every pair, both orders.\n" % TARGET_CLOSED_FORM_RATIO)
+        out.append("| pair | closed form (us) | ray cast (us) | FCL distance (us) | closed form / FCL | target |")
+        out.append("|---|---:|---:|---:|---:|---|")
+        for a in SMALL_SET:
+            for b in SMALL_SET:
+                p = (a, b)
+                if p in auto and p in fcl and fcl[p] > 0:
+                    ratio = auto[p] / fcl[p]
+                    f3 = lambda v: "n/a" if v is None else "%.3f" % v
+                    out.append("| %s/%s | %s | %s | %s | %.2f | %s |"
+                               % (a, b, f3(auto[p]), f3(ray.get(p)), f3(fcl[p]), ratio,
+                                  "met" if ratio <= TARGET_CLOSED_FORM_RATIO else "**missed**"))
+        out.append("")
     bad = [(k, p, n) for k in fails for p, n in fails[k].items()]
     if bad:
         out.append("Benchmarks whose solver did not report `solved` on some calls (mean count per repetition): "
@@ -448,7 +471,7 @@ def main():
         out.append(table(med[key], FCL_TYPES if key == "fcl" else TYPES))
         out.append("")
 
-    for key in ("ipm/grad", "raycast/grad"):
+    for key in ("ipm/grad", "raycast/grad", "auto/grad"):
         if iters.get(key):
             out.append("## Mean iterations per call, %s\n" % key)
             out.append(table(iters[key], TYPES, fmt=lambda v: "n/a" if v is None else "%.1f" % v))

@@ -58,14 +58,22 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
   // The solve that gives the constraint's gradients and dh/dt: inflated only
   // under kWholeConstraint.
   const double s_lhs = opt.inflation == InflationMode::kWholeConstraint ? out.s_a : 1.0;
-  ScalingResult r = At(robot, rs.X_WR, obstacle, os.X_WO, mu, s_lhs, opt.scaling);
+  // Shared work within the pair: when psi_D replaces the mean (k > 0), the
+  // mean's solve only gives the direction d, which is its normal n_W
+  // (= grad_B's position part), so its pose gradients are not formed; the
+  // inflated solve below only gives alpha. The results are unchanged.
+  ScalingSettings direction_only = opt.scaling;
+  direction_only.compute_gradients = false;
+  ScalingResult r = At(robot, rs.X_WR, obstacle, os.X_WO, mu, s_lhs, prm.k > 0 ? direction_only : opt.scaling);
   out.p_D = mu;
   if (r.ok() && prm.k > 0) {
-    const Eigen::Vector3d pD = DangerPosition(mu, os.Sigma_p, prm.k, r.grad_B.head<3>());
+    const Eigen::Vector3d pD = DangerPosition(mu, os.Sigma_p, prm.k, r.n_W);
     ScalingResult rD = At(robot, rs.X_WR, obstacle, os.X_WO, pD, s_lhs, opt.scaling);
     if (rD.ok()) {
       out.p_D = pD;
       r = rD;
+    } else if (r.ok()) {
+      FillScalingGradients(rs.X_WR, Pose(mu, os.X_WO.rotation()), r);  // the mean's gradients after all
     }
     if (opt.danger == DangerMode::kExact && out.p_D != mu) {
       // Minimise h over {p : (p - mu)^T Sigma^-1 (p - mu) <= k^2}: the linear
@@ -97,7 +105,7 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
   double alpha = r.alpha;
   bool ok = r.ok();
   if (ok && s_lhs != out.s_a) {
-    const ScalingResult ri = At(robot, rs.X_WR, obstacle, os.X_WO, out.p_D, out.s_a, opt.scaling);
+    const ScalingResult ri = At(robot, rs.X_WR, obstacle, os.X_WO, out.p_D, out.s_a, direction_only);
     ok = ri.ok();
     alpha = ri.alpha;
   }

@@ -5,3 +5,4 @@ tvcbf_test(scaling_fcl_test SOURCES test/scaling_fcl_test.cc MODULES collision f
 tvcbf_test(scaling_alloc_test SOURCES test/scaling_alloc_test.cc MODULES collision ALLOC)
 tvcbf_test(support_raycast_test SOURCES test/support_raycast_test.cc MODULES collision)
 tvcbf_test(closed_form_test SOURCES test/closed_form_test.cc MODULES collision fcl)
+tvcbf_test(closed_form_review_test SOURCES test/closed_form_review_test.cc MODULES collision)  # review: degenerate closed-form cases

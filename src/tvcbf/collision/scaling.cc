@@ -24,13 +24,19 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, const Shape& B, c
 ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const Shape& B, const Pose& X_WB,
                              double sB, const ScalingSettings& settings) {
   ScalingResult r;
-  if (!X_WA.translation().allFinite() || !X_WA.rotation().allFinite() || !X_WB.translation().allFinite() || !X_WB.rotation().allFinite() ||
-      !std::isfinite(sA) || !(sA > 0) || !std::isfinite(sB) || !(sB > 0)) {
+  // A finite sum proves every pose entry finite (the common case, one test);
+  // otherwise the entries are checked one by one (a sum of huge finite
+  // values can overflow).
+  const double pose_sum =
+      X_WA.translation().sum() + X_WA.rotation().sum() + X_WB.translation().sum() + X_WB.rotation().sum();
+  const bool poses_finite = std::isfinite(pose_sum) || (X_WA.translation().allFinite() && X_WA.rotation().allFinite() &&
+                                                        X_WB.translation().allFinite() && X_WB.rotation().allFinite());
+  if (!poses_finite || !std::isfinite(sA) || !(sA > 0) || !std::isfinite(sB) || !(sB > 0)) {
     r.status = ScalingStatus::kInvalidInput;
     return r;
   }
   const double scale = std::max(sA * A.bounding_radius(), sB * B.bounding_radius());
-  if ((X_WB.translation() - X_WA.translation()).squaredNorm() <= (1e-15 * scale) * (1e-15 * scale)) {
+  if ((X_WB.translation() - X_WA.translation()).norm() <= 1e-15 * scale) {
     // Coincident origins: alpha* = 0, not differentiable there.
     r.status = ScalingStatus::kSolved;
     r.alpha = 0;
@@ -60,8 +66,10 @@ ScalingResult ComputeScaling(const Shape& A, const Pose& X_WA, double sA, const 
   r.p_W += X_WA.translation();
   if (settings.compute_gradients) FillScalingGradients(X_WA, X_WB, r);
   // The gradients can overflow on their own (p* - r_A near the largest double).
-  if (!std::isfinite(r.alpha) || !r.p_W.allFinite() || !r.n_W.allFinite() || !r.grad_A.allFinite() ||
-      !r.grad_B.allFinite()) {
+  // One sum tests every output in the common case, as for the inputs.
+  const double sum = r.alpha + r.p_W.sum() + r.n_W.sum() + r.grad_A.sum() + r.grad_B.sum();
+  if (!std::isfinite(sum) && !(std::isfinite(r.alpha) && r.p_W.allFinite() && r.n_W.allFinite() &&
+                               r.grad_A.allFinite() && r.grad_B.allFinite())) {
     r.status = ScalingStatus::kNumericalError;
     r.alpha = 0;
     r.p_W = X_WA.translation();

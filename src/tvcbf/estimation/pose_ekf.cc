@@ -83,7 +83,12 @@ constexpr std::array<double, 4> kGlNodes = {0.1834346424956498, 0.52553240991632
 constexpr std::array<double, 4> kGlWeights = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
                                               0.1012285362903763};
 
-void Symmetrize(Matrix12d& P) { P = (0.5 * (P + P.transpose())).eval(); }
+void Symmetrize(Matrix12d& P) {
+  // (P + P^T) / 2 in place, element by element (the same values).
+  for (int j = 0; j < 12; ++j) {
+    for (int i = j + 1; i < 12; ++i) P(i, j) = P(j, i) = 0.5 * (P(i, j) + P(j, i));
+  }
+}
 
 }  // namespace
 
@@ -286,6 +291,45 @@ std::optional<PoseEstimate> PoseEkf::PredictAt(double t) const {
   return out;
 }
 
+Pose PoseMeanPrediction::pose() const {
+  return Pose(position, FromWxyz(quaternion).toRotationMatrix());
+}
+
+bool PoseEkf::PredictMeanAt(double t, PoseMeanPrediction& out) const {
+  if (!initialized_ || !std::isfinite(t) || !(t >= state_.time)) return false;
+  PoseMeanPrediction r;
+  r.time = t;
+  const Matrix12d& P = state_.covariance;
+  if (t == state_.time) {
+    r.position = state_.position;
+    r.velocity = state_.velocity;
+    r.quaternion = state_.quaternion;
+    r.angular_velocity = state_.angular_velocity;
+    r.position_covariance = P.block<3, 3>(0, 0);
+  } else {
+    // internal::PredictPose's operations on the blocks it reads, in its order
+    // (M = F P by rows, then M F^T by columns, + Q, symmetrised).
+    const double dt = t - state_.time;
+    const Eigen::Matrix3d M_pp = P.block<3, 3>(0, 0) + dt * P.block<3, 3>(3, 0);
+    const Eigen::Matrix3d M_pv = P.block<3, 3>(0, 3) + dt * P.block<3, 3>(3, 3);
+    Eigen::Matrix3d C = M_pp + dt * M_pv;
+    const double dt3 = dt * dt * dt;
+    C += (dt3 / 3.0) * settings_.acceleration_noise_density;
+    for (int j = 0; j < 3; ++j) {
+      for (int i = j + 1; i < 3; ++i) C(i, j) = C(j, i) = 0.5 * (C(i, j) + C(j, i));
+    }
+    r.position_covariance = C;
+    r.position = state_.position + dt * state_.velocity;
+    r.velocity = state_.velocity;
+    r.quaternion = Wxyz(
+        Canonical((internal::QuaternionExp(dt * state_.angular_velocity) * FromWxyz(state_.quaternion)).normalized()));
+    r.angular_velocity = state_.angular_velocity;
+  }
+  if (!r.position.allFinite() || !r.quaternion.allFinite() || !r.position_covariance.allFinite()) return false;
+  out = r;
+  return true;
+}
+
 bool PoseEkf::Predict(double t) {
   const std::optional<PoseEstimate> predicted = PredictAt(t);
   if (!predicted) return false;
@@ -322,25 +366,42 @@ MeasurementStatus PoseEkf::Update(double t, const Eigen::Vector3d& z_p, const Ei
   S = (0.5 * (S + S.transpose())).eval();
   const Eigen::LLT<Matrix6d> llt(S);
   if (llt.info() != Eigen::Success) return MeasurementStatus::kRejectedInvalid;
-  const double nis = y.dot(llt.solve(y));
+  // S = L L^T: L^-1 by forward substitution (small loops; Eigen's triangular
+  // solve takes its general blocked path here), S^-1 = L^-T L^-1,
+  // y^T S^-1 y = |L^-1 y|^2.
+  const Matrix6d L = llt.matrixL();
+  Matrix6d L_inv = Matrix6d::Zero();
+  for (int j = 0; j < 6; ++j) {
+    L_inv(j, j) = 1 / L(j, j);
+    for (int i = j + 1; i < 6; ++i) {
+      double sum = 0;
+      for (int k = j; k < i; ++k) sum += L(i, k) * L_inv(k, j);
+      L_inv(i, j) = -sum / L(i, i);
+    }
+  }
+  const double nis = L_inv.lazyProduct(y).squaredNorm();
   if (!std::isfinite(nis)) return MeasurementStatus::kRejectedInvalid;
   if (nis > settings_.gate_chi2) {
     last_nis_ = nis;
     return MeasurementStatus::kRejectedOutlier;
   }
 
-  // Gain K = P H^T S^-1 (12x6), from S K^T = H P.
-  const Eigen::Matrix<double, 12, 6> K = llt.solve(PHt.transpose()).transpose();
-  // Joseph form: P+ = (I - K H) P (I - K H)^T + K R K^T.
-  Matrix12d A = Matrix12d::Identity();
-  A.middleCols<3>(0) -= K.leftCols<3>();
-  A.middleCols<3>(6) -= K.rightCols<3>();
-  // Coefficient-based products: at 12 x 12 Eigen's blocked GEMM path costs
+  // Gain K = P H^T S^-1 (12x6).
+  const Matrix6d S_inv = L_inv.transpose().lazyProduct(L_inv);
+  const Eigen::Matrix<double, 12, 6> K = PHt.lazyProduct(S_inv);
+  // Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T, evaluated with the
+  // structure of H (it selects the dp and dtheta rows/columns):
+  //   A P = P - K (H P),  (A P) A^T = A P - (A P H^T) K^T,
+  // so P+ = A P + (K R - A P H^T) K^T: two 12x6x12 products instead of
+  // three dense 12x12x12 ones (the same expression, reassociated).
+  // Coefficient-based products: at this size Eigen's blocked GEMM path costs
   // more than the arithmetic.
-  const Matrix12d AP = A.lazyProduct(P);
-  const Eigen::Matrix<double, 12, 6> KR = K.lazyProduct(Rm);
-  Matrix12d P_new = AP.lazyProduct(A.transpose());
-  P_new.noalias() += KR.lazyProduct(K.transpose());
+  Matrix12d P_new = P;
+  P_new.noalias() -= K.lazyProduct(PHt.transpose());  // A P (H P = (P H^T)^T, P symmetric)
+  Eigen::Matrix<double, 12, 6> B = K.lazyProduct(Rm);
+  B.leftCols<3>() -= P_new.middleCols<3>(0);
+  B.rightCols<3>() -= P_new.middleCols<3>(6);
+  P_new.noalias() += B.lazyProduct(K.transpose());
   const Eigen::Matrix<double, 12, 1> dx = K * y;
   const Eigen::Vector3d dtheta = dx.segment<3>(6);
   // Reset: the error is re-expressed about the corrected rotation,

@@ -98,6 +98,18 @@ struct PoseEstimate {
   Matrix6d pose_covariance() const;
 };
 
+/// The mean and the position covariance of a prediction: the fields a safety
+/// filter reads (PoseEkf::PredictMeanAt).
+struct PoseMeanPrediction {
+  double time = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);  ///< [w, x, y, z]
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Identity();
+  Pose pose() const;
+};
+
 class PoseEkf {
  public:
   /// Validates the settings; throws std::invalid_argument naming the field
@@ -133,6 +145,14 @@ class PoseEkf {
   /// The estimate Predict(t) would produce, without modifying the filter;
   /// std::nullopt where Predict(t) would return false.
   std::optional<PoseEstimate> PredictAt(double t) const;
+
+  /// PredictAt(t)'s mean and position covariance, bit for bit, without the
+  /// full 12 x 12 covariance propagation (the position block of F P F^T + Q
+  /// involves only the position and velocity blocks of P): about a tenth of
+  /// the arithmetic, for a controller that predicts every obstacle every
+  /// tick. Returns false, leaving `out` unchanged, if the filter is
+  /// uninitialised, t is not finite, t < time(), or the result is not finite.
+  bool PredictMeanAt(double t, PoseMeanPrediction& out) const;
 
   bool initialized() const { return initialized_; }
   /// The current estimate (meaningless until initialized()).

@@ -146,8 +146,8 @@ const FilterOutput& ArmController::Step(const ArmTickInput& in) {
     }
     for (size_t j = 0; j < obstacles_.size(); ++j) {
       ObstacleState& o = obstacles_[j];
-      const auto e = ekf_[j].PredictAt(in.t + ahead);
-      if (!e) {
+      PoseMeanPrediction e;
+      if (!ekf_[j].PredictMeanAt(in.t + ahead, e)) {
         // No measurement yet: an estimate far away with no motion (h large).
         o.X_WO = Pose(Eigen::Vector3d(1e3, 1e3, 1e3), Eigen::Matrix3d::Identity());
         o.v_WO.setZero();
@@ -156,10 +156,10 @@ const FilterOutput& ArmController::Step(const ArmTickInput& in) {
         o.X_WO_next = o.X_WO;
         continue;
       }
-      o.X_WO = e->pose();
-      o.v_WO = e->velocity;
-      o.w_WO = e->angular_velocity;
-      o.Sigma_p = e->position_covariance();
+      o.X_WO = e.pose();
+      o.v_WO = e.velocity;
+      o.w_WO = e.angular_velocity;
+      o.Sigma_p = e.position_covariance;
       o.X_WO_next = Extrapolate(o.X_WO, o.v_WO, o.w_WO, s.dt);
     }
   }

@@ -11,6 +11,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/Geometry>
+#include <limits>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -740,6 +742,50 @@ TEST(PoseEkf, ZeroProcessNoiseStaysFinite) {
   EXPECT_TRUE(f.covariance().llt().info() == Eigen::Success);
   EXPECT_LT((f.angular_velocity() - w).norm(), 1e-6);
   EXPECT_LT((f.velocity() - Vector3d(0.2, 0, 0)).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace tvcbf
+
+namespace tvcbf {
+namespace {
+
+// PredictMeanAt is PredictAt's mean and position covariance, bit for bit
+// (the controller's shortcut), after updates that fill every covariance block.
+TEST(PoseEkfPredictMean, EqualsTheFullPredictionBitForBit) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> g;
+  PoseEkfSettings settings;
+  settings.acceleration_noise_density = Eigen::Vector3d(2.0, 1.0, 0.5).asDiagonal();
+  PoseEkf ekf(settings);
+  PoseMeanPrediction m;
+  EXPECT_FALSE(ekf.PredictMeanAt(0.0, m));  // uninitialised
+  double t = 0;
+  int compared = 0;
+  for (int k = 0; k < 200; ++k) {
+    t += 0.005;
+    const Eigen::Vector3d p(std::sin(t) + 0.001 * g(rng), 0.3 * t, 0.2 + 0.001 * g(rng));
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7 * t, Eigen::Vector3d(1, 2, 3).normalized()));
+    ekf.Update(t, p, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+    for (double ahead : {0.0, 0.001, 0.01, 0.3}) {
+      const auto full = ekf.PredictAt(t + ahead);
+      ASSERT_TRUE(full.has_value());
+      ASSERT_TRUE(ekf.PredictMeanAt(t + ahead, m));
+      EXPECT_EQ(m.time, full->time);
+      EXPECT_EQ(m.position, full->position);
+      EXPECT_EQ(m.velocity, full->velocity);
+      EXPECT_EQ(m.quaternion, full->quaternion);
+      EXPECT_EQ(m.angular_velocity, full->angular_velocity);
+      EXPECT_EQ(m.position_covariance, full->position_covariance()) << "ahead " << ahead;
+      EXPECT_EQ(m.pose().rotation(), full->pose().rotation());
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 800);
+  const PoseMeanPrediction before = m;
+  EXPECT_FALSE(ekf.PredictMeanAt(t - 1, m));  // the past
+  EXPECT_FALSE(ekf.PredictMeanAt(std::numeric_limits<double>::quiet_NaN(), m));
+  EXPECT_EQ(m.position, before.position);  // unchanged on failure
 }
 
 }  // namespace
