@@ -415,7 +415,10 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
   const double a = g1.squaredNorm(), b = g1.dot(g2), c = g2.squaredNorm();
   const Vector3d n = g1.cross(g2);
   const double n2 = n.squaredNorm();
-  if (!(n2 > 1e-20 * a * c)) return false;  // (nearly) parallel: the general code
+  // Nearly parallel (sin of the angle below 1e-4): the face's normal and its
+  // parameters (through the Gram matrix, condition ~ 1 / sin^2) lose too many
+  // digits; the general code (with its certificate) takes these.
+  if (!(n2 > 1e-8 * a * c)) return false;
   const double inv_nn = 1 / std::sqrt(n2);
   const double nz = n.dot(z) * inv_nn;
   const Vector3d nu_f = (nz >= 0 ? inv_nn : -inv_nn) * n;
@@ -426,6 +429,10 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
   const double r1 = g1.dot(x), r2 = g2.dot(x);
   const double inv_det = 1 / n2;  // det of the Gram matrix = |n|^2
   const double t1 = (c * r1 - b * r2) * inv_det, t2 = (a * r2 - b * r1) * inv_det;
+  // The face only if its parameters reproduce the foot (a check on the
+  // conditioning) and are in range.
+  const bool face_ok = (t1 * g1 + t2 * g2 - x).norm() <= 1e-10 * (x.norm() + std::sqrt(a) + std::sqrt(c));
+  if (!face_ok) return false;
   if (std::abs(t1) <= 1 && std::abs(t2) <= 1) {
     const double alpha_f = anz / r;
     result.status = ScalingStatus::kSolved;
@@ -449,7 +456,11 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
   const double z2 = z.squaredNorm(), rr = r * r;
   Exit e;
   // Edge along generator k through the point cc (the other generator's end).
-  const auto edge = [&](int k, const Vector3d& cc) {
+  // e_t1: the exit point's coefficient of g1, recorded with the piece (not
+  // recovered from e.x through the Gram matrix, which is ill-conditioned for
+  // nearly parallel capsules). cc = a1 g1 + (a multiple of g2).
+  double e_t1 = 0;
+  const auto edge = [&](int k, const Vector3d& cc, double a1) {
     if (!(zp2[k] > 1e-24 * z2)) return;
     const Vector3d cp = cc - cc.dot(u[k]) * u[k];
     const double beta = LargestRoot(zp2[k], zp[k].dot(cp), cp.squaredNorm() - rr);
@@ -458,22 +469,24 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
     if (!(std::abs(tau) <= 1)) return;
     e.beta = beta;
     e.x = cc + tau * (k == 0 ? g1 : g2);
+    e_t1 = k == 0 ? tau : a1;
   };
-  const auto corner = [&](const Vector3d& cc) {
+  const auto corner = [&](const Vector3d& cc, double a1) {
     const double beta = LargestRoot(z2, z.dot(cc), cc.squaredNorm() - rr);
     if (!(beta > e.beta)) return;
     e.beta = beta;
     e.x = cc;
+    e_t1 = a1;
   };
   int free_k = -1;
   if (std::abs(t1) <= 1) {
     free_k = 0;
-    edge(0, s2 * g2);
+    edge(0, s2 * g2, 0);
   } else if (std::abs(t2) <= 1) {
     free_k = 1;
-    edge(1, s1 * g1);
+    edge(1, s1 * g1, s1);
   } else {
-    corner(s1 * g1 + s2 * g2);
+    corner(s1 * g1 + s2 * g2, s1);
   }
   Vector3d nu = Vector3d::Zero();
   bool accepted = false;
@@ -489,10 +502,10 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
   if (!accepted) {
     e = Exit{};
     for (const double sg : {-1.0, 1.0}) {
-      edge(0, sg * g2);
-      edge(1, sg * g1);
-      corner(sg * (g1 + g2));
-      corner(sg * (g1 - g2));
+      edge(0, sg * g2, 0);
+      edge(1, sg * g1, sg);
+      corner(sg * (g1 + g2), sg);
+      corner(sg * (g1 - g2), sg);
     }
     if (!(e.beta > 0)) return false;
     nu = e.beta * z - e.x;
@@ -500,7 +513,7 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
     if (!(len > 0)) return false;
     nu /= len;
   }
-  const double u1 = std::clamp((c * g1.dot(e.x) - b * g2.dot(e.x)) / n2, -1.0, 1.0);
+  const double u1 = e_t1;
   return Finish(1 / e.beta, nu, r_A * nu + u1 * g1, z, result);
 }
 

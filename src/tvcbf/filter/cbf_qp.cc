@@ -86,8 +86,12 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
                           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, int num_rows) {
   max_slack_ = 0;
   qp_status_ = QpStatus::kInvalidInput;
+  // u_min <= u_max, no NaN, and no lower bound +inf or upper bound -inf (an
+  // empty or unbounded-away input set whose nearest point to zero is not finite).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   const bool bounds_ok = u_min.size() == n_ && u_max.size() == n_ && !u_min.hasNaN() && !u_max.hasNaN() &&
-                         (u_min.array() <= u_max.array()).all();
+                         (u_min.array() <= u_max.array()).all() && (u_min.array() < kInf).all() &&
+                         (u_max.array() > -kInf).all();
   if (bounds_ok) {
     fallback_ = Eigen::VectorXd::Zero(n_).cwiseMax(u_min).cwiseMin(u_max);
   }
