@@ -33,22 +33,42 @@ Eigen::Matrix3d Hat(const Eigen::Vector3d& v) {
 // sin(y) / y, exact at 0 (sin is correctly rounded near 0, so no series needed).
 double Sinc(double y) { return y == 0 ? 1.0 : std::sin(y) / y; }
 
-// (1 - cos y) / y^2 = sinc(y/2)^2 / 2, stable for all y.
+// (1 - cos y) / y^2: Taylor series below |y| = 1 (ten terms, truncation
+// below 1e-18; no sin call, which the prediction's quadrature would make
+// sixteen times), else sinc(y/2)^2 / 2 (stable for all y).
 double Phi1(double y) {
+  if (std::abs(y) < 1.0) {
+    // sum_k (-1)^k y^2k / (2k + 2)!, k = 0..9.
+    constexpr double c[] = {1.0 / 2,           -1.0 / 24,          1.0 / 720,          -1.0 / 40320,
+                            1.0 / 3628800,     -1.0 / 479001600,   1.0 / 87178291200,  -1.0 / 20922789888000,
+                            1.0 / 6402373705728000, -1.0 / 2432902008176640000.0};
+    const double y2 = y * y;
+    double r = c[9];
+    for (int k = 8; k >= 0; --k) r = c[k] + y2 * r;
+    return r;
+  }
   const double s = Sinc(0.5 * y);
   return 0.5 * s * s;
 }
 
-// (y - sin y) / y^3: Taylor series (relative error < 1e-15) below 0.5, the
-// closed form (relative error < 1e-14) above.
+// (y - sin y) / y^3: Taylor series below |y| = 1 (ten terms, truncation below
+// 1e-19), the closed form (relative error < 1e-15) above.
 double Phi2(double y) {
   const double y2 = y * y;
-  if (std::abs(y) < 0.5) {
-    // sum_k (-1)^k y^2k / (2k + 3)!, k = 0..6.
-    constexpr double c[] = {1.0 / 6,        -1.0 / 120,        1.0 / 5040,         -1.0 / 362880,
-                            1.0 / 39916800, -1.0 / 6227020800, 1.0 / 1307674368000};
-    double r = c[6];
-    for (int k = 5; k >= 0; --k) r = c[k] + y2 * r;
+  if (std::abs(y) < 1.0) {
+    // sum_k (-1)^k y^2k / (2k + 3)!, k = 0..9.
+    constexpr double c[] = {1.0 / 6,
+                            -1.0 / 120,
+                            1.0 / 5040,
+                            -1.0 / 362880,
+                            1.0 / 39916800,
+                            -1.0 / 6227020800,
+                            1.0 / 1307674368000,
+                            -1.0 / 355687428096000,
+                            1.0 / 121645100408832000.0,
+                            -1.0 / 51090942171709440000.0};
+    double r = c[9];
+    for (int k = 8; k >= 0; --k) r = c[k] + y2 * r;
     return r;
   }
   return (y - std::sin(y)) / (y2 * y);
@@ -202,13 +222,16 @@ void PredictPose(const PoseEstimate& in, double dt, const Eigen::Matrix3d& q_a, 
                  PoseEstimate& out) {
   Eigen::Matrix3d E, Gamma, Q_thth, Q_thw;
   RotationalTransition(in.angular_velocity, dt, q_w, E, Gamma, Q_thth, Q_thw);
-  // M = F P (row operations), then F P F^T = M F^T (column operations).
-  Matrix12d M = in.covariance;
-  M.middleRows<3>(0) += dt * in.covariance.middleRows<3>(3);
-  M.middleRows<3>(6) = E * in.covariance.middleRows<3>(6) + Gamma * in.covariance.middleRows<3>(9);
-  Matrix12d P = M;
-  P.middleCols<3>(0) += dt * M.middleCols<3>(3);
-  P.middleCols<3>(6) = M.middleCols<3>(6) * E.transpose() + M.middleCols<3>(9) * Gamma.transpose();
+  // M = F P (row operations), then F P F^T = M F^T (column operations), in
+  // place in out.covariance (no 12 x 12 temporaries; the same values).
+  Matrix12d& P = out.covariance;
+  if (&out != &in) P = in.covariance;
+  P.middleRows<3>(0) += dt * P.middleRows<3>(3);
+  const Eigen::Matrix<double, 3, 12> rows_theta = E * P.middleRows<3>(6) + Gamma * P.middleRows<3>(9);
+  P.middleRows<3>(6) = rows_theta;
+  P.middleCols<3>(0) += dt * P.middleCols<3>(3);
+  const Eigen::Matrix<double, 12, 3> cols_theta = P.middleCols<3>(6) * E.transpose() + P.middleCols<3>(9) * Gamma.transpose();
+  P.middleCols<3>(6) = cols_theta;
   const double dt2 = dt * dt, dt3 = dt2 * dt;
   P.block<3, 3>(0, 0) += (dt3 / 3.0) * q_a;
   P.block<3, 3>(0, 3) += (dt2 / 2.0) * q_a;
@@ -228,7 +251,6 @@ void PredictPose(const PoseEstimate& in, double dt, const Eigen::Matrix3d& q_a, 
   out.velocity = in.velocity;
   out.quaternion = Wxyz(q);
   out.angular_velocity = in.angular_velocity;
-  out.covariance = P;
 }
 
 }  // namespace internal
@@ -284,8 +306,8 @@ std::optional<PoseEstimate> PoseEkf::PredictAt(double t) const {
   if (!initialized_ || !std::isfinite(t) || !(t >= state_.time)) return std::nullopt;
   std::optional<PoseEstimate> out(std::in_place, state_);
   if (t == state_.time) return out;  // exactly the current state
-  internal::PredictPose(state_, t - state_.time, settings_.acceleration_noise_density,
-                        settings_.angular_acceleration_noise_density, *out);
+  internal::PredictPose(*out, t - state_.time, settings_.acceleration_noise_density,
+                        settings_.angular_acceleration_noise_density, *out);  // in place on the copy
   out->time = t;  // exactly t (state_.time + (t - state_.time) may round)
   if (!out->position.allFinite() || !out->quaternion.allFinite() || !out->covariance.allFinite()) return std::nullopt;
   return out;
