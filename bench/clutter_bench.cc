@@ -17,7 +17,8 @@
 //    5 cm of the arm anywhere on its sweep (q0 -> qbar).
 // BM_PlanarFar / BM_ArmFar give the marginal cost of a far obstacle: the
 // 10-obstacle room plus 0 to 200 obstacles that stay far (planar 12-25 m from
-// the path, FR3 2.5-4 m from the arm).
+// the path, FR3 2.5-4 m from the arm). BM_ArmTruthFar: the same FR3 ticks
+// with the true obstacle states instead of the pose EKF (the filter's share).
 // Each benchmark replays the recorded tick inputs of one closed-loop run of its
 // scene (4 s planar, 2 s FR3; recorded with culling on) through a fresh
 // controller, one tick per iteration: the planar controller's Step (robot
@@ -222,9 +223,13 @@ void PlanarTick(benchmark::State& state, int n, int far) {
   state.counters["run_min_distance"] = rec.run.summary.min_distance;
 }
 
-void ArmTick(benchmark::State& state, int n, int far) {
+void ArmTick(benchmark::State& state, int n, int far, bool true_states = false) {
   const Recorded& rec = Scene(true, n, far);
-  const Scenario s = WithCulling(rec.scenario, state.range(1) != 0);
+  Scenario s = WithCulling(rec.scenario, state.range(1) != 0);
+  // The filter's share alone: the recorded true obstacle states in place of
+  // the pose EKF (whose two updates per obstacle per tick dominate a far
+  // obstacle's cost on the FR3).
+  if (true_states) s.estimator.type = tvcbf::sim::EstimatorType::kTruth;
   auto controller = std::make_unique<tvcbf::sim::ArmController>(s);
   const auto& inputs = rec.run.arm_inputs;
   size_t i = 0;
@@ -256,6 +261,7 @@ void BM_ArmClutter(benchmark::State& state) { ArmTick(state, static_cast<int>(st
 // The marginal cost of a far obstacle: the 10-obstacle room plus `far` far ones.
 void BM_PlanarFar(benchmark::State& state) { PlanarTick(state, 10, static_cast<int>(state.range(0))); }
 void BM_ArmFar(benchmark::State& state) { ArmTick(state, 10, static_cast<int>(state.range(0))); }
+void BM_ArmTruthFar(benchmark::State& state) { ArmTick(state, 10, static_cast<int>(state.range(0)), true); }
 
 void Sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "cull"});
@@ -273,6 +279,7 @@ BENCHMARK(BM_PlanarClutter)->Apply(Sizes);
 BENCHMARK(BM_ArmClutter)->Apply(Sizes);
 BENCHMARK(BM_PlanarFar)->Apply(FarSizes);
 BENCHMARK(BM_ArmFar)->Apply(FarSizes);
+BENCHMARK(BM_ArmTruthFar)->Apply(FarSizes);
 
 }  // namespace
 

@@ -43,6 +43,13 @@ SMALL_SET = ["sphere", "capsule", "box"]  # the "sphere/capsule/box pairs" targe
 TARGET_SMALL_US = 2.0  # alpha + gradients, max over sphere/capsule/box pairs
 TARGET_ALL_US = 3.0  # alpha + gradients, max over all pairs
 TARGET_CLOSED_FORM_RATIO = 1.0  # closed form / FCL distance, per sphere/capsule/box pair
+# Whole control ticks on the scenario files (arm_bench, planar_bench), us.
+TICK_TARGETS = [
+    ("BM_ArmTick/fr3_board_top", 12.0),
+    ("BM_ArmTick/fr3_two_boxes", 20.0),
+    ("BM_ArmTick/fr3_clutter", 200.0),
+    ("BM_ControlStep/crowd_planar", 40.0),
+]
 
 VARIANTS = [
     # (key, title)
@@ -113,8 +120,10 @@ def extra_rows(data):
 
 # ----------------------------------------------------------------------------- scaling with obstacles
 
-CLUTTER_RE = re.compile(r"^BM_(Planar|Arm)(Clutter|Far)/(?:n|far):(\d+)/cull:([01])$")
+CLUTTER_RE = re.compile(r"^BM_(Planar|Arm|ArmTruth)(Clutter|Far)/(?:n|far):(\d+)/cull:([01])$")
 CLUTTER_ROBOTS = (("Planar", "planar"), ("Arm", "FR3"))
+# The far-obstacle table also has the FR3 without its estimator (BM_ArmTruthFar).
+FAR_ROBOTS = CLUTTER_ROBOTS + (("ArmTruth", "FR3, true obstacle states (filter only)"),)
 # The lead's targets (issue 14): the tick of a crowd_planar-sized room (N = 100, planar) and of an
 # fr3_clutter-sized one (N = 50, FR3), culling on, and the marginal cost of a far obstacle.
 CLUTTER_TARGETS = {("Planar", 100): 40.0, ("Arm", 50): 200.0}
@@ -173,7 +182,7 @@ def clutter_section(data, figure):
                % TARGET_FAR_US)
     out.append("| robot | culling | per obstacle (room, N >= 20) | per far obstacle |")
     out.append("|---|---|---:|---:|")
-    for r, label in CLUTTER_ROBOTS:
+    for r, label in FAR_ROBOTS:
         for c in (True, False):
             room = data.get((r, "Clutter", c), {})
             far = data.get((r, "Far", c), {})
@@ -210,8 +219,8 @@ def clutter_figure(data, path):
         print("matplotlib not available: no %s" % path, file=sys.stderr)
         return None
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
-    colors = {"Planar": "tab:blue", "Arm": "tab:orange"}
-    for r, label in CLUTTER_ROBOTS:
+    colors = {"Planar": "tab:blue", "Arm": "tab:orange", "ArmTruth": "tab:green"}
+    for r, label in FAR_ROBOTS:
         for c in (True, False):
             for kind, a in (("Clutter", ax), ("Far", ax2)):
                 pts = sorted((n, v[0]) for n, v in data.get((r, kind, c), {}).items())
@@ -477,8 +486,10 @@ def main():
             out.append(table(iters[key], TYPES, fmt=lambda v: "n/a" if v is None else "%.1f" % v))
             out.append("")
 
+    all_rows = {}
     for extra in args.extra:
         cmd, rows = run_extra(extra, args)
+        all_rows.update({name: us for name, us, _ in rows})
         out.append("## %s\n" % os.path.basename(extra))
         out.append("Median over %d repetitions of the CPU time per call, microseconds. Command:\n\n```\n%s\n```\n"
                    % (args.repetitions, cmd))
@@ -497,6 +508,16 @@ def main():
                 ours = name[: -len("_mpc")] + "_tvcbf"
                 if ours in by_name and by_name[ours] > 0:
                     out.append("Ratio, same run: %s / %s = **%.1fx**\n" % (name, ours, us / by_name[ours]))
+
+    # The whole-tick targets measured on the scenario files themselves (same run).
+    ticks = [(name, us, target) for name, target in TICK_TARGETS for n2, us in all_rows.items() if n2 == name]
+    if ticks:
+        out.append("## Control-tick targets (scenario files, same run)\n")
+        out.append("| benchmark | median (us) | target (us) | |")
+        out.append("|---|---:|---:|---|")
+        for name, us, target in ticks:
+            out.append("| %s | %s | <= %g | %s |" % (name, fmt(us), target, "met" if us <= target else "**missed**"))
+        out.append("")
 
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
     with open(args.output, "w") as f:

@@ -431,7 +431,9 @@ bool CapsuleCapsule(const Vector3d& z, const Vector3d& g1, const Vector3d& g2, d
   const double t1 = (c * r1 - b * r2) * inv_det, t2 = (a * r2 - b * r1) * inv_det;
   // The face only if its parameters reproduce the foot (a check on the
   // conditioning) and are in range.
-  const bool face_ok = (t1 * g1 + t2 * g2 - x).norm() <= 1e-10 * (x.norm() + std::sqrt(a) + std::sqrt(c));
+  // (squared: |res| <= 1e-10 (|x| + |g1| + |g2|) is implied by this bound
+  // up to a factor sqrt(3), without square roots)
+  const bool face_ok = (t1 * g1 + t2 * g2 - x).squaredNorm() <= 3e-20 * (x.squaredNorm() + a + c);
   if (!face_ok) return false;
   if (std::abs(t1) <= 1 && std::abs(t2) <= 1) {
     const double alpha_f = anz / r;

@@ -159,6 +159,14 @@ void SafetyFilter::PackRow(int k) {
   ++num_packed_;
 }
 
+bool SafetyFilter::RowBound::Certified(double tv, double tw) const {
+  const double v = cv * tv, w = cw * tw;
+  const double margin = kCullMargin * (scale + v + w);
+  if (S - v - w > margin) return true;  // false for NaN / inf
+  const double g = g_eff - cwa * tw;
+  return g >= 0 && a_lb * g + base - v > margin;
+}
+
 void SafetyFilter::Fallback(FilterStatus status) {
   qp_.SetFallback(status);
   out_.status = status;
@@ -346,14 +354,26 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
       const double dhdt_ub = analytic ? N * (prim_vn_[q] + alpha_ub * s_l * B.tau * body_wn_[j]) : 0.0;
       const double S = prm.gamma * (alpha_lb - prm.beta) - dhdt_ub;
       const double scale = prm.gamma * (alpha_lb + prm.beta) + dhdt_ub;
-      const double cv = N;
-      const double cw = N * alpha_ub * A.tau;
+      RowBound rb;
+      rb.S = S;
+      rb.cv = N;
+      rb.cw = N * alpha_ub * A.tau;
+      rb.scale = scale;
+      // The alpha-wise bound: the rotational terms scale with the gradient
+      // solve's alpha_l <= (s_a / s_l) alpha_h (alpha_h: the h solve's), so
+      // row >= alpha_h (gamma - rho N (s_l tau_B |w_o| + tau_A t_w)) - gamma beta
+      //        - N (|v_o| + t_v),  rho = s_a / s_l,
+      // and where the bracket is >= 0, alpha_h >= alpha_lb bounds it.
+      const double rho = s_a / s_l;
+      rb.a_lb = alpha_lb;
+      rb.g_eff = prm.gamma - (analytic ? rho * N * s_l * B.tau * body_wn_[j] : 0.0);
+      rb.cwa = rho * N * A.tau;
+      rb.base = -prm.gamma * prm.beta - (analytic ? N * prim_vn_[q] : 0.0);
       bool culled = false;
-      if (S > kCullMargin * scale) {  // certified at u = 0 (false for NaN / inf)
-        const double tv = cv * tvU_[i], tw = cw * twU_[i];
+      if (rb.Certified(0, 0)) {  // certified at u = 0 (false for NaN / inf)
         culled = true;
-        if (!(S - tv - tw > kCullMargin * (scale + tv + tw))) {
-          tentative_.push_back({k, S, cv, cw, scale});  // check at the solution
+        if (!rb.Certified(tvU_[i], twU_[i])) {
+          tentative_.push_back({k, rb});  // check at the solution
         }
       }
       if (!culled) {
@@ -417,8 +437,7 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
     for (size_t t = 0; t < tentative_.size();) {
       const Tentative& c = tentative_[t];
       const size_t i = static_cast<size_t>(c.k / num_obs_prims_);
-      const double tv = c.cv * tv_[i], tw = c.cw * tw_[i];
-      if (c.S - tv - tw > kCullMargin * (c.scale + tv + tw)) {
+      if (c.b.Certified(tv_[i], tw_[i])) {
         ++t;
         continue;
       }

@@ -74,6 +74,15 @@
 // when LB > 1e-6 (gamma (alpha_lb + beta) + |dh/dt|_ub + N t_v + N zu N tau_A t_w)
 // (a relative margin well above the solvers' accuracy, so rounding cannot
 // flip it).
+// A second, alpha-wise bound is often much tighter (zu N overestimates alpha
+// by up to R / rho): the rotational terms scale with the gradient solve's own
+// alpha_l, and alpha_l <= (s_a / s_l) alpha_h (D at scale s_a lies in s_a / s_l
+// times D at scale s_l), with alpha_h the h solve's alpha, so with
+// rho_s = s_a / s_l
+//   row >= alpha_h (gamma - rho_s N (s_l tau_B |w_o| + tau_A t_w))
+//          - gamma beta - N (|v_o| + t_v)          (|w_o|, |v_o| terms: kAnalytic),
+// and where the bracket is >= 0 alpha_h >= zl / R(s_a) bounds it from below.
+// A row is certified when either bound exceeds the margin (RowBound).
 //  - For every u in U: t_v = sum_i |J_v e_i| max(|u_min_i|, |u_max_i|), same
 //    for t_w (per robot primitive per tick; infinite if a used input is
 //    unbounded). A row certified there is dropped outright.
@@ -256,9 +265,19 @@ class SafetyFilter {
   struct PrimBounds {
     double R = 0, rho = 0, tau = 0;  // bounding, inscribed radius, torque arm
   };
+  // The two lower bounds of a culled row's value at robot twist bounds t_v, t_w
+  // (derivation at the top of this file):
+  //   uniform:     S - cv t_v - cw t_w,
+  //   alpha-wise:  a_lb (g_eff - cwa t_w) + base - cv t_v   (only where g_eff - cwa t_w >= 0);
+  // the row is certified if the larger exceeds the margin 1e-6 (scale + t terms).
+  struct RowBound {
+    double S = 0, cv = 0, cw = 0, scale = 0;
+    double a_lb = 0, g_eff = 0, cwa = 0, base = 0;
+    bool Certified(double tv, double tw) const;
+  };
   struct Tentative {
     int k = 0;
-    double S = 0, cv = 0, cw = 0, scale = 0;  // LB = S - cv t_v - cw t_w; margin 1e-6 (scale + cv t_v + cw t_w)
+    RowBound b;
   };
   bool cull_ = false;
   int num_obs_prims_ = 0;
