@@ -105,18 +105,21 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
   C_.resize(M, n);
   l_.resize(M);
   // Culling (never under kFiniteDifference: no rigorous dh/dt bound).
+  // Obstacle primitive q -> (body j, shape l); pair k = i * num_obs_prims_ + q.
+  for (size_t j = 0; j < obstacles_.size(); ++j) {
+    for (size_t l = 0; l < obstacles_[j].shapes.size(); ++l) {
+      prim_body_.push_back(static_cast<int>(j));
+      prim_index_.push_back(static_cast<int>(l));
+    }
+  }
+  num_obs_prims_ = static_cast<int>(prim_body_.size());
   cull_ = config_.cull_far_pairs && config_.dhdt != DhDtMode::kFiniteDifference;
   if (cull_) {
     for (const Shape& sh : robot_) robot_bounds_.push_back({sh.bounding_radius(), sh.inscribed_radius(), internal::TorqueArm(sh)});
-    for (size_t j = 0; j < obstacles_.size(); ++j) {
-      for (size_t l = 0; l < obstacles_[j].shapes.size(); ++l) {
-        const Shape& sh = obstacles_[j].shapes[l];
-        obs_bounds_.push_back({sh.bounding_radius(), sh.inscribed_radius(), internal::TorqueArm(sh)});
-        prim_body_.push_back(static_cast<int>(j));
-        prim_index_.push_back(static_cast<int>(l));
-      }
+    for (int q = 0; q < num_obs_prims_; ++q) {
+      const Shape& sh = obstacles_[static_cast<size_t>(prim_body_[q])].shapes[static_cast<size_t>(prim_index_[q])];
+      obs_bounds_.push_back({sh.bounding_radius(), sh.inscribed_radius(), internal::TorqueArm(sh)});
     }
-    num_obs_prims_ = static_cast<int>(obs_bounds_.size());
     prim_p_.resize(num_obs_prims_);
     prim_v_.resize(num_obs_prims_);
     prim_vn_.resize(num_obs_prims_);
@@ -139,7 +142,7 @@ void SafetyFilter::EvaluateRow(int k, const std::vector<RobotPrimitiveState>& ro
   const RobotPrimitiveState& rp = robot[static_cast<size_t>(i)];
   const size_t l = static_cast<size_t>(prim_index_[q]);
   opt.params = *model.params;
-  // As the unculled loop in Step.
+  // The primitive's pose and motion from the body's.
   ObstacleState prim = body;
   const Pose& X_OP = model.X_OP[l];
   prim.X_WO = body.X_WO * X_OP;
@@ -150,6 +153,36 @@ void SafetyFilter::EvaluateRow(int k, const std::vector<RobotPrimitiveState>& ro
   pb = EvaluatePair(robot_[static_cast<size_t>(i)], rp.state, model.shapes[l], prim, opt);
   C_.row(k).noalias() = pb.grad_robot.transpose() * rp.J;
   l_[k] = -model.params->gamma * pb.h - pb.dhdt;
+}
+
+// Self pair t: row num_pairs_ + t (time-invariant):
+// (grad_A^T J_a + grad_B^T J_b) u >= -self_gamma h, h = alpha* - self_beta.
+void SafetyFilter::SelfRow(int t, const std::vector<RobotPrimitiveState>& robot) {
+  const int k = num_pairs_ + t;
+  const double self_beta = *config_.self_beta;
+  const SelfCollisionPair& sp = config_.self_pairs[static_cast<size_t>(t)];
+  const RobotPrimitiveState& ra = robot[static_cast<size_t>(sp.a)];
+  const RobotPrimitiveState& rb = robot[static_cast<size_t>(sp.b)];
+  const ScalingResult r = ComputeScaling(robot_[static_cast<size_t>(sp.a)], ra.state.X_WR,
+                                         robot_[static_cast<size_t>(sp.b)], rb.state.X_WR, config_.scaling);
+  SelfPairBarrier& sb = out_.self[static_cast<size_t>(t)];
+  if (r.ok()) {
+    sb.status = PairStatus::kOk;
+    sb.alpha = r.alpha;
+    sb.h = r.alpha - self_beta;
+    sb.grad_a = r.grad_A;
+    sb.grad_b = r.grad_B;
+  } else {
+    // As EvaluatePair on a failed solve: treated as a collision.
+    sb.status = PairStatus::kScalingFailed;
+    sb.alpha = 0;
+    sb.h = -self_beta;
+    sb.grad_a.setZero();
+    sb.grad_b.setZero();
+  }
+  C_.row(k).noalias() = sb.grad_a.transpose() * ra.J;
+  C_.row(k).noalias() += sb.grad_b.transpose() * rb.J;
+  l_[k] = -*config_.self_gamma * sb.h;
 }
 
 void SafetyFilter::PackRow(int k) {
@@ -210,57 +243,8 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   opt.danger = config_.danger;
   opt.inflation = config_.inflation;
   opt.scaling = config_.scaling;
-  int k = 0;
-  for (size_t i = 0; i < robot_.size(); ++i) {
-    const RobotPrimitiveState& rp = robot[i];
-    for (size_t j = 0; j < obstacles_.size(); ++j) {
-      const ObstacleModel& model = obstacles_[j];
-      const ObstacleState& body = obstacles[j];
-      opt.params = *model.params;
-      for (size_t l = 0; l < model.shapes.size(); ++l, ++k) {
-        // The primitive's pose and motion from the body's.
-        ObstacleState prim = body;
-        const Pose& X_OP = model.X_OP[l];
-        prim.X_WO = body.X_WO * X_OP;
-        const Eigen::Vector3d r = prim.X_WO.translation() - body.X_WO.translation();
-        prim.v_WO = body.v_WO + body.w_WO.cross(r);
-        prim.X_WO_next = body.X_WO_next * X_OP;
-        PairBarrier& pb = out_.pairs[k];
-        pb = EvaluatePair(robot_[i], rp.state, model.shapes[l], prim, opt);
-        // grad_robot^T J u >= -gamma h - dh/dt
-        C_.row(k).noalias() = pb.grad_robot.transpose() * rp.J;
-        l_[k] = -model.params->gamma * pb.h - pb.dhdt;
-      }
-    }
-  }
-  // Self-collision rows (time-invariant): (grad_A^T J_a + grad_B^T J_b) u >= -gamma h.
-  const double self_gamma = *config_.self_gamma;
-  const double self_beta = *config_.self_beta;
-  for (int s = 0; s < num_self_; ++s, ++k) {
-    const SelfCollisionPair& sp = config_.self_pairs[static_cast<size_t>(s)];
-    const RobotPrimitiveState& ra = robot[static_cast<size_t>(sp.a)];
-    const RobotPrimitiveState& rb = robot[static_cast<size_t>(sp.b)];
-    const ScalingResult r = ComputeScaling(robot_[static_cast<size_t>(sp.a)], ra.state.X_WR,
-                                           robot_[static_cast<size_t>(sp.b)], rb.state.X_WR, config_.scaling);
-    SelfPairBarrier& sb = out_.self[static_cast<size_t>(s)];
-    if (r.ok()) {
-      sb.status = PairStatus::kOk;
-      sb.alpha = r.alpha;
-      sb.h = r.alpha - self_beta;
-      sb.grad_a = r.grad_A;
-      sb.grad_b = r.grad_B;
-    } else {
-      // As EvaluatePair on a failed solve: treated as a collision.
-      sb.status = PairStatus::kScalingFailed;
-      sb.alpha = 0;
-      sb.h = -self_beta;
-      sb.grad_a.setZero();
-      sb.grad_b.setZero();
-    }
-    C_.row(k).noalias() = sb.grad_a.transpose() * ra.J;
-    C_.row(k).noalias() += sb.grad_b.transpose() * rb.J;
-    l_[k] = -self_gamma * sb.h;
-  }
+  for (int k = 0; k < num_pairs_; ++k) EvaluateRow(k, robot, obstacles, opt);
+  for (int t = 0; t < num_self_; ++t) SelfRow(t, robot);
 
   const FilterStatus st = qp_.Solve(u_ref, C_, l_, u_min, u_max);
   out_.num_solves = 1;
@@ -394,33 +378,10 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
       l_[k] = -kInf;
     }
   }
-  // Self-collision rows (never culled), as in Step.
-  const double self_gamma = *config_.self_gamma;
-  const double self_beta = *config_.self_beta;
-  for (int s = 0; s < num_self_; ++s, ++k) {
-    const SelfCollisionPair& sp = config_.self_pairs[static_cast<size_t>(s)];
-    const RobotPrimitiveState& ra = robot[static_cast<size_t>(sp.a)];
-    const RobotPrimitiveState& rb = robot[static_cast<size_t>(sp.b)];
-    const ScalingResult r = ComputeScaling(robot_[static_cast<size_t>(sp.a)], ra.state.X_WR,
-                                           robot_[static_cast<size_t>(sp.b)], rb.state.X_WR, config_.scaling);
-    SelfPairBarrier& sb = out_.self[static_cast<size_t>(s)];
-    if (r.ok()) {
-      sb.status = PairStatus::kOk;
-      sb.alpha = r.alpha;
-      sb.h = r.alpha - self_beta;
-      sb.grad_a = r.grad_A;
-      sb.grad_b = r.grad_B;
-    } else {
-      sb.status = PairStatus::kScalingFailed;
-      sb.alpha = 0;
-      sb.h = -self_beta;
-      sb.grad_a.setZero();
-      sb.grad_b.setZero();
-    }
-    C_.row(k).noalias() = sb.grad_a.transpose() * ra.J;
-    C_.row(k).noalias() += sb.grad_b.transpose() * rb.J;
-    l_[k] = -self_gamma * sb.h;
-    PackRow(k);
+  // Self-collision rows (never culled).
+  for (int t = 0; t < num_self_; ++t) {
+    SelfRow(t, robot);
+    PackRow(num_pairs_ + t);
   }
 
   // Solve over the kept rows; check the tentatively dropped rows at the

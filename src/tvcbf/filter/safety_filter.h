@@ -255,6 +255,8 @@ class SafetyFilter {
   // Pair k = i * num_obstacle_prims + q evaluated exactly into out_.pairs[k], C_, l_.
   void EvaluateRow(int k, const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
                    PairOptions& opt);
+  // Self pair t evaluated into out_.self[t] and row num_pairs() + t of C_, l_.
+  void SelfRow(int t, const std::vector<RobotPrimitiveState>& robot);
   // Appends full row k to the packed rows Cp_, lp_.
   void PackRow(int k);
   const FilterOutput& StepCulled(const std::vector<RobotPrimitiveState>& robot,

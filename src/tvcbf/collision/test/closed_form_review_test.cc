@@ -15,6 +15,8 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "test_rng.h"
+
 #include "tvcbf/collision/scaling.h"
 
 namespace tvcbf {
@@ -23,20 +25,7 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-struct Rng {
-  std::mt19937 gen;
-  explicit Rng(unsigned seed) : gen(seed) {}
-  double U(double a, double b) { return std::uniform_real_distribution<double>(a, b)(gen); }
-  double N() { return std::normal_distribution<double>(0.0, 1.0)(gen); }
-  int I(int a, int b) { return std::uniform_int_distribution<int>(a, b)(gen); }
-  Vector3d Dir() { return Vector3d(N(), N(), N()).normalized(); }
-  Vector3d Vec3() { return Vector3d(N(), N(), N()); }
-  Matrix3d Rot() {
-    Eigen::Quaterniond q(N(), N(), N(), N());
-    q.normalize();
-    return q.toRotationMatrix();
-  }
-};
+using testing::Rng;
 
 ScalingSettings General() {
   ScalingSettings s;
@@ -338,7 +327,7 @@ TEST(ClosedFormReview, GradientsMatchFiniteDifferences) {
     };
     const Shape A = make(r.I(0, 2)), B = make(r.I(0, 2));
     const double sA = r.U(0.5, 2.0), sB = r.U(0.5, 2.0);
-    const Pose X_A(r.Vec3(), r.Rot());
+    const Pose X_A(r.Vec(), r.Rot());
     const Pose X_B(X_A.translation() + r.U(0.3, 3.0) * r.Dir(), r.Rot());
     const ScalingResult cf = ComputeScaling(A, X_A, sA, B, X_B, sB);
     if (!cf.ok()) continue;

@@ -18,25 +18,14 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "test_rng.h"
+
 namespace tvcbf {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Rng {
-  std::mt19937 gen;
-  explicit Rng(unsigned seed) : gen(seed) {}
-  double U(double a, double b) { return std::uniform_real_distribution<double>(a, b)(gen); }
-  double N() { return std::normal_distribution<double>(0.0, 1.0)(gen); }
-  int I(int a, int b) { return std::uniform_int_distribution<int>(a, b)(gen); }
-  Eigen::Vector3d Vec(double s) { return s * Eigen::Vector3d(N(), N(), N()); }
-  Eigen::Vector3d Dir() { return Vec(1.0).normalized(); }
-  Eigen::Matrix3d Rot() {
-    Eigen::Quaterniond q(N(), N(), N(), N());
-    q.normalize();
-    return q.toRotationMatrix();
-  }
-};
+using testing::Rng;
 
 Shape RandomShape(Rng& r) {
   switch (r.I(0, 7)) {

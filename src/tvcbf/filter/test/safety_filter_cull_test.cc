@@ -4,7 +4,6 @@
 #include "tvcbf/filter/safety_filter.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -18,25 +17,14 @@
 
 #include <gtest/gtest.h>
 
+#include "test_rng.h"
+
 namespace tvcbf {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Rng {
-  std::mt19937 gen;
-  explicit Rng(unsigned seed) : gen(seed) {}
-  double U(double a, double b) { return std::uniform_real_distribution<double>(a, b)(gen); }
-  double N() { return std::normal_distribution<double>(0.0, 1.0)(gen); }
-  int I(int a, int b) { return std::uniform_int_distribution<int>(a, b)(gen); }
-  Eigen::Vector3d Vec(double s) { return s * Eigen::Vector3d(N(), N(), N()); }
-  Eigen::Matrix3d Rotation() {
-    Eigen::Quaterniond q(N(), N(), N(), N());
-    q.normalize();
-    return q.toRotationMatrix();
-  }
-  Eigen::Vector3d Direction() { return Vec(1.0).normalized(); }
-};
+using testing::Rng;
 
 Shape RandomShape(Rng& r, int type) {
   switch (type) {
@@ -85,7 +73,7 @@ TEST(CullBounds, InscribedRadiusOfRandomShapes) {
       // support function over sampled directions comes down to rho.
       double min_support = kInf;
       for (int k = 0; k < 4000; ++k) {
-        const Eigen::Vector3d u = r.Direction();
+        const Eigen::Vector3d u = r.Dir();
         EXPECT_LE(s.Gauge(rho * u), 1 + 1e-9) << s.type_name();
         min_support = std::min(min_support, u.dot(s.Support(u)));
       }
@@ -120,9 +108,9 @@ TEST(CullBounds, ScalingAndGradientBoundsHoldForRandomPairs) {
     const Shape A = RandomShape(r, r.I(0, 7));
     const Shape B = RandomShape(r, r.I(0, 7));
     const double s = r.I(0, 1) ? 1.0 : r.U(1.0, 3.0);
-    const Pose X_A(r.Vec(1.0), r.Rotation());
+    const Pose X_A(r.Vec(1.0), r.Rot());
     const double dist = r.U(0.05, 1.0) * std::pow(10.0, r.U(0, 1.5));
-    const Pose X_B(X_A.translation() + dist * r.Direction(), r.Rotation());
+    const Pose X_B(X_A.translation() + dist * r.Dir(), r.Rot());
     const ScalingResult res = ComputeScaling(A, X_A, 1.0, B, X_B, s);
     if (!res.ok()) continue;
     ++checked;
@@ -169,10 +157,10 @@ TEST(CullBounds, RowBoundHoldsAgainstEvaluatePair) {
     opt.danger = r.I(0, 1) ? DangerMode::kPaper : DangerMode::kExact;
     opt.dhdt = r.I(0, 1) ? DhDtMode::kAnalytic : DhDtMode::kStatic;
     PrimitiveState rs;
-    rs.X_WR = Pose(r.Vec(1.0), r.Rotation());
+    rs.X_WR = Pose(r.Vec(1.0), r.Rot());
     rs.v_WR = r.Vec(1.0);
     ObstacleState os;
-    os.X_WO = Pose(rs.X_WR.translation() + r.U(0.5, 15.0) * r.Direction(), r.Rotation());
+    os.X_WO = Pose(rs.X_WR.translation() + r.U(0.5, 15.0) * r.Dir(), r.Rot());
     os.v_WO = r.Vec(2.0);
     os.w_WO = r.Vec(1.0);
     const Eigen::Matrix3d M = r.U(0.0, 0.3) * Eigen::Matrix3d::Random();
@@ -247,7 +235,7 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
     RobotPrimitiveState rp;
     const Eigen::Vector3d off = planar ? Eigen::Vector3d(r.U(-0.5, 0.5), r.U(-0.5, 0.5), 0) : r.Vec(0.5);
     sc.robot_offsets.push_back(off);
-    rp.state.X_WR = Pose(off, planar ? Eigen::Matrix3d::Identity() : r.Rotation());
+    rp.state.X_WR = Pose(off, planar ? Eigen::Matrix3d::Identity() : r.Rot());
     rp.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, n);
     if (planar) {
       rp.J(0, 0) = 1;
@@ -268,14 +256,14 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
     const int count = std::min(r.I(1, 5), target - prims);
     for (int l = 0; l < count; ++l) {
       m.shapes.push_back(RandomShape(r, r.I(0, 7)));
-      m.X_OP.push_back(Pose(r.Vec(0.4), r.Rotation()));
+      m.X_OP.push_back(Pose(r.Vec(0.4), r.Rot()));
     }
     prims += count;
     ObstacleState os;
     const double dist = so.far ? r.U(2.0, 25.0) : r.U(0.3, 8.0);
-    Eigen::Vector3d dir = r.Direction();
+    Eigen::Vector3d dir = r.Dir();
     if (planar) dir.z() = 0.2 * dir.z();
-    os.X_WO = Pose(dist * dir.normalized(), r.Rotation());
+    os.X_WO = Pose(dist * dir.normalized(), r.Rot());
     os.v_WO = r.Vec(r.U(0.0, 1.5));
     os.w_WO = r.Vec(r.U(0.0, 1.0));
     const Eigen::Matrix3d M = r.U(0.0, 0.2) * Eigen::Matrix3d::Random();
@@ -450,10 +438,9 @@ TEST(SafetyFilterCull, FiniteDifferenceNeverCulls) {
 }
 
 // ---------------------------------------------------------------------------
-// 3. Timing (printed, not asserted): a planar sphere robot with 200 far
-//    spheres vs none; the difference per obstacle is culling's marginal cost.
+// 3. A planar sphere robot among far spheres: the command after 20 ticks.
 
-double MicrosPerTick(int num_obstacles, bool cull) {
+Eigen::VectorXd FarSpheresCommand(int num_obstacles, bool cull) {
   SafetyFilterConfig c;
   c.num_inputs = 2;
   c.u_min = Eigen::Vector2d(-1, -1);
@@ -479,30 +466,22 @@ double MicrosPerTick(int num_obstacles, bool cull) {
   rp.J(0, 0) = rp.J(1, 1) = 1;
   const std::vector<RobotPrimitiveState> robot{rp};
   const Eigen::VectorXd u_ref = Eigen::Vector2d(0.8, 0.1);
-  double sum = 0;
-  for (int t = 0; t < 200; ++t) sum += f.Step(robot, obs, u_ref).u[0];  // warm up
-  const int ticks = 3000;
-  double best = kInf;
-  for (int rep = 0; rep < 3; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int t = 0; t < ticks; ++t) sum += f.Step(robot, obs, u_ref).u[0];
-    const auto t1 = std::chrono::steady_clock::now();
-    best = std::min(best, std::chrono::duration<double, std::micro>(t1 - t0).count() / ticks);
-  }
-  EXPECT_TRUE(std::isfinite(sum));
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(2);
+  for (int t = 0; t < 20; ++t) u = f.Step(robot, obs, u_ref).u;
+  EXPECT_TRUE(u.allFinite());
   if (cull && num_obstacles > 0) {
     EXPECT_EQ(f.output().num_culled, num_obstacles);
   }
-  return best;
+  return u;
 }
 
-TEST(SafetyFilterCull, MarginalCostPerFarObstacle) {
-  const double t0 = MicrosPerTick(0, true);
-  const double t200 = MicrosPerTick(200, true);
-  const double t200_off = MicrosPerTick(200, false);
-  std::printf("[cull] per tick: 0 obstacles %.3f us, 200 far spheres culled %.3f us (unculled %.3f us); "
-              "marginal cost per far obstacle %.4f us (unculled %.4f us)\n",
-              t0, t200, t200_off, (t200 - t0) / 200, (t200_off - t0) / 200);
+// Far spheres are all culled and change nothing (their cost per tick is
+// measured by bench/clutter_bench.cc, BM_PlanarFar).
+TEST(SafetyFilterCull, FarSpheresAreAllCulled) {
+  const Eigen::VectorXd u_on = FarSpheresCommand(200, true);
+  const Eigen::VectorXd u_off = FarSpheresCommand(200, false);
+  EXPECT_LE((u_on - u_off).norm(), 1e-9);
+  EXPECT_LE((u_on - FarSpheresCommand(0, true)).norm(), 1e-9);  // no binding rows: the far spheres change nothing
 }
 
 }  // namespace
