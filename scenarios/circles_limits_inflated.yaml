@@ -26,7 +26,8 @@ estimator:
   type: truth
 controller:
   type: tvcbf
-  gamma: 1.0
+  gamma: 3.0        # the paper's Method section states no gamma; 3 is the smallest of 1, 2, 3, 5, 10 at which
+                    # its three Method-section claims hold over 100 seeds (docs/experiments.md, "gamma")
   beta: 1.03
   k: 0.0
   b: 1.0

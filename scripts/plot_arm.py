@@ -583,10 +583,19 @@ def clip_segments(segs, lo, hi):
 
 # ----------------------------------------------------------------------------- helpers
 
+def relaxation_note(summ):
+    """'relaxed N ticks, max slack X' (or 'no relaxed tick') from a run summary."""
+    n = int(summ.get("status_counts", {}).get("relaxed", 0))
+    if n == 0:
+        return "no relaxed tick"
+    return "relaxed %d tick%s, max slack %.3g" % (n, "" if n == 1 else "s", float(summ.get("max_slack", 0.0)))
+
+
 def title(run):
+    """The figures' title: scenario | controller | safe/collided | relaxed ticks and largest slack."""
     s = run["summ"]
-    return "%s  |  %s  |  %s" % (s.get("scenario", "?"), s.get("controller", "?"),
-                                 "collided" if s.get("collided") else "safe")
+    return "%s  |  %s  |  %s  |  %s" % (s.get("scenario", "?"), s.get("controller", "?"),
+                                        "collided" if s.get("collided") else "safe", relaxation_note(s))
 
 
 def ctrl_is_distance(run, col):

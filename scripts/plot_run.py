@@ -266,10 +266,7 @@ def view_window(run, first, last):
     return np.nanmin(rx) - m, np.nanmax(rx) + m, np.nanmin(ry) - m, np.nanmax(ry) + m
 
 
-def title(run):
-    s = run["summ"]
-    state = "collided" if s.get("collided") else "safe"
-    return "%s  |  %s  |  %s" % (s.get("scenario", "?"), s.get("controller", "?"), state)
+title = plot_arm.title  # one title for planar and arm figures (scenario, controller, safety, relaxation)
 
 
 def unsafe_mask(run):

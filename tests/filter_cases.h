@@ -64,10 +64,11 @@ inline CvKalmanSettings PlanarKalman(double noise_std) {
   return s;
 }
 
-inline FilterCase RectangleCase() {
+inline FilterCase RectangleCase(RelaxationMode relaxation) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   (void)kInf;
   SafetyFilterConfig c;
+  c.relaxation = relaxation;
   c.num_inputs = 2;
   c.u_min = Eigen::Vector2d(-1, -1);
   c.u_max = Eigen::Vector2d(1, 1);
@@ -89,6 +90,8 @@ inline FilterCase RectangleCase() {
   fc.true_velocity = {Eigen::Vector3d(-4, 0, 0)};
   return fc;
 }
+
+inline FilterCase RectangleCase() { return RectangleCase(RelaxationMode::kHardBounds); }
 
 inline FilterCase ArmSizedCase(std::vector<SelfCollisionPair> self_pairs = {}) {
   SafetyFilterConfig c;

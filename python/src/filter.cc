@@ -256,7 +256,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                       const std::string& dhdt, const std::string& danger, const std::string& inflation,
                       std::optional<ScalingSettings> scaling, double relaxation_weight, std::optional<QpSettings> qps,
                       const std::vector<std::pair<int, int>>& self_pairs, std::optional<double> self_gamma,
-                      std::optional<double> self_beta, bool cull_far_pairs) {
+                      std::optional<double> self_beta, bool cull_far_pairs, const std::string& relaxation) {
             SafetyFilterConfig c;
             c.num_inputs = num_inputs;
             c.params = p;
@@ -274,6 +274,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
             c.self_gamma = self_gamma;
             c.self_beta = self_beta;
             c.cull_far_pairs = cull_far_pairs;
+            c.relaxation = ParseEnum<RelaxationMode>(relaxation, "relaxation");
             return c;
           }),
           py::arg("num_inputs") = 2, py::arg("params") = BarrierParams{}, py::arg("u_min") = py::none(),
@@ -281,11 +282,11 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
           py::arg("danger") = "paper", py::arg("inflation") = "right_hand_side", py::arg("scaling") = py::none(),
           py::arg("relaxation_weight") = 1e6, py::arg("qp") = py::none(),
           py::arg("self_pairs") = std::vector<std::pair<int, int>>{}, py::arg("self_gamma") = py::none(),
-          py::arg("self_beta") = py::none(), py::arg("cull_far_pairs") = true,
+          py::arg("self_beta") = py::none(), py::arg("cull_far_pairs") = true, py::arg("relaxation") = "hard_bounds",
           "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
           "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
           "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None, "
-          "cull_far_pairs=True).");
+          "cull_far_pairs=True, relaxation='hard_bounds').");
   cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
   cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
   EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
@@ -296,6 +297,10 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
   EnumProperty(cfg, "inflation", &SafetyFilterConfig::inflation, "\"right_hand_side\" or \"whole_constraint\".");
   cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
   cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");
+  EnumProperty(cfg, "relaxation", &SafetyFilterConfig::relaxation,
+               "What an infeasible tick solves: \"hard_bounds\" (slack on the barrier rows, U hard; default), "
+               "\"soft_bounds\" (least squared violation over the unit-norm barrier rows and the box rows; the "
+               "command may leave U) or \"soft_bounds_clip\" (the same, clipped to U).");
   cfg.def_readwrite("qp", &SafetyFilterConfig::qp, "QpSettings.");
   cfg.def_property(
       "self_pairs", [](const SafetyFilterConfig& c) { return FromSelfPairs(c.self_pairs); },

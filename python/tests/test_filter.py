@@ -125,3 +125,23 @@ def test_step_size_errors():
         f.step([tvcbf.RobotPrimitiveState(jacobian=np.zeros((6, 3)))], obs, [1, 2])
     with pytest.raises(ValueError, match="^obstacles must have one ObstacleState"):
         f.step([planar_state([0, 0, 0], [0, 0])], [], [1, 2])
+
+
+def relaxed_step(relaxation):
+    """An obstacle closing at 8 m/s, 1 m away, U = [-1, 1]^2: infeasible."""
+    config = tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[-1, -1], u_max=[1, 1], relaxation=relaxation)
+    f = tvcbf.SafetyFilter(config, [tvcbf.Shape.sphere(0.5)], [tvcbf.ObstacleModel([tvcbf.Shape.sphere(0.5)])])
+    obs = [tvcbf.ObstacleState(pose=tvcbf.Pose([1.5, 0, 0]), velocity=[-8, 0, 0])]
+    return f.step([planar_state([0, 0, 0], [0, 0])], obs, [1, 0])
+
+
+def test_relaxation_modes():
+    hard, soft, clip = (relaxed_step(m) for m in ("hard_bounds", "soft_bounds", "soft_bounds_clip"))
+    assert hard.status == soft.status == clip.status == "relaxed"
+    assert abs(hard.u[0] + 1) < 1e-9  # the strongest escape within U
+    assert soft.u[0] < -1 - 1e-3      # the least-squares command leaves U ...
+    assert abs(clip.u[0] + 1) < 1e-9  # ... and is clipped back
+    assert soft.max_slack < hard.max_slack  # leaving U violates the barrier row less
+    assert tvcbf.SafetyFilterConfig(relaxation="soft_bounds").relaxation == "soft_bounds"
+    with pytest.raises(ValueError, match="relaxation"):
+        tvcbf.SafetyFilterConfig(relaxation="soft")

@@ -59,10 +59,13 @@ int RunRunCommand(const RunOptions& o) {
   }
   if (!o.quiet) {
     const sim::RunSummary& s = result.summary;
-    std::printf("%s (%s, seed %llu): %s, min distance %.3f m, min h_true %.3f, goal %s, max |dy| %.3f m, step %.1f us median\n",
+    const auto relaxed = s.status_counts.find("relaxed");
+    const int num_relaxed = relaxed == s.status_counts.end() ? 0 : relaxed->second;
+    std::printf("%s (%s, seed %llu): %s, min distance %.3f m, min h_true %.3f, goal %s, max |dy| %.3f m, "
+                "relaxed %d of %d ticks (max slack %.3g), step %.1f us median\n",
                 s.scenario.c_str(), s.controller.c_str(), static_cast<unsigned long long>(s.seed),
                 s.collided ? "COLLIDED" : "safe", s.min_distance, s.min_h_true, s.goal_reached ? "reached" : "not reached",
-                s.max_abs_y, s.step_time_us.median);
+                s.max_abs_y, num_relaxed, s.ticks, s.max_slack, s.step_time_us.median);
   }
   return kExitOk;
 }

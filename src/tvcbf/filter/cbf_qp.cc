@@ -2,6 +2,7 @@
 #include "tvcbf/common/check.h"
 #include "tvcbf/common/format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -41,6 +42,12 @@ CbfQp::CbfQp(int n, int m, const CbfQpSettings& settings, const char* where)
       ThrowInputError(std::string(where) + "." + "weights" + idx, "must be finite and > 0, got " + FormatNumber(settings_.weights[i]));
     }
   }
+  if (settings_.relaxation != RelaxationMode::kHardBounds && settings_.relaxation != RelaxationMode::kSoftBounds &&
+      settings_.relaxation != RelaxationMode::kSoftBoundsClip) {
+    ThrowInputError(std::string(where) + "." + "relaxation",
+                    "must be hard_bounds, soft_bounds or soft_bounds_clip, got " +
+                        std::to_string(static_cast<int>(settings_.relaxation)));
+  }
   if (!std::isfinite(settings_.relaxation_weight) || !(settings_.relaxation_weight > 0)) {
     ThrowInputError(std::string(where) + "." + "relaxation_weight", "must be finite and > 0, got " + FormatNumber(settings_.relaxation_weight));
   }
@@ -63,12 +70,63 @@ CbfQp::CbfQp(int n, int m, const CbfQpSettings& settings, const char* where)
   ur_ = Eigen::VectorXd::Constant(m, kInf);
   fallback_ = Eigen::VectorXd::Zero(n).cwiseMax(settings_.u_min).cwiseMin(settings_.u_max);
   u_out_ = fallback_;
+  u_unclipped_ = fallback_;
   active_.assign(m, 0);
+  if (settings_.relaxation != RelaxationMode::kHardBounds) {
+    const int nv = 2 * n + m;
+    soft_.emplace(nv, n + m, settings_.qp);
+    Hs_ = Eigen::MatrixXd::Zero(nv, nv);
+    Hs_.topLeftCorner(n, n) = H_;
+    Hs_.bottomRightCorner(n + m, n + m).diagonal().setConstant(settings_.relaxation_weight);
+    gs_ = Eigen::VectorXd::Zero(nv);
+    lbs_ = Eigen::VectorXd::Constant(nv, -kInf);
+    ubs_ = Eigen::VectorXd::Constant(nv, kInf);
+    lbs_.tail(m).setZero();  // s >= 0
+    Cs_ = Eigen::MatrixXd::Zero(n + m, nv);
+    Cs_.topLeftCorner(n, n).setIdentity();
+    Cs_.block(0, n, n, n) = -Eigen::MatrixXd::Identity(n, n);
+    Cs_.bottomRightCorner(m, m).setIdentity();
+    ls_.resize(n + m);
+    us_ = Eigen::VectorXd::Constant(n + m, kInf);
+  }
+}
+
+FilterStatus CbfQp::SolveSoft(const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, int k,
+                              const Eigen::MatrixXd& C, const Eigen::VectorXd& l) {
+  // Rows: u - t in [u_min, u_max] (n), then the first k barrier rows scaled to
+  // unit norm with their slacks; the slacks of unused rows are fixed at 0.
+  gs_.head(n_) = g_;
+  ls_.head(n_) = u_min;
+  us_.head(n_) = u_max;
+  for (int p = 0; p < k; ++p) {
+    const double norm = C.row(p).norm();
+    const double scale = norm > 0 ? 1.0 / norm : 1.0;
+    Cs_.block(n_ + p, 0, 1, n_) = scale * C.row(p);
+    ls_[n_ + p] = scale * l[p];
+  }
+  ubs_.segment(2 * n_, k).setConstant(kInf);
+  ubs_.tail(m_ - k).setZero();
+  soft_->set_num_rows(n_ + k);
+  const QpStatus st = soft_->Solve(Hs_, gs_, lbs_, ubs_, Cs_.topRows(n_ + k), ls_.head(n_ + k), us_.head(n_ + k));
+  qp_status_ = st;
+  if (st != QpStatus::kSolved || !soft_->result().x.head(n_).allFinite()) {
+    SetFallback(FilterStatus::kFallback);
+    if (st == QpStatus::kSolved) qp_status_ = QpStatus::kNumericalError;
+    return status_;
+  }
+  status_ = FilterStatus::kRelaxed;
+  u_out_ = soft_->result().x.head(n_);
+  u_unclipped_ = u_out_;
+  if (settings_.relaxation == RelaxationMode::kSoftBoundsClip) u_out_ = u_out_.cwiseMax(u_min).cwiseMin(u_max);
+  const Eigen::VectorXd& z = soft_->result().z_constraints;
+  for (int p = 0; p < k; ++p) active_[p] = z[n_ + p] != 0;
+  return status_;
 }
 
 void CbfQp::SetFallback(FilterStatus status) {
   status_ = status;
   u_out_ = fallback_;
+  u_unclipped_ = fallback_;
   max_slack_ = 0;
   std::fill(active_.begin(), active_.end(), 0);
 }
@@ -85,6 +143,7 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
 FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
                           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, int num_rows) {
   max_slack_ = 0;
+  left_bounds_ = false;
   qp_status_ = QpStatus::kInvalidInput;
   // u_min <= u_max, no NaN, and no lower bound +inf or upper bound -inf (an
   // empty or unbounded-away input set whose nearest point to zero is not finite).
@@ -120,6 +179,20 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
     u_out_ = qp_.result().x;
     const Eigen::VectorXd& z = qp_.result().z_constraints;
     for (int p = 0; p < k; ++p) active_[p] = z[p] != 0;
+  } else if (st == QpStatus::kPrimalInfeasible && soft_) {
+    if (SolveSoft(u_min, u_max, k, C, l) != FilterStatus::kRelaxed) return status_;
+    // The row violation at the final command, in the rows' own units.
+    for (int p = 0; p < k; ++p) {
+      if (l[p] > -kInf) max_slack_ = std::max(max_slack_, l[p] - C.row(p).dot(u_out_));
+    }
+    if (settings_.relaxation == RelaxationMode::kSoftBounds) {
+      // The command may leave U; it must still be finite.
+      for (int i = 0; i < n_; ++i) {
+        const double tol = 1e-9 * (1.0 + std::abs(u_out_[i]));
+        if (u_out_[i] < u_min[i] - tol || u_out_[i] > u_max[i] + tol) left_bounds_ = true;
+      }
+      return status_;
+    }
   } else if (st == QpStatus::kPrimalInfeasible) {
     gr_.head(n_) = g_;
     Cr_.topLeftCorner(k, n_) = Ck;
@@ -154,6 +227,7 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
     }
   }
   u_out_ = u_out_.cwiseMax(u_min).cwiseMin(u_max);  // rounding-level excursions
+  if (!soft_ || status_ == FilterStatus::kOk) u_unclipped_ = u_out_;
   if (status_ == FilterStatus::kOk) {
     // ... and an answer said to satisfy every barrier row must do so.
     for (int p = 0; p < k; ++p) {

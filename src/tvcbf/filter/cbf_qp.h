@@ -4,16 +4,43 @@
 //
 //   min_u  (u - u_ref)^T W (u - u_ref)   s.t.  u_min <= u <= u_max,  C u >= l
 //
-// and, when that is infeasible, the always-feasible slack relaxation
+// and, when that is infeasible, an always-feasible relaxation chosen by
+// CbfQpSettings::relaxation (RelaxationMode):
 //
-//   min_{u, s}  (u - u_ref)^T W (u - u_ref) + rho |s|^2
-//   s.t.        u_min <= u <= u_max (kept hard),  s >= 0,  C u + s >= l.
+//  - kHardBounds (default): the slack relaxation with U kept hard,
 //
+//      min_{u, s}  (u - u_ref)^T W (u - u_ref) + rho |s|^2
+//      s.t.        u_min <= u <= u_max,  s >= 0,  C u + s >= l;
+//
+//  - kSoftBounds: the least squared violation over the barrier rows and the
+//    box rows together, then the objective as the tie-breaker,
+//
+//      min_{u, s, t}  (u - u_ref)^T W (u - u_ref) + rho (|s|^2 + |t|^2)
+//      s.t.           s >= 0,  C_i u / |C_i| + s_i >= l_i / |C_i|,
+//                     u_min <= u - t <= u_max,
+//
+//    i.e. each barrier row scaled to unit Euclidean norm (|C_i| = 1 for a
+//    zero row), so its slack s_i is the distance of u from the row's
+//    half-space in input units, the same units as the box rows' violation
+//    (|t_i| is the distance of u_i from [u_min_i, u_max_i]). This is what a solver that
+//    treats the input bounds as ordinary rows, equilibrates the rows and
+//    returns its iterate on an undetected infeasibility computes (ProxQP's
+//    dense solver before 2024 did so for problems without equality rows):
+//    the command may leave U;
+//  - kSoftBoundsClip: kSoftBounds, then the command clipped to U (what a
+//    caller that clips the solver's output to the limits gets).
+//
+// The relaxations are entered only when the QP with U hard is infeasible; a
+// feasible QP gives the same command in every mode. max_slack is the
+// largest row slack (kHardBounds) or the largest row violation
+// max_i (l_i - C_i u) at the final command (soft modes), in the rows' units.
 // On a numerical failure or non-finite input the command is the fallback:
-// the point of U nearest to zero. The command is always finite and in U.
-// Everything is allocated in the constructor; Solve allocates nothing.
+// the point of U nearest to zero. The command is always finite, and in U
+// except under kSoftBounds on a relaxed tick. Everything is allocated in the
+// constructor; Solve allocates nothing.
 
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -35,10 +62,21 @@ std::string_view FilterStatusName(FilterStatus status);
 inline constexpr EnumNames<FilterStatus, 4> kFilterStatusNames{{{FilterStatus::kOk, "ok"}, {FilterStatus::kRelaxed, "relaxed"}, {FilterStatus::kFallback, "fallback"}, {FilterStatus::kInvalidInput, "invalid_input"}}};
 constexpr const auto& NamesOf(FilterStatus) { return kFilterStatusNames; }
 
+/// What the CBF-QP does when it is infeasible (see the top of this file).
+enum class RelaxationMode : std::uint8_t {
+  kHardBounds,      ///< slack on the barrier rows, U kept hard (default)
+  kSoftBounds,      ///< least squared violation over barrier and box rows together; u may leave U
+  kSoftBoundsClip,  ///< kSoftBounds, then u clipped to U
+};
+
+inline constexpr EnumNames<RelaxationMode, 3> kRelaxationModeNames{{{RelaxationMode::kHardBounds, "hard_bounds"}, {RelaxationMode::kSoftBounds, "soft_bounds"}, {RelaxationMode::kSoftBoundsClip, "soft_bounds_clip"}}};
+constexpr const auto& NamesOf(RelaxationMode) { return kRelaxationModeNames; }
+
 struct CbfQpSettings {
   Eigen::VectorXd u_min, u_max;  ///< size n; +-infinity allowed
   Eigen::VectorXd weights;       ///< diagonal of W (> 0); empty: all ones
   double relaxation_weight = 1e6;  ///< rho
+  RelaxationMode relaxation = RelaxationMode::kHardBounds;
   QpSettings qp;
 };
 
@@ -67,7 +105,12 @@ class CbfQp {
   int num_inputs() const { return n_; }
   int num_rows() const { return m_; }
   const Eigen::VectorXd& u() const { return u_out_; }
+  /// The relaxation's solution before the clip: u() except under
+  /// kSoftBoundsClip on a relaxed tick, where u() is this clipped to U.
+  const Eigen::VectorXd& u_unclipped() const { return u_unclipped_; }
   FilterStatus status() const { return status_; }
+  /// Under kSoftBounds on a relaxed tick: the command left U (by more than rounding).
+  bool left_bounds() const { return left_bounds_; }
   QpStatus qp_status() const { return qp_status_; }
   double max_slack() const { return max_slack_; }
   /// Per row: active at the solution.
@@ -80,9 +123,19 @@ class CbfQp {
  private:
   int n_, m_;
   CbfQpSettings settings_;
+  FilterStatus SolveSoft(const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, int k,
+                         const Eigen::MatrixXd& C, const Eigen::VectorXd& l);
+
   DenseQp qp_, relaxed_;
   Eigen::MatrixXd H_, Hr_, Cr_;
   Eigen::VectorXd g_, ub_rows_, gr_, lbr_, ubr_, lr_, ur_, fallback_, u_out_;
+  // kSoftBounds / kSoftBoundsClip: variables [u (n), t (n), s (m)], rows
+  // [box rows u - t (n); scaled barrier rows (m)] (allocated only in those modes).
+  std::optional<DenseQp> soft_;
+  Eigen::MatrixXd Hs_, Cs_;
+  Eigen::VectorXd gs_, lbs_, ubs_, ls_, us_;
+  Eigen::VectorXd u_unclipped_;
+  bool left_bounds_ = false;
   FilterStatus status_ = FilterStatus::kFallback;
   QpStatus qp_status_ = QpStatus::kInvalidInput;
   double max_slack_ = 0;

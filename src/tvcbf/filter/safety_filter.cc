@@ -54,6 +54,7 @@ CbfQpSettings SafetyFilter::QpConfig(const SafetyFilterConfig& c) {
   q.u_max = c.u_max;
   q.weights = c.weights;
   q.relaxation_weight = c.relaxation_weight;
+  q.relaxation = c.relaxation;
   q.qp = c.qp;
   return q;
 }
@@ -271,6 +272,9 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
   opt.scaling = config_.scaling;
   const bool whole = config_.inflation == InflationMode::kWholeConstraint;
   const bool analytic = config_.dhdt == DhDtMode::kAnalytic;
+  // The least-squares relaxations' optimum may lie outside U: rows certified
+  // over U are then only dropped tentatively (checked at the optimum).
+  const bool soft = config_.relaxation != RelaxationMode::kHardBounds;
   // Per robot primitive: max over U of |J_v u| and |J_w u| (infinite when an
   // input with a nonzero column is unbounded; NaN-free).
   const bool bounds_ok = u_min.size() == n && u_max.size() == n;
@@ -356,7 +360,7 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
       bool culled = false;
       if (rb.Certified(0, 0)) {  // certified at u = 0 (false for NaN / inf)
         culled = true;
-        if (!rb.Certified(tvU_[i], twU_[i])) {
+        if (soft || !rb.Certified(tvU_[i], twU_[i])) {
           tentative_.push_back({k, rb});  // check at the solution
         }
       }
@@ -389,7 +393,7 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
   FilterStatus st = qp_.Solve(u_ref, Cp_, lp_, u_min, u_max, num_packed_);
   int num_solves = 1;
   while (!tentative_.empty() && (st == FilterStatus::kOk || st == FilterStatus::kRelaxed)) {
-    const Eigen::VectorXd& u = qp_.u();
+    const Eigen::VectorXd& u = qp_.u_unclipped();  // the optimum (before a soft_bounds_clip clip)
     for (size_t i = 0; i < robot_.size(); ++i) {
       tv_[i] = (robot[i].J.topRows<3>() * u).norm();
       tw_[i] = (robot[i].J.bottomRows<3>() * u).norm();

@@ -26,7 +26,10 @@
 //   s.t.        u_min <= u <= u_max (kept hard),  s >= 0,
 //               grad_robot^T J_i u + s_ij >= -gamma h_ij - dh_ij/dt,
 //
-// (always feasible) and reports kRelaxed with the largest slack. On numerical
+// (always feasible) and reports kRelaxed with the largest slack
+// (SafetyFilterConfig::relaxation selects it: this is kHardBounds, the
+// default; the least-squares modes kSoftBounds / kSoftBoundsClip of
+// tvcbf/filter/cbf_qp.h soften the input bounds too). On numerical
 // failure or non-finite input it returns the documented fallback command: the
 // point of U nearest to zero (stop), with kFallback / kInvalidInput. The
 // command is always finite. Everything is allocated in the constructor; Step
@@ -85,10 +88,13 @@
 // A row is certified when either bound exceeds the margin (RowBound).
 //  - For every u in U: t_v = sum_i |J_v e_i| max(|u_min_i|, |u_max_i|), same
 //    for t_w (per robot primitive per tick; infinite if a used input is
-//    unbounded). A row certified there is dropped outright.
+//    unbounded). A row certified there is dropped outright (under the
+//    least-squares relaxations, whose optimum may lie outside U, it is
+//    dropped tentatively instead, as below).
 //  - Otherwise, if S > 0 (certified at u = 0), the row is dropped
 //    tentatively: the QP is solved over the kept rows, then every tentative
-//    pair is checked at the command (t_v = |J_v u*|, t_w = |J_w u*|); a pair
+//    pair is checked at the optimum u* (t_v = |J_v u*|, t_w = |J_w u*|; u*
+//    is the relaxation's solution before the clip of kSoftBoundsClip); a pair
 //    that fails is evaluated exactly (EvaluatePair) and its row added; if any
 //    added row is violated at u* (C u* < l) the QP is solved again (at most
 //    one solve per tentative pair).
@@ -99,7 +105,11 @@
 // kept-row QP is infeasible so is the full one, and for the slack relaxation
 // (u*, s*) extended by zero slacks is feasible for the full relaxation with
 // the same cost, while dropping rows and slacks from any full-relaxation
-// point gives a kept-row point of no larger cost: again the same optimum. So
+// point gives a kept-row point of no larger cost: again the same optimum
+// (the same holds for the least-squares relaxations, whose box slacks are
+// not dropped and whose dropped rows have zero slack at u*, checked at the
+// unclipped optimum; the clip of kSoftBoundsClip is then applied to the same
+// point). So
 // the command, status and max_slack equal the unculled filter's up to the QP
 // tolerance (and the solvers' rounding; the equivalence assumes the far
 // pairs' solves would have succeeded). Culled pairs report
@@ -150,6 +160,11 @@ struct SafetyFilterConfig {
   InflationMode inflation = InflationMode::kRightHandSide;
   ScalingSettings scaling;
   double relaxation_weight = 1e6;  ///< rho
+  /// What an infeasible tick solves (tvcbf/filter/cbf_qp.h): the slack
+  /// relaxation with U hard (default), or the least squared violation over
+  /// the barrier and box rows together, unclipped (the command may leave U)
+  /// or clipped to U.
+  RelaxationMode relaxation = RelaxationMode::kHardBounds;
   QpSettings qp;
   /// Self-collision rows, one per pair, after the obstacle rows (see the top
   /// of this file). Empty (default): none, and the filter is exactly the
@@ -194,7 +209,7 @@ struct SelfPairBarrier {
 
 struct FilterOutput {
   FilterStatus status = FilterStatus::kFallback;
-  Eigen::VectorXd u;                 ///< the command (always finite, within U)
+  Eigen::VectorXd u;                 ///< the command (always finite; within U except under kSoftBounds when relaxed)
   /// Per obstacle pair (robot primitive major), as the controller used them;
   /// culled pairs (status kCulled) hold lower bounds of h and alpha only.
   std::vector<PairBarrier> pairs;

@@ -333,7 +333,7 @@ sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p, const std::
 
 void ParseController(const json& c, sim::ControllerSpec* ctl) {
   const std::string p = "controller";
-  Keys(c, p, {"type", "gamma", "beta", "k", "b", "dhdt", "danger", "inflation", "relaxation_weight", "cull_far_pairs", "circles", "mpc"});
+  Keys(c, p, {"type", "gamma", "beta", "k", "b", "dhdt", "danger", "inflation", "relaxation_weight", "relaxation", "cull_far_pairs", "circles", "mpc"});
   ctl->type = Enum(c, p, "type", ctl->type);
   ctl->params.gamma = Number(c, p, "gamma", ctl->params.gamma);
   ctl->params.beta = Number(c, p, "beta", ctl->params.beta);
@@ -343,6 +343,7 @@ void ParseController(const json& c, sim::ControllerSpec* ctl) {
   ctl->danger = Enum(c, p, "danger", ctl->danger);
   ctl->inflation = Enum(c, p, "inflation", ctl->inflation);
   ctl->relaxation_weight = Number(c, p, "relaxation_weight", ctl->relaxation_weight);
+  ctl->relaxation = Enum(c, p, "relaxation", ctl->relaxation);
   ctl->cull_far_pairs = Flag(c, p, "cull_far_pairs", ctl->cull_far_pairs);
   const json& circles = Array(c, p, "circles", false);
   for (size_t j = 0; j < circles.size(); ++j) {

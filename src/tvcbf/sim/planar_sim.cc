@@ -29,6 +29,7 @@ CbfQpSettings QpSettingsFor(const Scenario& s) {
   q.u_min = ToX(s.robot.u_min);
   q.u_max = ToX(s.robot.u_max);
   q.relaxation_weight = s.controller.relaxation_weight;
+  q.relaxation = s.controller.relaxation;
   return q;
 }
 

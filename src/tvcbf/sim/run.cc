@@ -58,6 +58,7 @@ SafetyFilterConfig FilterConfigFor(const Scenario& s, int num_inputs, const Eige
   c.danger = s.controller.danger;
   c.inflation = s.controller.inflation;
   c.relaxation_weight = s.controller.relaxation_weight;
+  c.relaxation = s.controller.relaxation;
   c.cull_far_pairs = s.controller.cull_far_pairs;
   return c;
 }

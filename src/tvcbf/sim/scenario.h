@@ -22,6 +22,7 @@
 
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/barrier/barrier.h"
+#include "tvcbf/filter/cbf_qp.h"
 #include "tvcbf/common/enum_names.h"
 #include "tvcbf/geometry/shape.h"
 #include "tvcbf/geometry/triangle_mesh.h"
@@ -196,6 +197,8 @@ struct ControllerSpec {
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
   double relaxation_weight = 1e6;
+  /// kTvcbf and kCircularCbf: what an infeasible tick solves (tvcbf/filter/cbf_qp.h).
+  RelaxationMode relaxation = RelaxationMode::kHardBounds;
   bool cull_far_pairs = true;  ///< kTvcbf: SafetyFilterConfig::cull_far_pairs
   std::vector<CircleCover> circles;  ///< kCircularCbf: one per obstacle
   baselines::MpcSettings mpc;        ///< kMpc

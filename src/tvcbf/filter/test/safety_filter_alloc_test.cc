@@ -30,6 +30,18 @@ void ExpectNoAllocation(testing::FilterCase fc, int ticks) {
 
 TEST(SafetyFilterAllocation, RectangleTick) { ExpectNoAllocation(testing::RectangleCase(), 150); }
 
+// The least-squares relaxations (controller.relaxation soft_bounds /
+// soft_bounds_clip): the rectangle's bounded U makes many ticks infeasible.
+TEST(SafetyFilterAllocation, RectangleTickSoftRelaxations) {
+  for (RelaxationMode mode : {RelaxationMode::kSoftBounds, RelaxationMode::kSoftBoundsClip}) {
+    testing::FilterCase fc = testing::RectangleCase(mode);
+    int relaxed = 0;
+    for (int i = 0; i < 80; ++i) relaxed += fc.Tick().status == FilterStatus::kRelaxed;  // reach the relaxed ticks
+    EXPECT_GT(relaxed, 0) << EnumName(mode);
+    ExpectNoAllocation(std::move(fc), 100);
+  }
+}
+
 TEST(SafetyFilterAllocation, ArmSizedTick) { ExpectNoAllocation(testing::ArmSizedCase(), 100); }
 
 // The same with self-collision rows (non-adjacent primitive pairs, both orders).

@@ -207,6 +207,7 @@ struct SceneOptions {
   bool far = true;        // obstacles at 2..25 m (else 0.3..8 m)
   bool bounded = true;    // all input bounds finite
   bool threat = false;    // one obstacle close and fast: relaxed ticks
+  RelaxationMode relaxation = RelaxationMode::kHardBounds;
 };
 
 Scene MakeScene(Rng& r, const SceneOptions& so) {
@@ -215,6 +216,7 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
   const bool planar = so.robot == RobotKind::kPlanar;
   const int n = planar ? 2 : 7;
   c.num_inputs = n;
+  c.relaxation = so.relaxation;
   const double ub = r.U(0.5, 2.0);
   c.u_min = Eigen::VectorXd::Constant(n, -ub);
   c.u_max = Eigen::VectorXd::Constant(n, ub);
@@ -373,6 +375,16 @@ TEST(SafetyFilterCull, PlanarClutteredMatchesUnculled) {
 TEST(SafetyFilterCull, PlanarRelaxedTicksMatchUnculled) {
   RunScenes({RobotKind::kPlanar, true, true, true}, 20, 25, "planar far + threat bounded", 0.1);
   RunScenes({RobotKind::kPlanar, false, true, true}, 20, 26, "planar cluttered + threat", 0.0);
+}
+// The least-squares relaxations: soft_bounds' command may leave U, so rows
+// certified over U are only dropped tentatively (checked at the command).
+TEST(SafetyFilterCull, SoftRelaxationsMatchUnculled) {
+  for (RelaxationMode mode : {RelaxationMode::kSoftBounds, RelaxationMode::kSoftBoundsClip}) {
+    const std::string m(EnumName(mode));
+    RunScenes({RobotKind::kPlanar, true, true, true, mode}, 12, 27, ("planar far + threat " + m).c_str(), 0.1);
+    RunScenes({RobotKind::kPlanar, false, true, true, mode}, 12, 28, ("planar cluttered + threat " + m).c_str(), 0.0);
+    RunScenes({RobotKind::kArm, false, true, true, mode}, 3, 35, ("arm cluttered + threat " + m).c_str(), 0.0);
+  }
 }
 TEST(SafetyFilterCull, ArmFarBoundedMatchesUnculled) {
   RunScenes({RobotKind::kArm, true, true, false}, 20, 31, "arm far bounded", 0.05);
