@@ -82,7 +82,8 @@ std::string SummaryLine(const ordered_json& b) {
   }
   const ordered_json& md = b["quantiles"]["min_distance"];
   s << "), min distance median " << F(md["median"]) << " m (min " << F(md["min"]) << " m), goal reached "
-    << F(b["goal_reached_rate"], "%.1f", 100) << " %";
+    << F(b["goal_reached_rate"], "%.1f", 100) << " %, relaxed ticks " << F(b.value("relaxed_tick_fraction_mean", ordered_json()), "%.1f", 100)
+    << " % (mean)";
   return s.str();
 }
 
