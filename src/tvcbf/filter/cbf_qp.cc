@@ -99,7 +99,9 @@ FilterStatus CbfQp::SolveSoft(const Eigen::VectorXd& u_min, const Eigen::VectorX
   ls_.head(n_) = u_min;
   us_.head(n_) = u_max;
   for (int p = 0; p < k; ++p) {
-    const double norm = C.row(p).norm();
+    // |C_p| without overflow for huge (finite) entries: scaled by the largest one first.
+    const double amax = C.row(p).cwiseAbs().maxCoeff();
+    const double norm = amax > 0 ? amax * (C.row(p) / amax).norm() : 0.0;
     const double scale = norm > 0 ? 1.0 / norm : 1.0;
     Cs_.block(n_ + p, 0, 1, n_) = scale * C.row(p);
     ls_[n_ + p] = scale * l[p];

@@ -13,7 +13,8 @@
 //      s.t.        u_min <= u <= u_max,  s >= 0,  C u + s >= l;
 //
 //  - kSoftBounds: the least squared violation over the barrier rows and the
-//    box rows together, then the objective as the tie-breaker,
+//    box rows together, with the objective as the tie-breaker (a penalty
+//    with weight rho: exact lexicographic order only as rho -> infinity),
 //
 //      min_{u, s, t}  (u - u_ref)^T W (u - u_ref) + rho (|s|^2 + |t|^2)
 //      s.t.           s >= 0,  C_i u / |C_i| + s_i >= l_i / |C_i|,
@@ -22,11 +23,12 @@
 //    i.e. each barrier row scaled to unit Euclidean norm (|C_i| = 1 for a
 //    zero row), so its slack s_i is the distance of u from the row's
 //    half-space in input units, the same units as the box rows' violation
-//    (|t_i| is the distance of u_i from [u_min_i, u_max_i]). This is what a solver that
-//    treats the input bounds as ordinary rows, equilibrates the rows and
-//    returns its iterate on an undetected infeasibility computes (ProxQP's
-//    dense solver before 2024 did so for problems without equality rows):
-//    the command may leave U;
+//    (|t_i| is the distance of u_i from [u_min_i, u_max_i]). This models,
+//    roughly, what a solver that treats the input bounds as ordinary rows,
+//    equilibrates its problem and returns its iterate on an undetected
+//    infeasibility gives (ProxQP's dense solver before 2024, for problems
+//    without equality rows; its Ruiz equilibration is not exactly this unit
+//    row scaling): the command may leave U;
 //  - kSoftBoundsClip: kSoftBounds, then the command clipped to U (what a
 //    caller that clips the solver's output to the limits gets).
 //

@@ -394,9 +394,12 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
   int num_solves = 1;
   while (!tentative_.empty() && (st == FilterStatus::kOk || st == FilterStatus::kRelaxed)) {
     const Eigen::VectorXd& u = qp_.u_unclipped();  // the optimum (before a soft_bounds_clip clip)
+    const Eigen::VectorXd& uc = qp_.u();            // the command (= u unless clipped)
     for (size_t i = 0; i < robot_.size(); ++i) {
-      tv_[i] = (robot[i].J.topRows<3>() * u).norm();
-      tw_[i] = (robot[i].J.bottomRows<3>() * u).norm();
+      // Certified at both points: the row holds at the optimum (same
+      // optimum) and at the clipped command (same max_slack).
+      tv_[i] = std::max((robot[i].J.topRows<3>() * u).norm(), (robot[i].J.topRows<3>() * uc).norm());
+      tw_[i] = std::max((robot[i].J.bottomRows<3>() * u).norm(), (robot[i].J.bottomRows<3>() * uc).norm());
     }
     bool resolve = false;
     for (size_t t = 0; t < tentative_.size();) {

@@ -94,7 +94,8 @@
 //  - Otherwise, if S > 0 (certified at u = 0), the row is dropped
 //    tentatively: the QP is solved over the kept rows, then every tentative
 //    pair is checked at the optimum u* (t_v = |J_v u*|, t_w = |J_w u*|; u*
-//    is the relaxation's solution before the clip of kSoftBoundsClip); a pair
+//    is the relaxation's solution before the clip of kSoftBoundsClip, and
+//    under that mode the larger of these and the clipped command's); a pair
 //    that fails is evaluated exactly (EvaluatePair) and its row added; if any
 //    added row is violated at u* (C u* < l) the QP is solved again (at most
 //    one solve per tentative pair).
@@ -109,7 +110,8 @@
 // (the same holds for the least-squares relaxations, whose box slacks are
 // not dropped and whose dropped rows have zero slack at u*, checked at the
 // unclipped optimum; the clip of kSoftBoundsClip is then applied to the same
-// point). So
+// point, and the dropped rows are certified at the clipped command too, so
+// max_slack, computed there, is the same). So
 // the command, status and max_slack equal the unculled filter's up to the QP
 // tolerance (and the solvers' rounding; the equivalence assumes the far
 // pairs' solves would have succeeded). Culled pairs report

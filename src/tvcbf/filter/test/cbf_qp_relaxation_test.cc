@@ -164,9 +164,28 @@ TEST(CbfQpRelaxation, SoftBoundsMatchesReferenceMinimiser) {
     EXPECT_NEAR(soft.max_slack(), viol, 1e-12 * (1 + viol));
     EXPECT_NEAR(clip.max_slack(), viol_clip, 1e-12 * (1 + viol_clip));
     const bool outside = ((soft.u().array() < p.u_min.array() - 1e-7) || (soft.u().array() > p.u_max.array() + 1e-7)).any();
-    EXPECT_EQ(soft.left_bounds(), outside) << "trial " << trial;
+    const bool inside = ((soft.u().array() >= p.u_min.array()) && (soft.u().array() <= p.u_max.array())).all();
+    if (outside || inside) {  // (the rounding band between the two is skipped)
+      EXPECT_EQ(soft.left_bounds(), outside) << "trial " << trial;
+    }
     left += outside;
     EXPECT_FALSE(clip.left_bounds());
+    // The unclipped solution: soft's command for soft_bounds, clipped to clip's command.
+    EXPECT_EQ(soft.u_unclipped(), soft.u());
+    EXPECT_LT((clip.u_unclipped() - soft.u()).norm(), 1e-6 * scale) << "trial " << trial;
+    // Active flags: a row is active at the least-squares point iff it is violated or binding there
+    // (positive multiplier); a clearly satisfied row is never active.
+    for (int i = 0; i < m; ++i) {
+      const double nrm = p.C.row(i).norm();
+      if (!(p.l[i] > -kInf) || nrm == 0) continue;
+      const double gap = (p.C.row(i).dot(ref) - p.l[i]) / nrm;
+      if (gap > 1e-5) {
+        EXPECT_EQ(soft.active()[i], 0) << "trial " << trial << " row " << i;
+      }
+      if (gap < -1e-5) {
+        EXPECT_EQ(soft.active()[i], 1) << "trial " << trial << " row " << i;
+      }
+    }
   }
   EXPECT_GT(relaxed, 200);  // the test exercised the relaxation ...
   EXPECT_GT(left, 100);     // ... and commands outside U
@@ -261,6 +280,47 @@ TEST(CbfQpRelaxation, NonFiniteInputFallsBackInEveryMode) {
     C << 1e300, 1e300;  // finite but extreme: the relaxed solve must not return a non-finite command
     const FilterStatus st = qp.Solve(p.u_ref, C, Eigen::VectorXd::Constant(1, 1e308));
     EXPECT_TRUE(qp.u().allFinite()) << FilterStatusName(st);
+    EXPECT_TRUE(st == FilterStatus::kFallback || st == FilterStatus::kRelaxed) << FilterStatusName(st);
+  }
+}
+
+// A row with huge finite entries (|C_i|^2 overflows) is scaled like any other:
+// U = [-1, 1]^2, rows u_1 >= 3 and -a u_1 >= -1.5 a (u_1 <= 1.5): the soft
+// answer minimises (3 - u)^2 + (u - 1.5)^2 + (u - 1)^2 -> 11/6, whatever a.
+TEST(CbfQpRelaxation, HugeRowsAreScaledNotDropped) {
+  for (double a : {1.0, 1e100, 1e155, 1e200, 1e300}) {
+    Problem p;
+    p.u_ref = Eigen::VectorXd::Zero(2);
+    p.u_min = Eigen::VectorXd::Constant(2, -1);
+    p.u_max = Eigen::VectorXd::Constant(2, 1);
+    p.w = Eigen::VectorXd::Ones(2);
+    p.C = Eigen::MatrixXd::Zero(2, 2);
+    p.C(0, 0) = 1;
+    p.C(1, 0) = -a;
+    p.l = Eigen::Vector2d(3, -1.5 * a);
+    CbfQp soft(2, 2, Settings(p, RelaxationMode::kSoftBounds));
+    ASSERT_EQ(soft.Solve(p.u_ref, p.C, p.l), FilterStatus::kRelaxed) << a;
+    EXPECT_NEAR(soft.u()[0], 11.0 / 6.0, 1e-5) << a;
+    EXPECT_NEAR(soft.u()[1], 0.0, 1e-9) << a;
+    EXPECT_EQ(soft.active()[1], 1) << a;  // violated at 11/6 > 1.5: active
+  }
+}
+
+// A zero row with a positive bound (0 >= l > 0) can only be met by its slack:
+// it is violated by exactly l whatever u is, and does not move u.
+TEST(CbfQpRelaxation, ZeroRowWithPositiveBound) {
+  Problem p;
+  p.u_ref = Eigen::Vector2d(0.5, -0.25);
+  p.u_min = Eigen::VectorXd::Constant(2, -1);
+  p.u_max = Eigen::VectorXd::Constant(2, 1);
+  p.w = Eigen::VectorXd::Ones(2);
+  p.C = Eigen::MatrixXd::Zero(1, 2);
+  p.l = Eigen::VectorXd::Constant(1, 0.7);
+  for (RelaxationMode mode : {RelaxationMode::kSoftBounds, RelaxationMode::kSoftBoundsClip}) {
+    CbfQp qp(2, 1, Settings(p, mode));
+    ASSERT_EQ(qp.Solve(p.u_ref, p.C, p.l), FilterStatus::kRelaxed);
+    EXPECT_NEAR((qp.u() - p.u_ref).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(qp.max_slack(), 0.7, 1e-12);
   }
 }
 
