@@ -80,21 +80,23 @@ Barrier parameters: h = alpha* - beta, constraint dh/dt >= -gamma h; k is the
 Mahalanobis radius of the noise-aware pose psi_D (0: off), b the gain of the
 actuation-aware inflation s_a = max(1, b a_v) (0: off).
 )doc");
-  params.def(py::init([](double gamma, double beta, double k, double b) {
-               return BarrierParams{gamma, beta, k, b};
+  params.def(py::init([](double gamma, double beta, double k, double b, double gamma2) {
+               return BarrierParams{gamma, beta, k, b, gamma2};
              }),
              py::arg("gamma") = 1.0, py::arg("beta") = 1.03, py::arg("k") = 0.0, py::arg("b") = 0.0,
-             "BarrierParams(gamma=1.0, beta=1.03, k=0.0, b=0.0); not validated until used (or validate()).");
+             py::arg("gamma2") = 1.0,
+             "BarrierParams(gamma=1.0, beta=1.03, k=0.0, b=0.0, gamma2=1.0); not validated until used (or validate()).");
   params.def_readwrite("gamma", &BarrierParams::gamma, "Class-K gain (> 0).");
   params.def_readwrite("beta", &BarrierParams::beta, "Offset of h = alpha* - beta (> 0).");
   params.def_readwrite("k", &BarrierParams::k, "Mahalanobis radius of psi_D (>= 0; 0 disables).");
   params.def_readwrite("b", &BarrierParams::b, "Inflation gain of s_a (>= 0; 0 disables).");
+  params.def_readwrite("gamma2", &BarrierParams::gamma2, "class_k='quadratic': kappa(h) = gamma h + gamma2 h^2 for h >= 0 (>= 0).");
   params.def(
       "validate", [](const BarrierParams& p, const std::string& where) { Validate(p, where.c_str()); },
       py::arg("where") = "barrier", "Raises ValueError naming '<where>.<field>' if a parameter is out of range.");
   params.def("__repr__", [](const BarrierParams& p) {
     return "BarrierParams(gamma=" + Fmt(p.gamma) + ", beta=" + Fmt(p.beta) + ", k=" + Fmt(p.k) + ", b=" + Fmt(p.b) +
-           ")";
+           ", gamma2=" + Fmt(p.gamma2) + ")";
   });
   Copyable(params);
 
@@ -147,8 +149,10 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
 
   py::class_<PairOptions> opts(m, "PairOptions", "Options of evaluate_pair (tvcbf/barrier/barrier.h).");
   opts.def(py::init([](const BarrierParams& p, const std::string& dhdt, const std::string& danger,
-                       const std::string& inflation, int exact_iterations, std::optional<ScalingSettings> scaling) {
+                       const std::string& inflation, int exact_iterations, std::optional<ScalingSettings> scaling,
+                       const std::string& rotation) {
              PairOptions o;
+             o.rotation = ParseEnum<RotationMode>(rotation, "rotation");
              o.params = p;
              o.dhdt = ParseEnum<DhDtMode>(dhdt, "dhdt");
              o.danger = ParseEnum<DangerMode>(danger, "danger");
@@ -159,12 +163,14 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
            }),
            py::arg("params") = BarrierParams{}, py::arg("dhdt") = "analytic", py::arg("danger") = "paper",
            py::arg("inflation") = "right_hand_side", py::arg("exact_iterations") = 8, py::arg("scaling") = py::none(),
+           py::arg("rotation") = "full",
            "PairOptions(params=BarrierParams(), dhdt='analytic', danger='paper', inflation='right_hand_side', "
-           "exact_iterations=8, scaling=ScalingSettings()).");
+           "exact_iterations=8, scaling=ScalingSettings(), rotation='full').");
   opts.def_readwrite("params", &PairOptions::params, "BarrierParams.");
   EnumProperty(opts, "dhdt", &PairOptions::dhdt, "\"analytic\" (grad_B . twist), \"finite_difference\" (over pose_next) or \"static\" (0).");
   EnumProperty(opts, "danger", &PairOptions::danger, "\"paper\" (eq:p_danger) or \"exact\" (iterative worst case over the k-ellipsoid).");
   EnumProperty(opts, "inflation", &PairOptions::inflation, "\"right_hand_side\" (s_a only in -gamma h, the paper's wording) or \"whole_constraint\".");
+  EnumProperty(opts, "rotation", &PairOptions::rotation, "\"full\" (grad_theta . w_o) or \"clearance\" (times min(1, beta / alpha), docs/spinning.md).");
   opts.def_readwrite("exact_iterations", &PairOptions::exact_iterations, "danger='exact': refinement iterations.");
   opts.def_readwrite("scaling", &PairOptions::scaling, "ScalingSettings of the alpha* solves.");
   Copyable(opts);
@@ -207,6 +213,16 @@ The time-varying barrier of one pair: h = alpha*(robot, s_a * obstacle at psi_D)
 its pose gradients and dh/dt. Out-of-range options.params raise ValueError
 ("options.params.gamma must be finite and > 0, got 0").
 )doc");
+  m.def(
+      "class_k",
+      [](double h, const BarrierParams& params, const std::string& mode) {
+        Validate(params, "params");
+        return ClassK(ParseEnum<ClassKMode>(mode, "mode"), params, h);
+      },
+      py::arg("h"), py::arg("params") = BarrierParams{}, py::arg("mode") = "linear",
+      "The extended class-K function kappa(h) of the row dh/dt >= -kappa(h): mode 'linear' (gamma h), 'quadratic' "
+      "(gamma h + gamma2 h^2 for h >= 0) or 'log' (gamma alpha ln(alpha / beta), alpha = h + beta, for h >= 0); "
+      "gamma h for h < 0 in every mode (docs/spinning.md).");
   m.def(
       "danger_position",
       [](ArrayLike mu, ArrayLike Sigma, double k, ArrayLike g) -> Eigen::Vector3d {
@@ -256,8 +272,11 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                       const std::string& dhdt, const std::string& danger, const std::string& inflation,
                       std::optional<ScalingSettings> scaling, double relaxation_weight, std::optional<QpSettings> qps,
                       const std::vector<std::pair<int, int>>& self_pairs, std::optional<double> self_gamma,
-                      std::optional<double> self_beta, bool cull_far_pairs) {
+                      std::optional<double> self_beta, bool cull_far_pairs, const std::string& class_k,
+                      const std::string& rotation) {
             SafetyFilterConfig c;
+            c.class_k = ParseEnum<ClassKMode>(class_k, "class_k");
+            c.rotation = ParseEnum<RotationMode>(rotation, "rotation");
             c.num_inputs = num_inputs;
             c.params = p;
             const int n = std::max(num_inputs, 0);
@@ -281,11 +300,12 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
           py::arg("danger") = "paper", py::arg("inflation") = "right_hand_side", py::arg("scaling") = py::none(),
           py::arg("relaxation_weight") = 1e6, py::arg("qp") = py::none(),
           py::arg("self_pairs") = std::vector<std::pair<int, int>>{}, py::arg("self_gamma") = py::none(),
-          py::arg("self_beta") = py::none(), py::arg("cull_far_pairs") = true,
+          py::arg("self_beta") = py::none(), py::arg("cull_far_pairs") = true, py::arg("class_k") = "linear",
+          py::arg("rotation") = "full",
           "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
           "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
           "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None, "
-          "cull_far_pairs=True).");
+          "cull_far_pairs=True, class_k='linear', rotation='full').");
   cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
   cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
   EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
@@ -294,6 +314,8 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
   EnumProperty(cfg, "dhdt", &SafetyFilterConfig::dhdt, "\"analytic\", \"finite_difference\" or \"static\".");
   EnumProperty(cfg, "danger", &SafetyFilterConfig::danger, "\"paper\" or \"exact\".");
   EnumProperty(cfg, "inflation", &SafetyFilterConfig::inflation, "\"right_hand_side\" or \"whole_constraint\".");
+  EnumProperty(cfg, "class_k", &SafetyFilterConfig::class_k, "\"linear\", \"quadratic\" or \"log\" (the row's kappa, docs/spinning.md).");
+  EnumProperty(cfg, "rotation", &SafetyFilterConfig::rotation, "\"full\" or \"clearance\" (the analytic dh/dt's rotational term, docs/spinning.md).");
   cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
   cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");
   cfg.def_readwrite("qp", &SafetyFilterConfig::qp, "QpSettings.");

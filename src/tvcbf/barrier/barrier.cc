@@ -3,6 +3,7 @@
 #include "tvcbf/common/format.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -24,6 +25,46 @@ void Validate(const BarrierParams& p, const char* where) {
   TVCBF_THROW_UNLESS(std::isfinite(p.beta) && p.beta > 0, std::string(where) + ".beta", "must be finite and > 0, got " + FormatNumber(p.beta));
   TVCBF_THROW_UNLESS(std::isfinite(p.k) && p.k >= 0, std::string(where) + ".k", "must be finite and >= 0, got " + FormatNumber(p.k));
   TVCBF_THROW_UNLESS(std::isfinite(p.b) && p.b >= 0, std::string(where) + ".b", "must be finite and >= 0, got " + FormatNumber(p.b));
+  TVCBF_THROW_UNLESS(std::isfinite(p.gamma2) && p.gamma2 >= 0, std::string(where) + ".gamma2", "must be finite and >= 0, got " + FormatNumber(p.gamma2));
+}
+
+double ClassK(ClassKMode mode, const BarrierParams& p, double h) {
+  if (!(h > 0)) return p.gamma * h;  // also NaN -> NaN
+  switch (mode) {
+    case ClassKMode::kLinear: break;
+    case ClassKMode::kQuadratic: return p.gamma * h + p.gamma2 * h * h;
+    case ClassKMode::kLog: return p.gamma * (h + p.beta) * std::log1p(h / p.beta);
+  }
+  return p.gamma * h;
+}
+
+double ClassKSlope(ClassKMode mode, const BarrierParams& p, double h) {
+  if (!(h > 0)) return p.gamma;
+  switch (mode) {
+    case ClassKMode::kLinear: break;
+    case ClassKMode::kQuadratic: return p.gamma + 2 * p.gamma2 * h;
+    case ClassKMode::kLog: return p.gamma * (1 + std::log1p(h / p.beta));
+  }
+  return p.gamma;
+}
+
+double ClassKMinusLinearMin(ClassKMode mode, const BarrierParams& p, double alpha_lb, double c) {
+  // f(alpha) = kappa(alpha - beta) - c alpha is convex (kappa convex), so its
+  // minimum over [alpha_lb, inf) is at alpha_lb if f'(alpha_lb) >= 0, else
+  // at the stationary point kappa'(alpha - beta) = c (where one exists).
+  const double h_lb = alpha_lb - p.beta;
+  if (ClassKSlope(mode, p, h_lb) >= c) return ClassK(mode, p, h_lb) - c * alpha_lb;
+  double h = 0;
+  switch (mode) {
+    case ClassKMode::kLinear: return -std::numeric_limits<double>::infinity();
+    case ClassKMode::kQuadratic:
+      if (!(p.gamma2 > 0)) return -std::numeric_limits<double>::infinity();
+      h = (c - p.gamma) / (2 * p.gamma2);
+      break;
+    case ClassKMode::kLog: h = p.beta * std::expm1(c / p.gamma - 1); break;  // 1 + ln(alpha / beta) = c / gamma
+  }
+  h = std::max(h, h_lb);  // c > slope(h_lb) >= gamma puts it above 0 and h_lb; guards rounding
+  return ClassK(mode, p, h) - c * (h + p.beta);
 }
 
 double ApproachSpeed(const Eigen::Vector3d& p_r, const Eigen::Vector3d& v_r, const Eigen::Vector3d& p_o,
@@ -135,9 +176,13 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
         }
       }
       [[fallthrough]];
-    case DhDtMode::kAnalytic:
-      out.dhdt = r.grad_B.head<3>().dot(os.v_WO) + r.grad_B.tail<3>().dot(os.w_WO);
+    case DhDtMode::kAnalytic: {
+      double rot = r.grad_B.tail<3>().dot(os.w_WO);
+      // kClearance: the rotation's effect on the unscaled obstacle (barrier.h).
+      if (opt.dhdt == DhDtMode::kAnalytic && opt.rotation == RotationMode::kClearance && r.alpha > prm.beta) rot *= prm.beta / r.alpha;
+      out.dhdt = r.grad_B.head<3>().dot(os.v_WO) + rot;
       break;
+    }
   }
   return out;
 }

@@ -33,9 +33,10 @@ struct BarrierParams {
   double beta = 1.03;  ///< offset: h = alpha* - beta
   double k = 0.0;      ///< Mahalanobis radius of psi_D; 0 disables the noise-aware pose
   double b = 0.0;      ///< inflation gain of s_a = max(1, b a_v); 0 disables inflation
+  double gamma2 = 1.0; ///< ClassKMode::kQuadratic: kappa(h) = gamma h + gamma2 h^2 for h >= 0 (unused otherwise)
 };
 /// Throws std::invalid_argument naming the field and value if a parameter is
-/// out of range (gamma > 0, beta > 0, k >= 0, b >= 0, all finite).
+/// out of range (gamma > 0, beta > 0, k >= 0, b >= 0, gamma2 >= 0, all finite).
 void Validate(const BarrierParams& params, const char* where = "barrier");
 
 enum class DhDtMode : std::uint8_t {
@@ -69,6 +70,49 @@ enum class DangerMode : std::uint8_t {
 inline constexpr EnumNames<DangerMode, 2> kDangerModeNames{{{DangerMode::kPaper, "paper"}, {DangerMode::kExact, "exact"}}};
 constexpr const auto& NamesOf(DangerMode) { return kDangerModeNames; }
 
+/// The extended class-K function kappa of the row dh/dt >= -kappa(h) (far-field
+/// shaping, docs/spinning.md). Every mode is gamma h for h <= 0 and has slope
+/// gamma at h = 0, so the row at h = 0 and the safe set {h >= 0} are today's;
+/// for h > 0 kappa(h) >= gamma h (faster than linear far from the boundary):
+enum class ClassKMode : std::uint8_t {
+  kLinear,     ///< kappa(h) = gamma h (the paper's)
+  kQuadratic,  ///< kappa(h) = gamma h + gamma2 h^2 for h >= 0
+  /// kappa(h) = gamma alpha ln(alpha / beta), alpha = h + beta, for h >= 0:
+  /// the row of the log barrier ln(alpha* / beta) (gain gamma) multiplied by alpha* > 0.
+  kLog,
+};
+
+inline constexpr EnumNames<ClassKMode, 3> kClassKModeNames{{{ClassKMode::kLinear, "linear"}, {ClassKMode::kQuadratic, "quadratic"}, {ClassKMode::kLog, "log"}}};
+constexpr const auto& NamesOf(ClassKMode) { return kClassKModeNames; }
+
+/// kappa(h) of `mode` with params.gamma, params.beta, params.gamma2 (above).
+/// Increasing, convex, C^1; finite for finite h (h = +inf gives +inf).
+double ClassK(ClassKMode mode, const BarrierParams& params, double h);
+/// d kappa / dh (the slope; gamma for h <= 0).
+double ClassKSlope(ClassKMode mode, const BarrierParams& params, double h);
+/// min over alpha >= alpha_lb of kappa(alpha - beta) - c alpha (c >= 0): the
+/// culling bound of the alpha-proportional rotational terms (safety_filter.h).
+/// -inf when unbounded below (kLinear with c > gamma).
+double ClassKMinusLinearMin(ClassKMode mode, const BarrierParams& params, double alpha_lb, double c);
+
+/// How the obstacle's rotation enters the analytic dh/dt.
+enum class RotationMode : std::uint8_t {
+  /// grad_theta alpha* . w_o (the derivative of alpha*). It grows with alpha*
+  /// (the witness point of the scaled obstacle is alpha* s b*), so a spinning
+  /// elongated obstacle demands robot speed proportional to its distance.
+  kFull,
+  /// grad_theta alpha* . w_o times min(1, beta / alpha_l): what the rotation
+  /// does to the unscaled obstacle's surface (its speed |w x s b*|, not
+  /// |w x alpha s b*|), identical for alpha_l <= beta (at and inside h = 0).
+  /// Bounded by |n| s tau_B |w_o| beta at every distance. The dropped part is
+  /// at most |n| s tau_B |w_o| h, so the row still implies
+  /// dh/dt >= -(gamma + |n| s tau_B |w_o|) h: a CBF condition with a larger gain.
+  kClearance,
+};
+
+inline constexpr EnumNames<RotationMode, 2> kRotationModeNames{{{RotationMode::kFull, "full"}, {RotationMode::kClearance, "clearance"}}};
+constexpr const auto& NamesOf(RotationMode) { return kRotationModeNames; }
+
 /// The obstacle as the estimator sees it at the current time.
 struct ObstacleState {
   Pose X_WO;                                          ///< mean pose
@@ -91,6 +135,7 @@ struct PairOptions {
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
+  RotationMode rotation = RotationMode::kFull;  ///< kAnalytic's rotational term (kFiniteDifference: always full)
   int exact_iterations = 8;  ///< kExact: maximum refinement iterations
   ScalingSettings scaling;
 };

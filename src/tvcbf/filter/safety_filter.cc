@@ -152,7 +152,7 @@ void SafetyFilter::EvaluateRow(int k, const std::vector<RobotPrimitiveState>& ro
   PairBarrier& pb = out_.pairs[k];
   pb = EvaluatePair(robot_[static_cast<size_t>(i)], rp.state, model.shapes[l], prim, opt);
   C_.row(k).noalias() = pb.grad_robot.transpose() * rp.J;
-  l_[k] = -model.params->gamma * pb.h - pb.dhdt;
+  l_[k] = -ClassK(config_.class_k, *model.params, pb.h) - pb.dhdt;
 }
 
 // Self pair t: row num_pairs_ + t (time-invariant):
@@ -196,8 +196,8 @@ bool SafetyFilter::RowBound::Certified(double tv, double tw) const {
   const double v = cv * tv, w = cw * tw;
   const double margin = kCullMargin * (scale + v + w);
   if (S - v - w > margin) return true;  // false for NaN / inf
-  const double g = g_eff - cwa * tw;
-  return g >= 0 && a_lb * g + base - v > margin;
+  const double m = ClassKMinusLinearMin(class_k, *params, a_lb, c0 + cwa * tw);  // -inf: no bound
+  return m + base - v > margin;
 }
 
 void SafetyFilter::Fallback(FilterStatus status) {
@@ -242,6 +242,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   opt.dhdt = config_.dhdt;
   opt.danger = config_.danger;
   opt.inflation = config_.inflation;
+  opt.rotation = config_.rotation;
   opt.scaling = config_.scaling;
   for (int k = 0; k < num_pairs_; ++k) EvaluateRow(k, robot, obstacles, opt);
   for (int t = 0; t < num_self_; ++t) SelfRow(t, robot);
@@ -268,9 +269,11 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
   opt.dhdt = config_.dhdt;
   opt.danger = config_.danger;
   opt.inflation = config_.inflation;
+  opt.rotation = config_.rotation;
   opt.scaling = config_.scaling;
   const bool whole = config_.inflation == InflationMode::kWholeConstraint;
   const bool analytic = config_.dhdt == DhDtMode::kAnalytic;
+  const bool clearance = config_.rotation == RotationMode::kClearance;
   // Per robot primitive: max over U of |J_v u| and |J_w u| (infinite when an
   // input with a nonzero column is unbounded; NaN-free).
   const bool bounds_ok = u_min.size() == n && u_max.size() == n;
@@ -335,9 +338,12 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
       const double alpha_lb = zl / (A.R + s_a * B.R);
       const double N = 1.0 / (A.rho + s_l * B.rho);
       const double alpha_ub = zu * N;
-      const double dhdt_ub = analytic ? N * (prim_vn_[q] + alpha_ub * s_l * B.tau * body_wn_[j]) : 0.0;
-      const double S = prm.gamma * (alpha_lb - prm.beta) - dhdt_ub;
-      const double scale = prm.gamma * (alpha_lb + prm.beta) + dhdt_ub;
+      // kClearance scales the rotational term by min(1, beta / alpha_l).
+      const double alpha_rot = clearance ? std::min(alpha_ub, prm.beta) : alpha_ub;
+      const double dhdt_ub = analytic ? N * (prim_vn_[q] + alpha_rot * s_l * B.tau * body_wn_[j]) : 0.0;
+      const double kappa_lb = ClassK(config_.class_k, prm, alpha_lb - prm.beta);
+      const double S = kappa_lb - dhdt_ub;
+      const double scale = std::abs(kappa_lb + prm.gamma * prm.beta) + prm.gamma * prm.beta + dhdt_ub;  // kLinear: gamma (alpha_lb + beta) + ...
       RowBound rb;
       rb.S = S;
       rb.cv = N;
@@ -345,14 +351,18 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
       rb.scale = scale;
       // The alpha-wise bound: the rotational terms scale with the gradient
       // solve's alpha_l <= (s_a / s_l) alpha_h (alpha_h: the h solve's), so
-      // row >= alpha_h (gamma - rho N (s_l tau_B |w_o| + tau_A t_w)) - gamma beta
-      //        - N (|v_o| + t_v),  rho = s_a / s_l,
-      // and where the bracket is >= 0, alpha_h >= alpha_lb bounds it.
+      // row >= kappa(alpha_h - beta) - c alpha_h - N (|v_o| + t_v) - D_c with
+      // c = rho N (s_l tau_B |w_o| [kFull only] + tau_A t_w), rho = s_a / s_l,
+      // D_c = N s_l tau_B |w_o| beta [kClearance only], minimised over
+      // alpha_h >= alpha_lb (ClassKMinusLinearMin; kappa is convex).
       const double rho = s_a / s_l;
+      const double rot_o = analytic ? N * s_l * B.tau * body_wn_[j] : 0.0;
       rb.a_lb = alpha_lb;
-      rb.g_eff = prm.gamma - (analytic ? rho * N * s_l * B.tau * body_wn_[j] : 0.0);
+      rb.c0 = clearance ? 0.0 : rho * rot_o;
       rb.cwa = rho * N * A.tau;
-      rb.base = -prm.gamma * prm.beta - (analytic ? N * prim_vn_[q] : 0.0);
+      rb.base = -(analytic ? N * prim_vn_[q] : 0.0) - (clearance ? rot_o * prm.beta : 0.0);
+      rb.class_k = config_.class_k;
+      rb.params = &prm;
       bool culled = false;
       if (rb.Certified(0, 0)) {  // certified at u = 0 (false for NaN / inf)
         culled = true;

@@ -67,11 +67,11 @@
 //                             primitive's origin: v_O + w_O x (mu - p_O); 0 for kStatic)
 //   |grad_robot^T J u|     <= N |J_v u| + N (zu N) tau_A |J_w u|,
 // i.e. the row's value is >= LB(t_v, t_w) = S - N t_v - N zu N tau_A t_w
-// with S = gamma (zl / R(s_a) - beta) - |dh/dt|_ub and any t_v >= |J_v u|,
+// with S = kappa(zl / R(s_a) - beta) - |dh/dt|_ub and any t_v >= |J_v u|,
 // t_w >= |J_w u| (J_v, J_w: the translational and rotational rows of the
 // primitive's Jacobian). The upper bound zu N on alpha is what makes the
 // alpha-growing rotational terms rigorous. A row is certified at (t_v, t_w)
-// when LB > 1e-6 (gamma (alpha_lb + beta) + |dh/dt|_ub + N t_v + N zu N tau_A t_w)
+// when LB > 1e-6 (|kappa(h_lb)| + gamma beta + |dh/dt|_ub + N t_v + N zu N tau_A t_w)
 // (a relative margin well above the solvers' accuracy, so rounding cannot
 // flip it).
 // A second, alpha-wise bound is often much tighter (zu N overestimates alpha
@@ -79,9 +79,14 @@
 // alpha_l, and alpha_l <= (s_a / s_l) alpha_h (D at scale s_a lies in s_a / s_l
 // times D at scale s_l), with alpha_h the h solve's alpha, so with
 // rho_s = s_a / s_l
-//   row >= alpha_h (gamma - rho_s N (s_l tau_B |w_o| + tau_A t_w))
-//          - gamma beta - N (|v_o| + t_v)          (|w_o|, |v_o| terms: kAnalytic),
-// and where the bracket is >= 0 alpha_h >= zl / R(s_a) bounds it from below.
+//   row >= kappa(alpha_h - beta) - c alpha_h - N (|v_o| + t_v) - D_c
+//   c = rho_s N (s_l tau_B |w_o| + tau_A t_w),  D_c = 0      (kFull)
+//   c = rho_s N tau_A t_w,  D_c = N s_l tau_B |w_o| beta      (kClearance: the
+//       scaled rotational term is at most N s_l tau_B |w_o| beta at every alpha)
+// (|w_o|, |v_o| terms: kAnalytic). kappa is convex, so the minimum over
+// alpha_h >= zl / R(s_a) of kappa(alpha_h - beta) - c alpha_h is at the lower
+// end when kappa' >= c there, else at kappa' = c (ClassKMinusLinearMin; -inf
+// for kLinear with c > gamma: no certificate).
 // A row is certified when either bound exceeds the margin (RowBound).
 //  - For every u in U: t_v = sum_i |J_v e_i| max(|u_min_i|, |u_max_i|), same
 //    for t_w (per robot primitive per tick; infinite if a used input is
@@ -148,6 +153,11 @@ struct SafetyFilterConfig {
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
+  /// The row's class-K function: grad^T J u >= -kappa(h) - dh/dt (barrier.h;
+  /// kQuadratic uses each obstacle's params.gamma2). kLinear: the paper's.
+  ClassKMode class_k = ClassKMode::kLinear;
+  /// The rotational part of the analytic dh/dt (barrier.h). kFull: the paper's.
+  RotationMode rotation = RotationMode::kFull;
   ScalingSettings scaling;
   double relaxation_weight = 1e6;  ///< rho
   QpSettings qp;
@@ -270,11 +280,13 @@ class SafetyFilter {
   // The two lower bounds of a culled row's value at robot twist bounds t_v, t_w
   // (derivation at the top of this file):
   //   uniform:     S - cv t_v - cw t_w,
-  //   alpha-wise:  a_lb (g_eff - cwa t_w) + base - cv t_v   (only where g_eff - cwa t_w >= 0);
+  //   alpha-wise:  min_{alpha >= a_lb} [kappa(alpha - beta) - (c0 + cwa t_w) alpha] + base - cv t_v;
   // the row is certified if the larger exceeds the margin 1e-6 (scale + t terms).
   struct RowBound {
     double S = 0, cv = 0, cw = 0, scale = 0;
-    double a_lb = 0, g_eff = 0, cwa = 0, base = 0;
+    double a_lb = 0, c0 = 0, cwa = 0, base = 0;
+    ClassKMode class_k = ClassKMode::kLinear;
+    const BarrierParams* params = nullptr;  // the obstacle's (gamma, beta, gamma2 of kappa)
     bool Certified(double tv, double tw) const;
   };
   struct Tentative {

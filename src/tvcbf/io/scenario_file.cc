@@ -333,15 +333,18 @@ sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p, const std::
 
 void ParseController(const json& c, sim::ControllerSpec* ctl) {
   const std::string p = "controller";
-  Keys(c, p, {"type", "gamma", "beta", "k", "b", "dhdt", "danger", "inflation", "relaxation_weight", "cull_far_pairs", "circles", "mpc"});
+  Keys(c, p, {"type", "gamma", "beta", "k", "b", "gamma2", "dhdt", "danger", "inflation", "class_k", "rotation", "relaxation_weight", "cull_far_pairs", "circles", "mpc"});
   ctl->type = Enum(c, p, "type", ctl->type);
   ctl->params.gamma = Number(c, p, "gamma", ctl->params.gamma);
   ctl->params.beta = Number(c, p, "beta", ctl->params.beta);
   ctl->params.k = Number(c, p, "k", ctl->params.k);
   ctl->params.b = Number(c, p, "b", ctl->params.b);
+  ctl->params.gamma2 = Number(c, p, "gamma2", ctl->params.gamma2);
   ctl->dhdt = Enum(c, p, "dhdt", ctl->dhdt);
   ctl->danger = Enum(c, p, "danger", ctl->danger);
   ctl->inflation = Enum(c, p, "inflation", ctl->inflation);
+  ctl->class_k = Enum(c, p, "class_k", ctl->class_k);
+  ctl->rotation = Enum(c, p, "rotation", ctl->rotation);
   ctl->relaxation_weight = Number(c, p, "relaxation_weight", ctl->relaxation_weight);
   ctl->cull_far_pairs = Flag(c, p, "cull_far_pairs", ctl->cull_far_pairs);
   const json& circles = Array(c, p, "circles", false);

@@ -57,6 +57,8 @@ SafetyFilterConfig FilterConfigFor(const Scenario& s, int num_inputs, const Eige
   c.dhdt = s.controller.dhdt;
   c.danger = s.controller.danger;
   c.inflation = s.controller.inflation;
+  c.class_k = s.controller.class_k;
+  c.rotation = s.controller.rotation;
   c.relaxation_weight = s.controller.relaxation_weight;
   c.cull_far_pairs = s.controller.cull_far_pairs;
   return c;

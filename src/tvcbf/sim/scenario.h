@@ -191,10 +191,12 @@ struct CircleCover {
 
 struct ControllerSpec {
   ControllerType type = ControllerType::kTvcbf;
-  BarrierParams params;  ///< gamma, beta, k, b
+  BarrierParams params;  ///< gamma, beta, k, b, gamma2
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
+  ClassKMode class_k = ClassKMode::kLinear;    ///< kTvcbf: SafetyFilterConfig::class_k (docs/spinning.md)
+  RotationMode rotation = RotationMode::kFull;  ///< kTvcbf: SafetyFilterConfig::rotation (docs/spinning.md)
   double relaxation_weight = 1e6;
   bool cull_far_pairs = true;  ///< kTvcbf: SafetyFilterConfig::cull_far_pairs
   std::vector<CircleCover> circles;  ///< kCircularCbf: one per obstacle

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -46,10 +47,28 @@ TEST(SafetyFilterAllocation, ArmSizedTickWithSelfPairs) {
 // Culling (on by default): far spheres culled outright (bounded U) or
 // tentatively (unbounded U), and a far pair whose row binds at the first
 // solution, so every tick runs the check-and-solve-again path.
+// Also under the far-field modes (docs/spinning.md: class_k, rotation =
+// clearance, with culling and without).
+struct FarField {
+  ClassKMode class_k;
+  RotationMode rotation;
+  bool cull;
+};
+constexpr FarField kFarFields[] = {{ClassKMode::kLinear, RotationMode::kFull, true},
+                                   {ClassKMode::kLog, RotationMode::kClearance, true},
+                                   {ClassKMode::kQuadratic, RotationMode::kClearance, true},
+                                   {ClassKMode::kLog, RotationMode::kClearance, false},
+                                   {ClassKMode::kQuadratic, RotationMode::kFull, false}};
+
 TEST(SafetyFilterAllocation, CulledTickWithResolve) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const FarField& ff : kFarFields)
   for (const bool bounded : {false, true}) {
     SafetyFilterConfig c;
+    c.class_k = ff.class_k;
+    c.rotation = ff.rotation;
+    c.cull_far_pairs = ff.cull;
+    c.params.gamma2 = 0.1;  // the sphere at 10 m still binds at u_ref
     c.num_inputs = 2;
     c.u_min = Eigen::Vector2d::Constant(bounded ? -60.0 : -kInf);
     c.u_max = Eigen::Vector2d::Constant(bounded ? 60.0 : kInf);
@@ -84,16 +103,18 @@ TEST(SafetyFilterAllocation, CulledTickWithResolve) {
     const std::vector<RobotPrimitiveState> robot{rp};
     const Eigen::VectorXd u_ref = Eigen::Vector2d(50, 1);  // binds the row of the sphere at 10 m
     const FilterOutput& first = f.Step(robot, obs, u_ref);
-    ASSERT_EQ(first.status, FilterStatus::kOk);
-    ASSERT_GE(first.num_solves, 2) << bounded;
-    ASSERT_GT(first.num_culled, 0) << bounded;
+    const std::string what = std::string(EnumName(ff.class_k)) + "/" + std::string(EnumName(ff.rotation)) +
+                             (ff.cull ? " culled" : " unculled") + (bounded ? " bounded" : " unbounded");
+    ASSERT_EQ(first.status, FilterStatus::kOk) << what;
+    ASSERT_GE(first.num_solves, ff.cull ? 2 : 1) << what;
+    ASSERT_EQ(first.num_culled > 0, ff.cull) << what;
     g_allocations = 0;
     g_counting = true;
     int resolved = 0;
-    for (int t = 0; t < 50; ++t) resolved += f.Step(robot, obs, u_ref).num_solves >= 2;
+    for (int t = 0; t < 50; ++t) resolved += f.Step(robot, obs, u_ref).num_solves >= (ff.cull ? 2 : 1);
     g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << bounded;
-    EXPECT_EQ(resolved, 50) << bounded;
+    EXPECT_EQ(g_allocations.load(), 0) << what;
+    EXPECT_EQ(resolved, 50) << what;
   }
 }
 

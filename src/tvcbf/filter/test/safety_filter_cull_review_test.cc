@@ -67,6 +67,7 @@ struct Opts {
   bool nonsym_sigma = false;
   bool self_pairs = false;
   bool threat = false;
+  bool far_field = false;  // random class_k, rotation and gamma2 (docs/spinning.md)
 };
 
 Scene MakeScene(Rng& r, const Opts& o) {
@@ -83,6 +84,11 @@ Scene MakeScene(Rng& r, const Opts& o) {
   c.inflation = r.I(0, 1) ? InflationMode::kRightHandSide : InflationMode::kWholeConstraint;
   c.danger = r.I(0, 1) ? DangerMode::kExact : DangerMode::kPaper;
   c.dhdt = r.I(0, 3) == 0 ? DhDtMode::kStatic : DhDtMode::kAnalytic;
+  if (o.far_field) {
+    c.class_k = static_cast<ClassKMode>(r.I(0, 2));
+    c.rotation = r.I(0, 1) ? RotationMode::kClearance : RotationMode::kFull;
+    c.params.gamma2 = r.I(0, 3) == 0 ? 0.0 : std::pow(10.0, r.U(-2.0, 1.0));
+  }
   const int P = o.arm ? r.I(2, 5) : r.I(1, 2);
   for (int i = 0; i < P; ++i) {
     sc.robot_shapes.push_back(o.arm ? RandomShape(r) : Shape::Sphere(r.U(0.2, 0.5)));
@@ -119,6 +125,7 @@ Scene MakeScene(Rng& r, const Opts& o) {
       p.beta = r.U(1.0, 2.5);
       p.k = r.I(0, 1) ? 0.0 : r.U(0.5, 4.0);
       p.b = r.I(0, 1) ? 0.0 : r.U(0.5, 3.0);
+      if (o.far_field) p.gamma2 = std::pow(10.0, r.U(-2.0, 1.0));
       m.params = p;
     }
     ObstacleState os;
@@ -232,6 +239,10 @@ void RunScenes(const Opts& o, int scenes, unsigned seed, const char* name) {
 TEST(CullReview, ArmOverridesFarOffsetsTimeVaryingBounds) { RunScenes({true, true, true, false, false, false}, 25, 301, "arm overrides offsets"); }
 TEST(CullReview, ArmNonSymmetricSigma) { RunScenes({true, true, false, true, false, false}, 25, 302, "arm non-symmetric Sigma"); }
 TEST(CullReview, ArmSelfPairsAndThreat) { RunScenes({true, true, true, false, true, true}, 25, 303, "arm self pairs + threat"); }
+// The far-field modes (class_k quadratic / log, rotation clearance) with
+// per-obstacle gamma2 overrides and fast spin.
+TEST(CullReview, ArmFarFieldModesOverridesFastSpin) { RunScenes({true, true, true, false, false, false, true}, 25, 305, "arm far-field modes"); }
+TEST(CullReview, PlanarFarFieldModesThreat) { RunScenes({false, true, true, false, false, true, true}, 40, 306, "planar far-field modes + threat"); }
 TEST(CullReview, PlanarThreatOverrides) { RunScenes({false, true, true, false, false, true}, 40, 304, "planar threat overrides"); }
 
 // Robot primitive exactly at an obstacle primitive's origin (z0 = 0, a_v

@@ -156,6 +156,7 @@ TEST(CullBounds, RowBoundHoldsAgainstEvaluatePair) {
     opt.inflation = r.I(0, 1) ? InflationMode::kRightHandSide : InflationMode::kWholeConstraint;
     opt.danger = r.I(0, 1) ? DangerMode::kPaper : DangerMode::kExact;
     opt.dhdt = r.I(0, 1) ? DhDtMode::kAnalytic : DhDtMode::kStatic;
+    opt.rotation = r.I(0, 1) ? RotationMode::kFull : RotationMode::kClearance;
     PrimitiveState rs;
     rs.X_WR = Pose(r.Vec(1.0), r.Rot());
     rs.v_WR = r.Vec(1.0);
@@ -177,9 +178,11 @@ TEST(CullBounds, RowBoundHoldsAgainstEvaluatePair) {
     EXPECT_LE((pb.p_D - os.X_WO.translation()).norm(), delta * (1 + 1e-12) + 1e-15);
     EXPECT_GE(pb.alpha, alpha_lb * (1 - 1e-9));
     EXPECT_LE(pb.alpha_lhs, zu * N * (1 + 1e-9));
+    // kClearance scales the rotational term by min(1, beta / alpha_l).
+    const double a_rot = opt.rotation == RotationMode::kClearance ? std::min(zu * N, opt.params.beta) : zu * N;
     const double dhdt_ub = opt.dhdt == DhDtMode::kStatic
                                ? 0.0
-                               : N * (os.v_WO.norm() + zu * N * s_l * internal::TorqueArm(B) * os.w_WO.norm());
+                               : N * (os.v_WO.norm() + a_rot * s_l * internal::TorqueArm(B) * os.w_WO.norm());
     EXPECT_LE(std::abs(pb.dhdt), dhdt_ub * (1 + 1e-6) + 1e-15);
     EXPECT_LE(pb.grad_robot.head<3>().norm(), N * (1 + 1e-6));
     EXPECT_LE(pb.grad_robot.tail<3>().norm(), N * zu * N * internal::TorqueArm(A) * (1 + 1e-6) + 1e-15);
@@ -207,6 +210,7 @@ struct SceneOptions {
   bool far = true;        // obstacles at 2..25 m (else 0.3..8 m)
   bool bounded = true;    // all input bounds finite
   bool threat = false;    // one obstacle close and fast: relaxed ticks
+  bool far_field = false; // random class_k, rotation, gamma2 and faster spin (docs/spinning.md)
 };
 
 Scene MakeScene(Rng& r, const SceneOptions& so) {
@@ -228,6 +232,11 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
   c.inflation = r.I(0, 1) ? InflationMode::kRightHandSide : InflationMode::kWholeConstraint;
   c.danger = r.I(0, 3) == 0 ? DangerMode::kExact : DangerMode::kPaper;
   c.dhdt = r.I(0, 4) == 0 ? DhDtMode::kStatic : DhDtMode::kAnalytic;
+  if (so.far_field) {
+    c.class_k = static_cast<ClassKMode>(r.I(0, 2));
+    c.rotation = r.I(0, 1) ? RotationMode::kClearance : RotationMode::kFull;
+    c.params.gamma2 = std::pow(10.0, r.U(-2.0, 1.0));
+  }
   // Robot.
   const int P = planar ? r.I(1, 3) : r.I(3, 7);
   for (int i = 0; i < P; ++i) {
@@ -265,7 +274,7 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
     if (planar) dir.z() = 0.2 * dir.z();
     os.X_WO = Pose(dist * dir.normalized(), r.Rot());
     os.v_WO = r.Vec(r.U(0.0, 1.5));
-    os.w_WO = r.Vec(r.U(0.0, 1.0));
+    os.w_WO = r.Vec(so.far_field ? r.U(0.0, 3.0) : r.U(0.0, 1.0));
     const Eigen::Matrix3d M = r.U(0.0, 0.2) * Eigen::Matrix3d::Random();
     os.Sigma_p = M * M.transpose();
     os.Sigma_p = 0.5 * (os.Sigma_p + os.Sigma_p.transpose()).eval();
@@ -383,6 +392,78 @@ TEST(SafetyFilterCull, ArmFarUnboundedMatchesUnculled) {
 TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
   RunScenes({RobotKind::kArm, false, true, false}, 8, 33, "arm cluttered bounded", 0.0);
   RunScenes({RobotKind::kArm, false, false, true}, 8, 34, "arm cluttered unbounded + threat", 0.0);
+}
+// The far-field modes (class_k quadratic / log, rotation clearance; docs/spinning.md).
+TEST(SafetyFilterCull, PlanarFarFieldModesMatchUnculled) {
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 30, 41, "planar far-field far bounded", 0.3);
+  RunScenes({RobotKind::kPlanar, true, false, false, true}, 20, 42, "planar far-field far unbounded", 0.1);
+  RunScenes({RobotKind::kPlanar, true, true, true, true}, 20, 43, "planar far-field far + threat", 0.1);
+  RunScenes({RobotKind::kPlanar, false, true, false, true}, 20, 44, "planar far-field cluttered", 0.0);
+}
+TEST(SafetyFilterCull, ArmFarFieldModesMatchUnculled) {
+  RunScenes({RobotKind::kArm, true, true, false, true}, 20, 45, "arm far-field far bounded", 0.05);
+  RunScenes({RobotKind::kArm, false, false, true, true}, 8, 46, "arm far-field cluttered + threat", 0.0);
+}
+
+// The min over alpha >= alpha_lb of kappa(alpha - beta) - c alpha that the
+// alpha-wise culling bound uses, against a dense grid (an independent
+// reference: no stationary-point formula).
+TEST(CullBounds, ClassKMinusLinearMinMatchesGrid) {
+  Rng r(47);
+  for (int trial = 0; trial < 300; ++trial) {
+    BarrierParams p;
+    p.gamma = r.U(0.2, 3.0);
+    p.beta = r.U(1.0, 1.5);
+    p.gamma2 = r.I(0, 4) == 0 ? 0.0 : std::pow(10.0, r.U(-2.0, 1.0));
+    const ClassKMode mode = static_cast<ClassKMode>(r.I(0, 2));
+    const double a_lb = r.U(0.0, 10.0);
+    const double c = r.U(0.0, 3.0) * p.gamma;
+    const double m = ClassKMinusLinearMin(mode, p, a_lb, c);
+    double grid = kInf;
+    for (int g = 0; g <= 20000; ++g) {
+      const double a = a_lb + 400.0 * std::pow(g / 20000.0, 3);
+      grid = std::min(grid, ClassK(mode, p, a - p.beta) - c * a);
+    }
+    if (std::isinf(m)) {
+      EXPECT_LT(m, 0);
+      // Unbounded below: linear slope beaten by c. The grid keeps falling.
+      EXPECT_LT(grid, ClassK(mode, p, a_lb - p.beta) - c * a_lb - 1.0) << trial;
+      continue;
+    }
+    EXPECT_LE(m, grid + 1e-9 * (1 + std::abs(grid))) << trial;  // a true lower bound on the grid
+    EXPECT_NEAR(m, grid, 1e-4 * (1 + std::abs(grid))) << trial;  // and attained
+  }
+}
+
+// A 3 m bar spinning at 1.5 rad/s 30 m away: under rotation = full its
+// alpha-proportional rotational term keeps it from being culled; under
+// clearance (or class_k quadratic) it is culled, with the command unchanged.
+TEST(SafetyFilterCull, FarSpinningBarCulledUnderFarFieldModes) {
+  for (int mode = 0; mode < 3; ++mode) {
+    SafetyFilterConfig c;
+    c.num_inputs = 2;
+    c.u_min = Eigen::Vector2d(-1, -1);
+    c.u_max = Eigen::Vector2d(1, 1);
+    if (mode == 1) c.rotation = RotationMode::kClearance;
+    if (mode == 2) c.class_k = ClassKMode::kQuadratic;
+    ObstacleModel bar;
+    bar.shapes = {Shape::Box({3.0, 0.3, 1.0})};
+    std::vector<RobotPrimitiveState> robot(1);
+    robot[0].J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
+    robot[0].J(0, 0) = robot[0].J(1, 1) = 1;
+    std::vector<ObstacleState> obs(1);
+    obs[0].X_WO = Pose(Eigen::Vector3d(0, 30, 0), Eigen::Matrix3d::Identity());
+    obs[0].w_WO = Eigen::Vector3d(0, 0, 1.5);
+    const Eigen::Vector2d u_ref(1, 0);
+    SafetyFilterConfig off = c;
+    off.cull_far_pairs = false;
+    SafetyFilter on_f(c, {Shape::Sphere(0.4)}, {bar}), off_f(off, {Shape::Sphere(0.4)}, {bar});
+    const FilterOutput& a = on_f.Step(robot, obs, u_ref);
+    const FilterOutput& b = off_f.Step(robot, obs, u_ref);
+    EXPECT_EQ(a.num_culled, mode == 0 ? 0 : 1) << mode;
+    EXPECT_EQ(a.status, b.status) << mode;
+    EXPECT_NEAR((a.u - b.u).norm(), 0, 1e-9) << mode;
+  }
 }
 
 // A far pair whose row binds at the unculled optimum: tentatively dropped

@@ -88,6 +88,12 @@ TEST(ScenarioFile, OverridesByPath) {
   EXPECT_EQ(s.obstacles[0].motion.velocity, Eigen::Vector3d(-6, 0, 0));
   EXPECT_EQ(s.controller.params.k, 2.0);
   EXPECT_EQ(s.controller.dhdt, DhDtMode::kStatic);
+  EXPECT_EQ(s.controller.class_k, ClassKMode::kLinear);  // defaults (docs/spinning.md)
+  EXPECT_EQ(s.controller.rotation, RotationMode::kFull);
+  const sim::Scenario ff = Parse(kMinimal, {"controller.class_k=log", "controller.rotation=clearance", "controller.gamma2=0.25"});
+  EXPECT_EQ(ff.controller.class_k, ClassKMode::kLog);
+  EXPECT_EQ(ff.controller.rotation, RotationMode::kClearance);
+  EXPECT_EQ(ff.controller.params.gamma2, 0.25);
   EXPECT_TRUE(std::isinf(s.robot.u_min[0]) && s.robot.u_min[0] < 0);
   EXPECT_EQ(s.seed, 42u);
   EXPECT_EQ(s.robot.shapes[0].radius(), 0.25);
@@ -121,7 +127,7 @@ TEST(ScenarioFile, MalformedFilesNameTheFieldAndValue) {
   std::ifstream in(table);
   ASSERT_TRUE(in) << "cannot open " << table;
   const nlohmann::json cases = nlohmann::json::parse(in).at("cases");
-  ASSERT_EQ(cases.size(), 28u) << table;  // every case is read
+  ASSERT_EQ(cases.size(), 31u) << table;  // every case is read
   for (const nlohmann::json& c : cases) {
     const auto sets = c.at("set").get<std::vector<std::string>>();
     const auto expected = c.at("error").get<std::string>();
