@@ -10,7 +10,8 @@ Geometry and collision (tvcbf/geometry, tvcbf/collision)
 
 Barrier and safety filter (tvcbf/barrier, tvcbf/filter)
     BarrierParams, ObstacleState, PrimitiveState, PairOptions, PairBarrier,
-    evaluate_pair, danger_position, approach_speed; QpSettings,
+    evaluate_pair, class_k (the row's kappa(h), docs/spinning.md),
+    danger_position, approach_speed; QpSettings,
     SafetyFilterConfig (self_pairs=[(a, b), ...], self_gamma, self_beta for
     self-collision rows), ObstacleModel, RobotPrimitiveState, SafetyFilter
     (step(robot, obstacles, u_ref[, u_min, u_max]) -> FilterOutput with
@@ -73,6 +74,7 @@ from ._tvcbf import (
     PairOptions,
     PairBarrier,
     evaluate_pair,
+    class_k,
     danger_position,
     approach_speed,
     QpSettings,

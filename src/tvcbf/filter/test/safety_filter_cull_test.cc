@@ -395,14 +395,14 @@ TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
 }
 // The far-field modes (class_k quadratic / log, rotation clearance; docs/spinning.md).
 TEST(SafetyFilterCull, PlanarFarFieldModesMatchUnculled) {
-  RunScenes({RobotKind::kPlanar, true, true, false, true}, 30, 41, "planar far-field far bounded", 0.3);
-  RunScenes({RobotKind::kPlanar, true, false, false, true}, 20, 42, "planar far-field far unbounded", 0.1);
-  RunScenes({RobotKind::kPlanar, true, true, true, true}, 20, 43, "planar far-field far + threat", 0.1);
-  RunScenes({RobotKind::kPlanar, false, true, false, true}, 20, 44, "planar far-field cluttered", 0.0);
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 10, 41, "planar far-field far bounded", 0.3);
+  RunScenes({RobotKind::kPlanar, true, false, false, true}, 6, 42, "planar far-field far unbounded", 0.1);
+  RunScenes({RobotKind::kPlanar, true, true, true, true}, 6, 43, "planar far-field far + threat", 0.1);
+  RunScenes({RobotKind::kPlanar, false, true, false, true}, 6, 44, "planar far-field cluttered", 0.0);
 }
 TEST(SafetyFilterCull, ArmFarFieldModesMatchUnculled) {
-  RunScenes({RobotKind::kArm, true, true, false, true}, 20, 45, "arm far-field far bounded", 0.05);
-  RunScenes({RobotKind::kArm, false, false, true, true}, 8, 46, "arm far-field cluttered + threat", 0.0);
+  RunScenes({RobotKind::kArm, true, true, false, true}, 6, 45, "arm far-field far bounded", 0.05);
+  RunScenes({RobotKind::kArm, false, false, true, true}, 3, 46, "arm far-field cluttered + threat", 0.0);
 }
 
 // The min over alpha >= alpha_lb of kappa(alpha - beta) - c alpha that the

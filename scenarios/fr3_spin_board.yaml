@@ -1,8 +1,10 @@
-# FR3 and the board of fr3_board_top.yaml spinning at 1.5 rad/s about the vertical while it
-# comes down (docs/spinning.md): the board is estimated by the pose EKF, so its
-# angular velocity is an estimate. TVCBF, k = 3, b = 2.5.
-name: fr3_spin_board_top
-description: "FR3 with a board spinning at 1.5 rad/s about z coming down from above (docs/spinning.md): TVCBF, k = 3, b = 2.5"
+# FR3 at its nominal pose under the board of fr3_board_top.yaml (0.9 x 0.6 x
+# 0.02 m) held at its start, 0.65 m above the wrist, tumbling at 1.5 rad/s about
+# the world y axis (its edges sweep down to 0.95 m): docs/spinning.md. The
+# board is estimated by the pose EKF, so its angular velocity is an estimate.
+# TVCBF, k = 3, b = 2.5 as the paper's board runs.
+name: fr3_spin_board
+description: "FR3 under a board tumbling at 1.5 rad/s about y, 0.65 m above the wrist (docs/spinning.md): TVCBF, k = 3, b = 2.5"
 dt: 0.01            # the paper's FR3 loop: 100 Hz
 plant_substeps: 10  # plant, motion capture and collision check at 1 kHz
 duration: 5.0
@@ -22,11 +24,11 @@ robot:
 obstacles:
   - name: board
     primitives: [{type: box, size: [0.9, 0.6, 0.02]}]
-    motion:   # horizontal, coming down onto the wrist at 0.6 m/s, holding 1 s, going back up
-      type: waypoints
-      angular_velocity: [0.0, 0.0, 1.5]
-      times: [0.0, 0.5, 1.5833, 2.5833, 3.6667]
-      points: [[0.35, 0.0, 1.4], [0.35, 0.0, 1.4], [0.35, 0.0, 0.75], [0.35, 0.0, 0.75], [0.35, 0.0, 1.4]]
+    motion:   # held in place, tumbling about the world y axis
+      type: constant_velocity
+      position: [0.35, 0.0, 1.4]
+      velocity: [0.0, 0.0, 0.0]
+      angular_velocity: [0.0, 1.5, 0.0]
 sensor:
   noise_std: 0.001            # motion capture: 1 mm per axis
   rotation_noise_std: 0.0087  # 0.5 degree
