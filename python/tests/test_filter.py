@@ -100,6 +100,11 @@ def test_evaluate_pair_matches_compute_scaling():
      "obstacles[0].k"),
     (lambda: tvcbf.SafetyFilterConfig(dhdt="dynamic"), "dhdt"),
     (lambda: tvcbf.PairOptions(inflation="both"), "inflation"),
+    (lambda: tvcbf.PairOptions(rotation="half"), "rotation"),
+    (lambda: tvcbf.SafetyFilterConfig(class_k="cubic"), "class_k"),
+    (lambda: tvcbf.SafetyFilterConfig(rotation="half"), "rotation"),
+    (lambda: tvcbf.BarrierParams(gamma2=-1).validate(), "barrier.gamma2"),
+    (lambda: tvcbf.class_k(1.0, tvcbf.BarrierParams(), "cubic"), "mode"),
     (lambda: tvcbf.BarrierParams(beta=0).validate(), "barrier.beta"),
     (lambda: tvcbf.evaluate_pair(tvcbf.Shape.sphere(1), tvcbf.PrimitiveState(), tvcbf.Shape.sphere(1),
                                  tvcbf.ObstacleState(), tvcbf.PairOptions(params=tvcbf.BarrierParams(gamma=0))),
@@ -111,6 +116,32 @@ def test_bad_configuration_raises_value_error_naming_the_field(make, field):
     with pytest.raises(ValueError) as info:
         make()
     assert str(info.value).startswith(field), str(info.value)
+
+
+def test_far_field_options():
+    """docs/spinning.md: kappa(h) of class_k, and the filter's row under the options."""
+    p = tvcbf.BarrierParams(gamma=1.5, beta=1.03, gamma2=0.5)
+    for h in [-0.7, 0.0]:
+        for mode in ["linear", "quadratic", "log"]:
+            assert tvcbf.class_k(h, p, mode) == 1.5 * h
+    assert tvcbf.class_k(2.0, p, "quadratic") == pytest.approx(1.5 * 2 + 0.5 * 4)
+    assert tvcbf.class_k(2.0, p, "log") == pytest.approx(1.5 * 3.03 * np.log(3.03 / 1.03))
+    robot = [tvcbf.RobotPrimitiveState(jacobian=np.vstack([np.eye(2), np.zeros((4, 2))]))]
+    bar = [tvcbf.ObstacleModel([tvcbf.Shape.box([3.0, 0.3, 1.0])])]
+    obs = [tvcbf.ObstacleState(pose=tvcbf.Pose([8, 0, 0]), angular_velocity=[0, 0, 1.5])]
+    bounds = {}
+    for ck, rot in [("linear", "full"), ("quadratic", "full"), ("linear", "clearance")]:
+        cfg = tvcbf.SafetyFilterConfig(params=p, class_k=ck, rotation=rot, cull_far_pairs=False)
+        assert (cfg.class_k, cfg.rotation) == (ck, rot)
+        f = tvcbf.SafetyFilter(cfg, [tvcbf.Shape.sphere(0.4)], bar)
+        out = f.step(robot, obs, [0.0, 0.0])
+        pb = out.pairs[0]
+        kappa = tvcbf.class_k(pb.h, p, ck)
+        assert f.barrier_bounds[0] == pytest.approx(-kappa - pb.dhdt)
+        bounds[(ck, rot)] = (f.barrier_bounds[0], pb.dhdt)
+    # The quadratic kappa and the clearance term both relax the far row.
+    assert bounds[("quadratic", "full")][0] < bounds[("linear", "full")][0]
+    assert abs(bounds[("linear", "clearance")][1]) <= abs(bounds[("linear", "full")][1])
 
 
 def test_step_size_errors():

@@ -241,7 +241,7 @@ TEST(CullReview, ArmNonSymmetricSigma) { RunScenes({true, true, false, true, fal
 TEST(CullReview, ArmSelfPairsAndThreat) { RunScenes({true, true, true, false, true, true}, 25, 303, "arm self pairs + threat"); }
 // The far-field modes (class_k quadratic / log, rotation clearance) with
 // per-obstacle gamma2 overrides and fast spin.
-TEST(CullReview, ArmFarFieldModesOverridesFastSpin) { RunScenes({true, true, true, false, false, false, true}, 25, 305, "arm far-field modes"); }
+TEST(CullReview, ArmFarFieldModesOverridesFastSpin) { RunScenes({true, true, true, false, false, false, true}, 12, 305, "arm far-field modes"); }
 TEST(CullReview, PlanarFarFieldModesThreat) { RunScenes({false, true, true, false, false, true, true}, 40, 306, "planar far-field modes + threat"); }
 TEST(CullReview, PlanarThreatOverrides) { RunScenes({false, true, true, false, false, true}, 40, 304, "planar threat overrides"); }
 

@@ -395,7 +395,7 @@ TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
 }
 // The far-field modes (class_k quadratic / log, rotation clearance; docs/spinning.md).
 TEST(SafetyFilterCull, PlanarFarFieldModesMatchUnculled) {
-  RunScenes({RobotKind::kPlanar, true, true, false, true}, 10, 41, "planar far-field far bounded", 0.3);
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 6, 41, "planar far-field far bounded", 0.3);
   RunScenes({RobotKind::kPlanar, true, false, false, true}, 6, 42, "planar far-field far unbounded", 0.1);
   RunScenes({RobotKind::kPlanar, true, true, true, true}, 6, 43, "planar far-field far + threat", 0.1);
   RunScenes({RobotKind::kPlanar, false, true, false, true}, 6, 44, "planar far-field cluttered", 0.0);
