@@ -19,6 +19,10 @@
 // with dh/dx = grad_A^T J for the primitive's world-aligned Jacobian J (twist
 // [v; w] = J u) and dh/dt = grad_B . [v_o; w_o] (analytic), a finite difference
 // over the estimator's prediction, or 0 (static, time-invariant CBF).
+// Far-field options (docs/spinning.md): the filter may replace gamma h by an
+// extended class-K function kappa(h) (ClassKMode, ClassK) and scale the
+// rotational part of the analytic dh/dt (RotationMode::kClearance); both are
+// today's at and below h = 0.
 
 #include <cstdint>
 

@@ -7,6 +7,11 @@
 //
 // with xdot's effect on primitive i given by its world-aligned Jacobian
 // (twist [v; w] = J_i u), so each barrier row is grad_robot^T J_i u >= -gamma h - dh/dt.
+// More generally the row is grad_robot^T J_i u >= -kappa(h) - dh/dt with the
+// extended class-K function of SafetyFilterConfig::class_k (kappa = gamma h
+// by default; quadratic and log options, equal to gamma h for h <= 0), and
+// the rotational part of dh/dt per SafetyFilterConfig::rotation (barrier.h,
+// docs/spinning.md).
 //
 // Self-collision rows (SafetyFilterConfig::self_pairs): for every listed pair
 // (a, b) of robot primitives, one more row after all the obstacle rows,
