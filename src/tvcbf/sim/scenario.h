@@ -192,10 +192,12 @@ struct CircleCover {
 
 struct ControllerSpec {
   ControllerType type = ControllerType::kTvcbf;
-  BarrierParams params;  ///< gamma, beta, k, b
+  BarrierParams params;  ///< gamma, beta, k, b, gamma2
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
+  ClassKMode class_k = ClassKMode::kLinear;    ///< kTvcbf: SafetyFilterConfig::class_k (docs/spinning.md)
+  RotationMode rotation = RotationMode::kFull;  ///< kTvcbf: SafetyFilterConfig::rotation (docs/spinning.md)
   double relaxation_weight = 1e6;
   /// kTvcbf and kCircularCbf: what an infeasible tick solves (tvcbf/filter/cbf_qp.h).
   RelaxationMode relaxation = RelaxationMode::kHardBounds;
