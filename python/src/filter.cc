@@ -101,11 +101,15 @@ actuation-aware inflation s_a = max(1, b a_v) (0: off).
   py::class_<ObstacleState> obs(m, "ObstacleState", R"doc(
 An obstacle as the estimator sees it (C++ ObstacleState): mean pose (X_WO),
 velocity of its origin (v_WO), angular velocity in the world (w_WO), position
-covariance (Sigma_p, used when k > 0), and for dhdt='finite_difference' the
-predicted pose pose_next (X_WO_next) at t + fd_dt.
+covariance (Sigma_p, used when k > 0), the orientation covariance
+(Sigma_theta, of the world-frame small rotation dtheta, R_true = exp([dtheta]x) R)
+and the position-orientation cross covariance (Sigma_ptheta = E[dp dtheta^T]),
+both used by danger='pose' / 'pose_exact' only, and for dhdt='finite_difference'
+the predicted pose pose_next (X_WO_next) at t + fd_dt.
 )doc");
   obs.def(py::init([](std::optional<Pose> pose, ArrayLike velocity, ArrayLike angular_velocity,
-                      ArrayLike position_covariance, std::optional<Pose> pose_next, double fd_dt) {
+                      ArrayLike position_covariance, std::optional<Pose> pose_next, double fd_dt,
+                      ArrayLike orientation_covariance, ArrayLike cross_covariance) {
             ObstacleState o;
             o.X_WO = PoseOr(pose);
             if (!velocity.is_none()) o.v_WO = ToVec3(velocity, "ObstacleState.velocity");
@@ -113,20 +117,31 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
             if (!position_covariance.is_none()) {
               o.Sigma_p = ToMat3(position_covariance, "ObstacleState.position_covariance");
             }
+            if (!orientation_covariance.is_none()) {
+              o.Sigma_theta = ToMat3(orientation_covariance, "ObstacleState.orientation_covariance");
+            }
+            if (!cross_covariance.is_none()) {
+              o.Sigma_ptheta = ToMat3(cross_covariance, "ObstacleState.cross_covariance");
+            }
             o.X_WO_next = PoseOr(pose_next);
             o.fd_dt = fd_dt;
             return o;
           }),
           py::arg("pose") = py::none(), py::arg("velocity") = py::none(), py::arg("angular_velocity") = py::none(),
           py::arg("position_covariance") = py::none(), py::arg("pose_next") = py::none(), py::arg("fd_dt") = 0.0,
+          py::arg("orientation_covariance") = py::none(), py::arg("cross_covariance") = py::none(),
           "ObstacleState(pose=Pose(), velocity=0, angular_velocity=0, position_covariance=0, pose_next=Pose(), "
-          "fd_dt=0).");
+          "fd_dt=0, orientation_covariance=0, cross_covariance=0).");
   obs.def_readwrite("pose", &ObstacleState::X_WO, "Mean pose X_WO.");
   EigenProperty(obs, "velocity", &ObstacleState::v_WO, "ObstacleState.velocity", "v_WO (3,), m/s.");
   EigenProperty(obs, "angular_velocity", &ObstacleState::w_WO, "ObstacleState.angular_velocity",
                 "w_WO (3,), rad/s, world frame.");
   EigenProperty(obs, "position_covariance", &ObstacleState::Sigma_p, "ObstacleState.position_covariance",
                 "Sigma_p (3, 3), m^2.");
+  EigenProperty(obs, "orientation_covariance", &ObstacleState::Sigma_theta, "ObstacleState.orientation_covariance",
+                "Sigma_theta (3, 3), rad^2: covariance of the world-frame small rotation dtheta (danger='pose' modes).");
+  EigenProperty(obs, "cross_covariance", &ObstacleState::Sigma_ptheta, "ObstacleState.cross_covariance",
+                "Sigma_ptheta = E[dp dtheta^T] (3, 3), m rad (danger='pose' modes).");
   obs.def_readwrite("pose_next", &ObstacleState::X_WO_next, "Predicted mean pose at t + fd_dt (finite difference).");
   obs.def_readwrite("fd_dt", &ObstacleState::fd_dt, "Time step of pose_next (s).");
   Copyable(obs);
@@ -163,9 +178,9 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
            "exact_iterations=8, scaling=ScalingSettings()).");
   opts.def_readwrite("params", &PairOptions::params, "BarrierParams.");
   EnumProperty(opts, "dhdt", &PairOptions::dhdt, "\"analytic\" (grad_B . twist), \"finite_difference\" (over pose_next) or \"static\" (0).");
-  EnumProperty(opts, "danger", &PairOptions::danger, "\"paper\" (eq:p_danger) or \"exact\" (iterative worst case over the k-ellipsoid).");
+  EnumProperty(opts, "danger", &PairOptions::danger, "\"paper\" (eq:p_danger), \"exact\" (iterative worst case over the k-ellipsoid), \"pose\" (linearised worst pose on the 6-D position-orientation k-ellipsoid) or \"pose_exact\" (its iterative refinement).");
   EnumProperty(opts, "inflation", &PairOptions::inflation, "\"right_hand_side\" (s_a only in -gamma h, the paper's wording) or \"whole_constraint\".");
-  opts.def_readwrite("exact_iterations", &PairOptions::exact_iterations, "danger='exact': refinement iterations.");
+  opts.def_readwrite("exact_iterations", &PairOptions::exact_iterations, "danger='exact' / 'pose_exact': refinement iterations.");
   opts.def_readwrite("scaling", &PairOptions::scaling, "ScalingSettings of the alpha* solves.");
   Copyable(opts);
 
@@ -189,6 +204,9 @@ predicted pose pose_next (X_WO_next) at t + fd_dt.
   pair.def_property_readonly(
       "p_D", [](const PairBarrier& p) -> Eigen::Vector3d { return p.p_D; },
       "Obstacle position used (the mean when k = 0).");
+  pair.def_property_readonly(
+      "dtheta_D", [](const PairBarrier& p) -> Eigen::Vector3d { return p.dtheta_D; },
+      "Orientation offset of psi_D, world frame: R_D = exp([dtheta_D]x) R_mean (danger='pose' modes; else 0).");
   pair.def("__repr__", [](const PairBarrier& p) {
     return "<PairBarrier h=" + Fmt(p.h) + " alpha=" + Fmt(p.alpha) + " dhdt=" + Fmt(p.dhdt) + ">";
   });
@@ -292,7 +310,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
   EigenProperty(cfg, "u_max", &SafetyFilterConfig::u_max, "u_max", "Upper input bounds (num_inputs,).");
   EigenProperty(cfg, "weights", &SafetyFilterConfig::weights, "weights", "Diagonal of W (> 0); empty: all ones.");
   EnumProperty(cfg, "dhdt", &SafetyFilterConfig::dhdt, "\"analytic\", \"finite_difference\" or \"static\".");
-  EnumProperty(cfg, "danger", &SafetyFilterConfig::danger, "\"paper\" or \"exact\".");
+  EnumProperty(cfg, "danger", &SafetyFilterConfig::danger, "\"paper\", \"exact\", \"pose\" or \"pose_exact\".");
   EnumProperty(cfg, "inflation", &SafetyFilterConfig::inflation, "\"right_hand_side\" or \"whole_constraint\".");
   cfg.def_readwrite("scaling", &SafetyFilterConfig::scaling, "ScalingSettings.");
   cfg.def_readwrite("relaxation_weight", &SafetyFilterConfig::relaxation_weight, "rho of the slack relaxation.");

@@ -1,3 +1,4 @@
 # barrier: the time-varying barrier of one pair (s_a inflation, psi_D, dh/dt).
 tvcbf_module(barrier SOURCES barrier.cc MODULES collision)
 tvcbf_test(barrier_test SOURCES test/barrier_test.cc MODULES barrier)
+tvcbf_test(barrier_pose_test SOURCES test/barrier_pose_test.cc MODULES barrier)  # the pose danger modes (6-D k-ellipsoid)

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 
 namespace tvcbf {
 namespace {
@@ -17,7 +18,56 @@ ScalingResult At(const Shape& robot, const Pose& X_WR, const Shape& obstacle, co
   return ComputeScaling(robot, X_WR, 1.0, obstacle, Pose(p, X_WO.rotation()), s, settings);
 }
 
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+// Sigma symmetric positive semidefinite (to a relative tolerance on the
+// pivots of its LDLT) and finite.
+bool IsPsd(const Matrix6d& Sigma) {
+  if (!Sigma.allFinite()) return false;
+  const double scale = Sigma.diagonal().cwiseAbs().maxCoeff();
+  if (!(scale > 0)) return Sigma.isZero(0);
+  const Eigen::LDLT<Matrix6d> ldlt(Sigma);
+  if (ldlt.info() != Eigen::Success) return false;
+  return ldlt.vectorD().minCoeff() >= -1e-12 * scale;
+}
+
+// -k Sigma g / sqrt(g^T Sigma g) for a Sigma known to be PSD (zero if undefined).
+Vector6d OffsetOnEllipsoid(const Matrix6d& Sigma, double k, const Vector6d& g) {
+  const Vector6d Sg = Sigma * g;
+  const double q = g.dot(Sg);
+  if (!(k > 0) || !(q > 0) || !std::isfinite(q)) return Vector6d::Zero();
+  const Vector6d delta = -(k / std::sqrt(q)) * Sg;
+  return delta.allFinite() ? delta : Vector6d::Zero();
+}
+
 }  // namespace
+
+Matrix6d PoseCovariance(const ObstacleState& o) {
+  Matrix6d S;
+  S.topLeftCorner<3, 3>() = 0.5 * (o.Sigma_p + o.Sigma_p.transpose());
+  S.bottomRightCorner<3, 3>() = 0.5 * (o.Sigma_theta + o.Sigma_theta.transpose());
+  S.topRightCorner<3, 3>() = o.Sigma_ptheta;
+  S.bottomLeftCorner<3, 3>() = o.Sigma_ptheta.transpose();
+  return S;
+}
+
+Matrix6d PrimitivePoseCovariance(const Matrix6d& Sigma_O, const Eigen::Vector3d& r_W) {
+  Matrix6d A = Matrix6d::Identity();
+  A.topRightCorner<3, 3>() = -Skew(r_W);
+  Matrix6d S = A * Sigma_O * A.transpose();
+  return 0.5 * (S + S.transpose());
+}
+
+Vector6d DangerPoseOffset(const Matrix6d& Sigma, double k, const Vector6d& g) {
+  if (!(k > 0) || !std::isfinite(k) || !g.allFinite()) return Vector6d::Zero();
+  const Matrix6d S = 0.5 * (Sigma + Sigma.transpose());
+  if (!IsPsd(S)) return Vector6d::Zero();
+  return OffsetOnEllipsoid(S, k, g);
+}
 
 void Validate(const BarrierParams& p, const char* where) {
   TVCBF_THROW_UNLESS(std::isfinite(p.gamma) && p.gamma > 0, std::string(where) + ".gamma", "must be finite and > 0, got " + FormatNumber(p.gamma));
@@ -66,7 +116,59 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
   direction_only.compute_gradients = false;
   ScalingResult r = At(robot, rs.X_WR, obstacle, os.X_WO, mu, s_lhs, prm.k > 0 ? direction_only : opt.scaling);
   out.p_D = mu;
-  if (r.ok() && prm.k > 0) {
+  // The pose at which h, its gradients and dh/dt are evaluated (psi_D).
+  Pose X_WD = os.X_WO;
+  if (r.ok() && prm.k > 0 && IsPoseDangerMode(opt.danger)) {
+    // psi_D on the 6-D k-ellipsoid: the mean's 6-D gradient (from its normal
+    // and witness, FillScalingGradients) gives the linearised minimiser.
+    FillScalingGradients(rs.X_WR, os.X_WO, r);
+    Matrix6d Sigma = PoseCovariance(os);
+    if (!IsPsd(Sigma)) Sigma.setZero();  // no ellipsoid: the mean
+    Vector6d delta = OffsetOnEllipsoid(Sigma, prm.k, r.grad_B);
+    const bool has_ellipsoid = !delta.isZero(0);
+    if (has_ellipsoid) {
+      const Pose X_D = os.X_WO.Perturbed(delta);
+      const ScalingResult rD = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, X_D, s_lhs, opt.scaling);
+      // kPoseExact starts from the better of the linearised pose and the mean
+      // (for large rotational uncertainty the first-order pose can raise h).
+      const bool worse_than_mean = opt.danger == DangerMode::kPoseExact && rD.ok() && !(rD.alpha < r.alpha);
+      if (rD.ok() && !worse_than_mean) {
+        r = rD;
+        X_WD = X_D;
+      } else {
+        delta.setZero();
+      }
+    }
+    if (opt.danger == DangerMode::kPoseExact && has_ellipsoid) {
+      // Minimise h over the ellipsoid in the offset coordinates delta (X =
+      // X_WO.Perturbed(delta)): move towards the linearised minimiser at the
+      // current pose with backtracking, accepting only decreases of h. The
+      // targets lie on the ellipsoid and the start on it, so every iterate (a
+      // convex combination) stays in it. The search direction uses the
+      // world-frame gradient at the current pose (the offset's rotation
+      // Jacobian J_l(delta_theta) ~ I is not applied; it only steers the search).
+      for (int it = 0; it < opt.exact_iterations; ++it) {
+        const Vector6d target = OffsetOnEllipsoid(Sigma, prm.k, r.grad_B);
+        if (target.isZero(0)) break;
+        bool improved = false;
+        for (double t = 1.0; t > 1.0 / 64; t *= 0.5) {
+          const Vector6d d = delta + t * (target - delta);
+          const Pose X = os.X_WO.Perturbed(d);
+          const ScalingResult rt = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, X, s_lhs, opt.scaling);
+          if (rt.ok() && rt.alpha < r.alpha - 1e-12 * std::max(1.0, r.alpha)) {
+            r = rt;
+            delta = d;
+            X_WD = X;
+            improved = true;
+            break;
+          }
+        }
+        if (!improved) break;
+      }
+    }
+    out.p_D = X_WD.translation();
+    out.dtheta_D = delta.tail<3>();
+  } else if (r.ok() && prm.k > 0) {
     const Eigen::Vector3d pD = DangerPosition(mu, os.Sigma_p, prm.k, r.n_W);
     ScalingResult rD = At(robot, rs.X_WR, obstacle, os.X_WO, pD, s_lhs, opt.scaling);
     if (rD.ok()) {
@@ -105,7 +207,8 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
   double alpha = r.alpha;
   bool ok = r.ok();
   if (ok && s_lhs != out.s_a) {
-    const ScalingResult ri = At(robot, rs.X_WR, obstacle, os.X_WO, out.p_D, out.s_a, direction_only);
+    const ScalingResult ri = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(out.p_D, X_WD.rotation()), out.s_a,
+                                            direction_only);
     ok = ri.ok();
     alpha = ri.alpha;
   }
@@ -127,8 +230,10 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
       if (os.fd_dt > 0 && std::isfinite(os.fd_dt)) {
         // The same danger offset applied to the predicted mean.
         const Eigen::Vector3d p_next = os.X_WO_next.translation() + (out.p_D - mu);
-        const ScalingResult rn = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(p_next, os.X_WO_next.rotation()),
-                                                s_lhs, opt.scaling);
+        const Eigen::Matrix3d R_next = IsPoseDangerMode(opt.danger)
+                                           ? Eigen::Matrix3d(ExpSO3(out.dtheta_D) * os.X_WO_next.rotation())
+                                           : os.X_WO_next.rotation();
+        const ScalingResult rn = ComputeScaling(robot, rs.X_WR, 1.0, obstacle, Pose(p_next, R_next), s_lhs, opt.scaling);
         if (rn.ok()) {
           out.dhdt = (rn.alpha - r.alpha) / os.fd_dt;
           break;

@@ -13,6 +13,20 @@
 //           obstacle towards the robot: d = -grad_{p_o} h / |grad_{p_o} h| at the mean
 //           (the paper leaves the sign implicit; this is the choice that makes
 //           Theorem 1's bound meaningful).
+//   Pose modes (DangerMode::kPose, kPoseExact): psi_D = (mu_p + delta_p,
+//           exp([delta_theta]x) R_mean), the worst pose on the k-ellipsoid of the
+//           joint 6-D distribution of the pose error [dp; dtheta] (covariance
+//           Sigma = [[Sigma_p, Sigma_ptheta], [Sigma_ptheta^T, Sigma_theta]]):
+//           delta = -k Sigma g / sqrt(g^T Sigma g), g = grad_B (the 6-D
+//           [d/dp, d/dtheta] gradient of h w.r.t. the obstacle pose) at the mean.
+//           delta minimises the linearised h on the ellipsoid
+//           {delta : delta^T Sigma^+ delta <= k^2, delta in range(Sigma)}; no inverse
+//           is formed, so a singular Sigma (e.g. zero orientation covariance) is
+//           fine. With zero orientation covariance it is the position-only
+//           linearised minimiser -k Sigma_p g_p / sqrt(g_p^T Sigma_p g_p), which
+//           equals eq:p_danger when g_p is an eigenvector of Sigma_p (e.g. an
+//           isotropic Sigma_p) and otherwise lowers the linearised h by more
+//           (Cauchy-Schwarz); kPoseExact refines it like kExact.
 //
 // The TVCBF constraint (eq:tvcbf-constraint) for the pair is
 //   (dh/dx) xdot + dh/dt >= -gamma h,
@@ -62,12 +76,24 @@ inline constexpr EnumNames<InflationMode, 2> kInflationModeNames{{{InflationMode
 constexpr const auto& NamesOf(InflationMode) { return kInflationModeNames; }
 
 enum class DangerMode : std::uint8_t {
-  kPaper,  ///< eq:p_danger along the descent direction of h
+  kPaper,  ///< eq:p_danger along the descent direction of h (position only)
   kExact,  ///< iterative minimisation of h over the k-ellipsoid (Theorem 1), started from kPaper
+  /// The linearised worst pose on the k-ellipsoid of the 6-D pose error
+  /// [dp; dtheta] (position and orientation; top of this file, DangerPoseOffset).
+  kPose,
+  /// kPose refined by minimising h over the 6-D k-ellipsoid (backtracking
+  /// along the linearised minimisers, accepting only decreases of h; every
+  /// iterate stays in the ellipsoid), started from the better (lower h) of
+  /// kPose's pose and the mean, so its h is <= both. kPose is first order:
+  /// with a large rotational uncertainty (tens of degrees) its pose can have
+  /// a higher h than the mean; kPoseExact cannot.
+  kPoseExact,
 };
 
-inline constexpr EnumNames<DangerMode, 2> kDangerModeNames{{{DangerMode::kPaper, "paper"}, {DangerMode::kExact, "exact"}}};
+inline constexpr EnumNames<DangerMode, 4> kDangerModeNames{{{DangerMode::kPaper, "paper"}, {DangerMode::kExact, "exact"}, {DangerMode::kPose, "pose"}, {DangerMode::kPoseExact, "pose_exact"}}};
 constexpr const auto& NamesOf(DangerMode) { return kDangerModeNames; }
+/// True for the modes that use the orientation covariance (kPose, kPoseExact).
+constexpr bool IsPoseDangerMode(DangerMode m) { return m == DangerMode::kPose || m == DangerMode::kPoseExact; }
 
 /// The obstacle as the estimator sees it at the current time.
 struct ObstacleState {
@@ -75,6 +101,14 @@ struct ObstacleState {
   Eigen::Vector3d v_WO = Eigen::Vector3d::Zero();     ///< linear velocity of the origin
   Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();     ///< angular velocity (world)
   Eigen::Matrix3d Sigma_p = Eigen::Matrix3d::Zero();  ///< position covariance (used when k > 0)
+  /// Covariance (rad^2) of the orientation error dtheta: a world-frame small
+  /// rotation about the obstacle's origin, R_true = exp([dtheta]x) R_WO (the
+  /// library's pose convention, PoseEstimate::pose_covariance). Used only by
+  /// the pose danger modes (kPose, kPoseExact) when k > 0; zero by default.
+  Eigen::Matrix3d Sigma_theta = Eigen::Matrix3d::Zero();
+  /// Cross covariance E[dp dtheta^T] (m rad) of the position error dp (of the
+  /// origin, world frame) and dtheta. Pose danger modes only; zero by default.
+  Eigen::Matrix3d Sigma_ptheta = Eigen::Matrix3d::Zero();
   /// Predicted mean pose at t + fd_dt (used by kFiniteDifference only).
   Pose X_WO_next;
   double fd_dt = 0;
@@ -91,7 +125,7 @@ struct PairOptions {
   DhDtMode dhdt = DhDtMode::kAnalytic;
   DangerMode danger = DangerMode::kPaper;
   InflationMode inflation = InflationMode::kRightHandSide;
-  int exact_iterations = 8;  ///< kExact: maximum refinement iterations
+  int exact_iterations = 8;  ///< kExact, kPoseExact: maximum refinement iterations
   ScalingSettings scaling;
 };
 
@@ -113,6 +147,9 @@ struct PairBarrier {
   double a_v = 0;                                    ///< approach speed
   double s_a = 1;                                    ///< inflation used
   Eigen::Vector3d p_D = Eigen::Vector3d::Zero();     ///< obstacle position used (= mean if k = 0)
+  /// Orientation offset of psi_D (world frame): R_D = exp([dtheta_D]x) R_mean;
+  /// nonzero only in the pose danger modes.
+  Eigen::Vector3d dtheta_D = Eigen::Vector3d::Zero();
 };
 
 /// Evaluates the barrier of one pair. Allocation-free. One alpha* solve without
@@ -127,6 +164,27 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& robot_state, 
 /// d = -g / |g|. Returns mu if g = 0, k = 0 or Sigma is not positive definite.
 Eigen::Vector3d DangerPosition(const Eigen::Vector3d& mu, const Eigen::Matrix3d& Sigma, double k,
                                const Eigen::Vector3d& g);
+
+/// The obstacle's 6 x 6 pose-error covariance [[Sigma_p, Sigma_ptheta],
+/// [Sigma_ptheta^T, Sigma_theta]] (symmetrised: (S + S^T) / 2).
+Matrix6d PoseCovariance(const ObstacleState& state);
+
+/// The pose-error covariance of a point rigidly attached to the obstacle at
+/// r_W = p_WP - p_WO (world frame) from the obstacle origin's Sigma_O: to first
+/// order dp_P = dp_O + dtheta x r_W = dp_O - [r_W]x dtheta and dtheta_P = dtheta,
+/// so Sigma_P = A Sigma_O A^T with A = [[I, -[r_W]x], [0, I]]. The k-ellipsoid
+/// of Sigma_P is the image of Sigma_O's under A (same Mahalanobis distances).
+Matrix6d PrimitivePoseCovariance(const Matrix6d& Sigma_O, const Eigen::Vector3d& r_W);
+
+/// The linearised worst pose offset [delta_p; delta_theta] on the k-ellipsoid
+/// of Sigma for the pose gradient g = dh/d[p, theta]: delta = -k Sigma g /
+/// sqrt(g^T Sigma g), the minimiser of g^T delta over the ellipsoid (its
+/// Mahalanobis distance is exactly k; g^T delta = -k sqrt(g^T Sigma g)). No
+/// inverse is formed, so a singular Sigma is fine. Returns zero if k = 0,
+/// g^T Sigma g = 0 (g in Sigma's null space), an input is not finite, or Sigma
+/// (symmetrised) is not positive semidefinite (a relative tolerance of 1e-12
+/// on its LDLT pivots). Allocation-free.
+Vector6d DangerPoseOffset(const Matrix6d& Sigma, double k, const Vector6d& g);
 
 /// Actuation-aware inflation: a_v and s_a = max(1, b a_v).
 double ApproachSpeed(const Eigen::Vector3d& p_r, const Eigen::Vector3d& v_r, const Eigen::Vector3d& p_o,

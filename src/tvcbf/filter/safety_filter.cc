@@ -123,6 +123,7 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     prim_p_.resize(num_obs_prims_);
     prim_v_.resize(num_obs_prims_);
     prim_vn_.resize(num_obs_prims_);
+    prim_delta_.resize(num_obs_prims_);
     body_wn_.resize(obstacles_.size());
     body_delta_.resize(obstacles_.size());
     for (std::vector<double>* v : {&tvU_, &twU_, &tv_, &tw_}) v->resize(robot_.size());
@@ -149,6 +150,14 @@ void SafetyFilter::EvaluateRow(int k, const std::vector<RobotPrimitiveState>& ro
   const Eigen::Vector3d r = prim.X_WO.translation() - body.X_WO.translation();
   prim.v_WO = body.v_WO + body.w_WO.cross(r);
   prim.X_WO_next = body.X_WO_next * X_OP;
+  if (IsPoseDangerMode(opt.danger) && opt.params.k > 0 && !r.isZero(0)) {
+    // The body's pose-error covariance carried to the primitive's origin
+    // (first order: dp_P = dp_O - [r]x dtheta), the frame psi_D perturbs.
+    const Matrix6d S = PrimitivePoseCovariance(PoseCovariance(body), r);
+    prim.Sigma_p = S.topLeftCorner<3, 3>();
+    prim.Sigma_ptheta = S.topRightCorner<3, 3>();
+    prim.Sigma_theta = S.bottomRightCorner<3, 3>();
+  }
   PairBarrier& pb = out_.pairs[k];
   pb = EvaluatePair(robot_[static_cast<size_t>(i)], rp.state, model.shapes[l], prim, opt);
   C_.row(k).noalias() = pb.grad_robot.transpose() * rp.J;
@@ -229,7 +238,8 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   }
   for (size_t j = 0; valid && j < obstacles.size(); ++j) {
     const ObstacleState& o = obstacles[j];
-    valid = Finite(o.X_WO) && o.v_WO.allFinite() && o.w_WO.allFinite() && o.Sigma_p.allFinite();
+    valid = Finite(o.X_WO) && o.v_WO.allFinite() && o.w_WO.allFinite() && o.Sigma_p.allFinite() &&
+            (!IsPoseDangerMode(config_.danger) || (o.Sigma_theta.allFinite() && o.Sigma_ptheta.allFinite()));
   }
   if (!valid) {
     Fallback(FilterStatus::kInvalidInput);
@@ -293,6 +303,8 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
     body_wn_[j] = o.w_WO.norm();
     if (!(k > 0)) {
       body_delta_[j] = 0;
+    } else if (IsPoseDangerMode(config_.danger)) {
+      body_delta_[j] = -1;  // per primitive, below
     } else if (config_.danger == DangerMode::kExact && o.Sigma_p != o.Sigma_p.transpose()) {
       body_delta_[j] = kInf;  // no bound on the exact refinement's offset: no culling
     } else {
@@ -307,6 +319,18 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
     const Eigen::Vector3d r = prim_p_[q] - body.X_WO.translation();
     prim_v_[q] = body.v_WO + body.w_WO.cross(r);
     prim_vn_[q] = prim_v_[q].norm();
+    if (body_delta_[j] >= 0) {
+      prim_delta_[q] = body_delta_[j];
+    } else {
+      // Pose modes: psi_D's offset lies in the k-ellipsoid of the primitive's
+      // 6-D covariance (the body's carried to the primitive origin, as
+      // EvaluateRow does), whose position marginal is the k-ellipsoid of its
+      // position block, so |delta_p| <= k sqrt(lambda_max(position block)).
+      // A non-PSD covariance gives no offset (DangerPoseOffset), within the bound.
+      const double k = obstacles_[j].params->k;
+      const Matrix6d S = r.isZero(0) ? PoseCovariance(body) : PrimitivePoseCovariance(PoseCovariance(body), r);
+      prim_delta_[q] = k * std::sqrt(internal::LambdaMaxBound(S.topLeftCorner<3, 3>()));
+    }
   }
 
   num_packed_ = 0;
@@ -329,7 +353,7 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
       double s_a = prm.b > 0 ? std::max(1.0, prm.b * a_v) : 1.0;
       if (!std::isfinite(s_a)) s_a = 1.0;
       const double s_l = whole ? s_a : 1.0;
-      const double delta = body_delta_[j];
+      const double delta = prim_delta_[q];
       const double zl = std::max(0.0, z0 - delta);
       const double zu = z0 + delta;
       const double alpha_lb = zl / (A.R + s_a * B.R);

@@ -56,7 +56,18 @@
 // (eq:p_danger and DangerMode::kExact stay in the k-ellipsoid); lambda_max is
 // bounded by Gershgorin's bound on the lower triangle LLT reads (kExact needs
 // a symmetric Sigma_p, else the obstacle is not culled), so
-// |z| in [zl, zu] = [max(0, z0 - delta), z0 + delta]. s_a = max(1, b a_v) is
+// |z| in [zl, zu] = [max(0, z0 - delta), z0 + delta].
+// The pose danger modes (DangerMode::kPose, kPoseExact) also rotate the
+// obstacle: psi_D = X_WO X_OP perturbed by [delta_p; delta_theta] in the
+// k-ellipsoid of the primitive's 6-D pose covariance Sigma_P (the body's
+// carried to the primitive origin r = p_WP - p_WO, dp_P = dp_O - [r]x dtheta;
+// EvaluateRow). The position marginal of a 6-D k-ellipsoid is the k-ellipsoid
+// of its position block, so |delta_p| <= delta = k sqrt(lambda_max(Sigma_P,pp))
+// (Sigma_P,pp = Sigma_p for a primitive at the body origin; larger by the
+// lever arm [r]x Sigma_theta [r]x^T otherwise), per primitive, Gershgorin again.
+// The rotation about the primitive's own origin changes none of the bounds
+// below: R_X, rho_X and tau_X are rotation-invariant, alpha*'s bounds (1)-(3)
+// depend on |z| only, and s_a, v_o use the mean (as EvaluatePair does). s_a = max(1, b a_v) is
 // computed exactly (ApproachSpeed); the solve giving the gradients and dh/dt
 // uses s_l = s_a under kWholeConstraint, 1 under kRightHandSide, and h uses
 // s_a. With N = 1 / rho(s_l) and alpha_l <= zu N (1), every term of the row
@@ -286,7 +297,7 @@ class SafetyFilter {
   std::vector<PrimBounds> robot_bounds_, obs_bounds_;
   std::vector<int> prim_body_, prim_index_;  // obstacle primitive q -> (body j, shape l)
   std::vector<Eigen::Vector3d> prim_p_, prim_v_;
-  std::vector<double> prim_vn_, body_wn_, body_delta_;
+  std::vector<double> prim_vn_, body_wn_, body_delta_, prim_delta_;
   std::vector<double> tvU_, twU_, tv_, tw_;
   std::vector<Tentative> tentative_;
   std::vector<int> row_of_;  // packed row -> full row

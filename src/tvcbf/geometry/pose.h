@@ -13,6 +13,7 @@
 namespace tvcbf {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 /// A rigid transform X_AB: the pose of frame B in frame A, its translation
 /// p_AB (the origin of B in A) and rotation R_AB. The frames are named by the

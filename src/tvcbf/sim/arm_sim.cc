@@ -15,19 +15,6 @@
 namespace tvcbf::sim {
 namespace {
 
-PoseEkfSettings EkfSettings(const Scenario& s) {
-  PoseEkfSettings k;
-  const double sp = std::max(s.sensor.noise_std, 1e-4), sr = std::max(s.sensor.rotation_noise_std, 1e-4);
-  k.position_measurement_covariance = sp * sp * Eigen::Matrix3d::Identity();
-  k.rotation_measurement_covariance = sr * sr * Eigen::Matrix3d::Identity();
-  k.acceleration_noise_density = s.estimator.process_noise * Eigen::Matrix3d::Identity();
-  k.angular_acceleration_noise_density = s.estimator.angular_process_noise * Eigen::Matrix3d::Identity();
-  k.initial_velocity_std = s.estimator.initial_velocity_std;
-  k.initial_angular_velocity_std = s.estimator.initial_angular_velocity_std;
-  if (s.estimator.gate_chi2 > 0) k.gate_chi2 = s.estimator.gate_chi2;
-  return k;
-}
-
 Pose Extrapolate(const Pose& X, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double dt) {
   return Pose(X.translation() + dt * v, ExpSO3(dt * w) * X.rotation());
 }
@@ -113,7 +100,7 @@ ArmController::ArmController(const Scenario& scenario)
       q_max_(s_.arm.model->chain.PositionUpperLimits()),
       last_accepted_(s_.obstacles.size(), -1.0) {
   const Scenario& s = s_;
-  if (s.estimator.type == EstimatorType::kPoseEkf) ekf_.assign(s.obstacles.size(), PoseEkf(EkfSettings(s)));
+  if (s.estimator.type == EstimatorType::kPoseEkf) ekf_.assign(s.obstacles.size(), PoseEkf(internal::EkfSettings(s, false)));
   if (s.estimator.type == EstimatorType::kKalman) {
     ThrowInputError("estimator.type", "must be pose_ekf or truth for an arm, got kalman");
   }
@@ -146,21 +133,16 @@ const FilterOutput& ArmController::Step(const ArmTickInput& in) {
     }
     for (size_t j = 0; j < obstacles_.size(); ++j) {
       ObstacleState& o = obstacles_[j];
-      PoseMeanPrediction e;
-      if (!ekf_[j].PredictMeanAt(in.t + ahead, e)) {
+      if (!internal::FillFromPoseEkf(ekf_[j], in.t + ahead, s.dt, IsPoseDangerMode(s.controller.danger), &o)) {
         // No measurement yet: an estimate far away with no motion (h large).
         o.X_WO = Pose(Eigen::Vector3d(1e3, 1e3, 1e3), Eigen::Matrix3d::Identity());
         o.v_WO.setZero();
         o.w_WO.setZero();
         o.Sigma_p.setZero();
+        o.Sigma_theta.setZero();
+        o.Sigma_ptheta.setZero();
         o.X_WO_next = o.X_WO;
-        continue;
       }
-      o.X_WO = e.pose();
-      o.v_WO = e.velocity;
-      o.w_WO = e.angular_velocity;
-      o.Sigma_p = e.position_covariance;
-      o.X_WO_next = Extrapolate(o.X_WO, o.v_WO, o.w_WO, s.dt);
     }
   }
   // Kinematics.
@@ -338,8 +320,7 @@ class ArmHarness final : public internal::RobotHarness {
         z.t = next_mocap_;
         z.p = m.X_WO.translation() + s.sensor.noise_std * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
         const Eigen::Vector3d dth = s.sensor.rotation_noise_std * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
-        const Eigen::Quaterniond qz(ExpSO3(dth) * m.X_WO.rotation());
-        z.q = Eigen::Vector4d(qz.w(), qz.x(), qz.y(), qz.z());
+        z.q = internal::NoisyQuaternion(m.X_WO.rotation(), dth);
         const Eigen::Vector3d outlier = faults_.Outlier(false);
         if (!estimated_) {
           last_meas_[j] = z.p;  // logged, not used

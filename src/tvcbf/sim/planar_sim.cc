@@ -12,6 +12,7 @@
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/collision/scaling.h"
 #include "tvcbf/estimation/cv_kalman.h"
+#include "tvcbf/estimation/pose_ekf.h"
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/sim/run_loop.h"
 #include "tvcbf/sim/sensor_faults.h"
@@ -146,7 +147,9 @@ class NoController final : public Controller {
 // with the robot's known position and velocity.
 class ObstacleTracker {
  public:
-  ObstacleTracker(const Scenario& s, double dt) : spec_(s.estimator), frame_(s.sensor.frame), dt_(dt) {
+  ObstacleTracker(const Scenario& s, double dt)
+      : spec_(s.estimator), frame_(s.sensor.frame), dt_(dt), orientation_(IsPoseDangerMode(s.controller.danger)) {
+    if (spec_.type == EstimatorType::kPoseEkf) ekf_.emplace(internal::EkfSettings(s, true));
     if (spec_.type == EstimatorType::kKalman) {
       CvKalmanSettings k;
       const double sigma = std::max(s.sensor.noise_std, 1e-3);  // a noiseless sensor still needs R > 0
@@ -159,14 +162,20 @@ class ObstacleTracker {
     }
   }
 
-  // z: the position measured at t in the sensor's frame.
-  MeasurementStatus Measure(double t, const Eigen::Vector3d& z) {
+  // z: the position measured at t in the sensor's frame; z_q the measured
+  // orientation [w, x, y, z] (used by pose_ekf only).
+  MeasurementStatus Measure(double t, const Eigen::Vector3d& z, const Eigen::Vector4d& z_q) {
+    if (ekf_) {
+      const MeasurementStatus st = ekf_->Update(t, z, z_q);  // initialises an uninitialised filter
+      if (st == MeasurementStatus::kAccepted) last_accepted_ = t;
+      return st;
+    }
     if (!kf_) return MeasurementStatus::kAccepted;
     const MeasurementStatus st = kf_->Update(t, z);  // initialises an uninitialised filter
     if (st == MeasurementStatus::kAccepted) last_accepted_ = t;
     return st;
   }
-  bool has_covariance() const { return kf_.has_value() && kf_->initialized(); }
+  bool has_covariance() const { return (kf_.has_value() && kf_->initialized()) || (ekf_.has_value() && ekf_->initialized()); }
   double last_accepted() const { return last_accepted_; }
 
   // The estimate handed to the controller at time t.
@@ -174,14 +183,26 @@ class ObstacleTracker {
     ObstacleState o;
     const double ahead = spec_.predict_steps * dt_;
     o.fd_dt = dt_;
-    if (!kf_) {
+    if (!kf_ && !ekf_) {
       o.X_WO = Pose(truth.X_WO.translation() + ahead * truth.v_WO, ExpSO3(ahead * truth.w_WO) * truth.X_WO.rotation());
       o.v_WO = truth.v_WO;
       o.w_WO = truth.w_WO;
       o.X_WO_next = Pose(o.X_WO.translation() + dt_ * o.v_WO, ExpSO3(dt_ * o.w_WO) * o.X_WO.rotation());
       return o;
     }
-    if (!kf_->initialized()) {
+    if (ekf_ && ekf_->initialized()) {
+      // The estimated pose (position and orientation) with its covariance.
+      if (internal::FillFromPoseEkf(*ekf_, t + ahead, dt_, orientation_, &o)) {
+        if (frame_ == SensorFrame::kRobot) {
+          // The EKF tracks the pose relative to the (non-rotating) robot.
+          o.X_WO.translation() += p_r + ahead * v_r;
+          o.v_WO += v_r;
+          o.X_WO_next = Pose(o.X_WO.translation() + dt_ * o.v_WO, ExpSO3(dt_ * o.w_WO) * o.X_WO.rotation());
+        }
+        return o;
+      }
+    }
+    if (ekf_ || !kf_->initialized()) {
       // No measurement yet (a dropout or delay at the start): an estimate far
       // away with no motion, so the barrier is inactive (as in the arm loop).
       o.X_WO = Pose(Eigen::Vector3d(1e3, 1e3, 0), truth.X_WO.rotation());
@@ -212,7 +233,9 @@ class ObstacleTracker {
   EstimatorSpec spec_;
   SensorFrame frame_;
   double dt_;
+  bool orientation_;  // the controller uses the orientation covariance (pose danger modes)
   std::optional<CvKalmanFilter> kf_;
+  std::optional<PoseEkf> ekf_;
   double last_accepted_ = -1;
 };
 
@@ -269,6 +292,14 @@ class PlanarHarness final : public internal::RobotHarness {
       const Eigen::Vector3d noise(s.sensor.noise_std * normal_(rng_), s.sensor.noise_std * normal_(rng_), 0);
       const Eigen::Vector3d p_o = truth[j].X_WO.translation();
       const Eigen::Vector3d z = robot_frame ? Eigen::Vector3d(p_o - p_ + noise) : Eigen::Vector3d(p_o + noise);
+      // pose_ekf: the orientation measured with noise about z only (a planar
+      // world; drawn after the position noise, and only for pose_ekf, so the
+      // other estimators' noise streams are unchanged).
+      Eigen::Vector4d z_q(1, 0, 0, 0);
+      if (pose_ekf_) {
+        const double dth_z = s.sensor.rotation_noise_std * normal_(rng_);
+        z_q = internal::NoisyQuaternion(truth[j].X_WO.rotation(), Eigen::Vector3d(0, 0, dth_z));
+      }
       const Eigen::Vector3d outlier = faults_.Outlier(true);
       if (!estimated_) {
         meas_[j] = robot_frame ? Eigen::Vector3d(z + p_) : z;
@@ -276,10 +307,10 @@ class PlanarHarness final : public internal::RobotHarness {
       }
       if (!faults_.Admit(t, outlier, &counts_)) continue;
       const Eigen::Vector3d zf = z + outlier;
-      in_flight_.Push(faults_.DeliveryTime(t), InFlight{j, t, zf, robot_frame ? Eigen::Vector3d(zf + p_) : zf});
+      in_flight_.Push(faults_.DeliveryTime(t), InFlight{j, t, zf, robot_frame ? Eigen::Vector3d(zf + p_) : zf, z_q});
     }
     in_flight_.PopDue(t, [&](const InFlight& m) {
-      counts_.Count(trackers_[m.obstacle].Measure(m.t, m.z));
+      counts_.Count(trackers_[m.obstacle].Measure(m.t, m.z, m.z_q));
       meas_[m.obstacle] = m.z_world;
     });
     for (size_t j = 0; j < s.obstacles.size(); ++j) in_.obstacles[j] = trackers_[j].Estimate(t, truth[j], p_, v_);
@@ -330,6 +361,7 @@ class PlanarHarness final : public internal::RobotHarness {
     size_t obstacle;
     double t;
     Eigen::Vector3d z, z_world;
+    Eigen::Vector4d z_q;  // [w, x, y, z]; pose_ekf only
   };
   const Scenario& s_;
   std::unique_ptr<Controller> controller_;
@@ -343,6 +375,7 @@ class PlanarHarness final : public internal::RobotHarness {
   internal::MeasurementCounts counts_;
   internal::DelayLine<InFlight> in_flight_;
   bool estimated_, has_goal_;
+  bool pose_ekf_ = s_.estimator.type == EstimatorType::kPoseEkf;
   Eigen::Vector3d p_, v_ = Eigen::Vector3d::Zero();
   Eigen::Vector2d u_ = Eigen::Vector2d::Zero();
   ControllerInput in_;

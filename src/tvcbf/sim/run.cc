@@ -62,6 +62,53 @@ SafetyFilterConfig FilterConfigFor(const Scenario& s, int num_inputs, const Eige
   return c;
 }
 
+PoseEkfSettings EkfSettings(const Scenario& s, bool planar) {
+  PoseEkfSettings k;
+  const double sp = std::max(s.sensor.noise_std, 1e-4), sr = std::max(s.sensor.rotation_noise_std, 1e-4);
+  const double q = s.estimator.process_noise, qw = s.estimator.angular_process_noise;
+  if (planar) {
+    constexpr double kExact = 1e-4 * 1e-4;  // variance of an exactly measured (out-of-plane) component
+    k.position_measurement_covariance = Eigen::Vector3d(sp * sp, sp * sp, kExact).asDiagonal();
+    k.rotation_measurement_covariance = Eigen::Vector3d(kExact, kExact, sr * sr).asDiagonal();
+    k.acceleration_noise_density = Eigen::Vector3d(q, q, 1e-6 * q).asDiagonal();
+    k.angular_acceleration_noise_density = Eigen::Vector3d(1e-6 * qw, 1e-6 * qw, qw).asDiagonal();
+  } else {
+    k.position_measurement_covariance = sp * sp * Eigen::Matrix3d::Identity();
+    k.rotation_measurement_covariance = sr * sr * Eigen::Matrix3d::Identity();
+    k.acceleration_noise_density = q * Eigen::Matrix3d::Identity();
+    k.angular_acceleration_noise_density = qw * Eigen::Matrix3d::Identity();
+  }
+  k.initial_velocity_std = s.estimator.initial_velocity_std;
+  k.initial_angular_velocity_std = s.estimator.initial_angular_velocity_std;
+  if (s.estimator.gate_chi2 > 0) k.gate_chi2 = s.estimator.gate_chi2;
+  return k;
+}
+
+Eigen::Vector4d NoisyQuaternion(const Eigen::Matrix3d& R_WO, const Eigen::Vector3d& dtheta) {
+  const Eigen::Quaterniond qz(ExpSO3(dtheta) * R_WO);
+  return Eigen::Vector4d(qz.w(), qz.x(), qz.y(), qz.z());
+}
+
+bool FillFromPoseEkf(const PoseEkf& ekf, double t, double dt, bool orientation, ObstacleState* o) {
+  PoseMeanPrediction e;
+  if (!ekf.PredictMeanAt(t, e)) return false;
+  o->X_WO = e.pose();
+  o->v_WO = e.velocity;
+  o->w_WO = e.angular_velocity;
+  o->Sigma_p = e.position_covariance;
+  o->Sigma_theta.setZero();
+  o->Sigma_ptheta.setZero();
+  if (orientation) {
+    const std::optional<PoseEstimate> full = ekf.PredictAt(t);
+    if (full) {
+      o->Sigma_theta = full->covariance.block<3, 3>(6, 6);
+      o->Sigma_ptheta = full->covariance.block<3, 3>(0, 6);
+    }
+  }
+  o->X_WO_next = Pose(o->X_WO.translation() + dt * o->v_WO, ExpSO3(dt * o->w_WO) * o->X_WO.rotation());
+  return true;
+}
+
 StepTimes SummarizeStepTimes(const std::vector<double>& us) {
   StepTimes t;
   if (us.empty()) return t;

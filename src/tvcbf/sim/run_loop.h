@@ -23,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tvcbf/estimation/pose_ekf.h"
 #include "tvcbf/fcl/fcl_geometry.h"
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/sim/run.h"
@@ -37,6 +38,27 @@ std::vector<ObstacleModel> ObstacleModels(const Scenario& s);
 /// with `num_inputs` inputs in [u_min, u_max].
 SafetyFilterConfig FilterConfigFor(const Scenario& s, int num_inputs, const Eigen::VectorXd& u_min,
                                    const Eigen::VectorXd& u_max);
+
+/// The PoseEkf settings of a scenario's estimator and sensor sections (arm
+/// and planar harnesses). Arm: isotropic R_p = noise_std^2 I, R_r =
+/// rotation_noise_std^2 I, q_a, q_w isotropic. Planar (`planar`): the world is
+/// the x-y plane, so z position and rotations about x and y are measured
+/// exactly; they get a small variance (1e-4 m / rad standard deviation, as the
+/// noiseless floor) and 1e-6 of the process noise: R_p = diag(sp^2, sp^2,
+/// 1e-8), R_r = diag(1e-8, 1e-8, sr^2). sp, sr are floored at 1e-4.
+PoseEkfSettings EkfSettings(const Scenario& s, bool planar);
+
+/// The pose measurement's orientation: R(z_q) = exp([dtheta]x) R_WO (the
+/// world-frame small-rotation noise dtheta), as a unit quaternion [w, x, y, z].
+Eigen::Vector4d NoisyQuaternion(const Eigen::Matrix3d& R_WO, const Eigen::Vector3d& dtheta);
+
+/// The controller's estimate from a PoseEkf predicted to t (PredictMeanAt, so
+/// bit for bit the position-only estimate): X_WO, v_WO, w_WO, Sigma_p, and
+/// X_WO_next extrapolated over dt. With `orientation` (the pose danger modes)
+/// also Sigma_theta and Sigma_ptheta from the full prediction PredictAt(t)
+/// (its Sigma_p is PredictMeanAt's, bit for bit); otherwise they are zero.
+/// False (o unchanged) if the filter cannot predict to t. Allocation-free.
+bool FillFromPoseEkf(const PoseEkf& ekf, double t, double dt, bool orientation, ObstacleState* o);
 
 /// Median, p99 and max of the per-tick controller times.
 StepTimes SummarizeStepTimes(const std::vector<double>& us);

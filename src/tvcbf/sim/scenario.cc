@@ -218,9 +218,6 @@ void Validate(const Scenario& s) {
 
 void ValidatePlanar(const Scenario& s) {
   if (s.plant != PlantType::kKinematic) ThrowInputError("plant", "must be kinematic for a planar robot (mujoco needs an arm)");
-  if (s.estimator.type == EstimatorType::kPoseEkf) {
-    ThrowInputError("estimator.type", "pose_ekf is for arms; a planar robot uses kalman or truth");
-  }
   // Robot.
   if (s.robot.shapes.empty()) ThrowInputError("robot.primitives", "must list at least one primitive");
   if (!s.robot.offsets.empty() && s.robot.offsets.size() != s.robot.shapes.size()) {

@@ -2,6 +2,9 @@
 // s_a, every pair's alpha* and gradients, the self-collision rows, the QP)
 // allocates no heap memory.
 #include <atomic>
+#include <cmath>
+#include <optional>
+#include <random>
 #include <cstdlib>
 #include <limits>
 #include <new>
@@ -10,6 +13,7 @@
 
 #include "filter_cases.h"
 #include "alloc_counter.h"
+#include "tvcbf/estimation/pose_ekf.h"
 
 
 namespace tvcbf {
@@ -48,8 +52,11 @@ TEST(SafetyFilterAllocation, ArmSizedTickWithSelfPairs) {
 // solution, so every tick runs the check-and-solve-again path.
 TEST(SafetyFilterAllocation, CulledTickWithResolve) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const DangerMode danger : {DangerMode::kPaper, DangerMode::kPose, DangerMode::kPoseExact})
   for (const bool bounded : {false, true}) {
+    SCOPED_TRACE(EnumName(danger));
     SafetyFilterConfig c;
+    c.danger = danger;
     c.num_inputs = 2;
     c.u_min = Eigen::Vector2d::Constant(bounded ? -60.0 : -kInf);
     c.u_max = Eigen::Vector2d::Constant(bounded ? 60.0 : kInf);
@@ -68,6 +75,8 @@ TEST(SafetyFilterAllocation, CulledTickWithResolve) {
       os.v_WO = Eigen::Vector3d(0.2, -0.1, 0);
       os.w_WO = Eigen::Vector3d(0, 0, 0.3);
       os.Sigma_p = 0.01 * Eigen::Matrix3d::Identity();
+      os.Sigma_theta = 0.02 * Eigen::Matrix3d::Identity();  // used by the pose modes only
+      os.Sigma_ptheta = 0.001 * Eigen::Matrix3d::Identity();
       obs.push_back(os);
     }
     ObstacleModel near;
@@ -94,6 +103,59 @@ TEST(SafetyFilterAllocation, CulledTickWithResolve) {
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << bounded;
     EXPECT_EQ(resolved, 50) << bounded;
+  }
+}
+
+// The pose danger modes on a pose-EKF-estimated board near an arm-sized
+// robot: measurement, EKF update, the full prediction (orientation
+// covariance), psi_D on the 6-D ellipsoid (linearised and exact), the QP.
+TEST(SafetyFilterAllocation, PoseDangerTickWithPoseEkf) {
+  for (const DangerMode danger : {DangerMode::kPose, DangerMode::kPoseExact}) {
+    SCOPED_TRACE(EnumName(danger));
+    testing::FilterCase fc = testing::ArmSizedCase();
+    SafetyFilterConfig c = fc.filter.config();
+    c.danger = danger;
+    ObstacleModel board;
+    board.shapes = {Shape::Box({0.9, 0.6, 0.02}), Shape::Sphere(0.05)};
+    board.X_OP = {Pose(), Pose(Eigen::Vector3d(0.45, 0.3, 0), Eigen::Matrix3d::Identity())};
+    std::vector<Shape> prims;
+    for (int i = 0; i < 7; ++i) prims.push_back(i < 6 ? Shape::Capsule(0.08, 0.12) : Shape::Sphere(0.12));
+    SafetyFilter f(c, prims, {board});
+    PoseEkfSettings ks;
+    ks.rotation_measurement_covariance = std::pow(0.1, 2) * Eigen::Matrix3d::Identity();
+    PoseEkf ekf(ks);
+    std::vector<ObstacleState> obs(1);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n;
+    const Eigen::Matrix3d R0 = ExpSO3(Eigen::Vector3d(0.3, 0.1, 0.2));
+    double t = 0;
+    auto tick = [&]() -> const FilterOutput& {
+      t += 0.01;
+      const Eigen::Vector3d p(0.9 - 0.2 * t, 0.0, 0.5);
+      const Eigen::Quaterniond q(ExpSO3(Eigen::Vector3d(0.1 * n(rng), 0.1 * n(rng), 0.1 * n(rng))) * R0);
+      ekf.Update(t, p + 0.002 * Eigen::Vector3d(n(rng), n(rng), n(rng)), Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+      const std::optional<PoseEstimate> e = ekf.PredictAt(t + 0.01);
+      obs[0].X_WO = e->pose();
+      obs[0].v_WO = e->velocity;
+      obs[0].w_WO = e->angular_velocity;
+      obs[0].Sigma_p = e->covariance.block<3, 3>(0, 0);
+      obs[0].Sigma_theta = e->covariance.block<3, 3>(6, 6);
+      obs[0].Sigma_ptheta = e->covariance.block<3, 3>(0, 6);
+      return f.Step(fc.robot, obs, fc.u_ref);
+    };
+    for (int i = 0; i < 5; ++i) tick();  // warm up
+    g_allocations = 0;
+    g_counting = true;
+    int ok = 0, rotated = 0;
+    for (int i = 0; i < 100; ++i) {
+      const FilterOutput& out = tick();
+      ok += out.status == FilterStatus::kOk || out.status == FilterStatus::kRelaxed;
+      for (const PairBarrier& pb : out.pairs) rotated += pb.status == PairStatus::kOk && pb.dtheta_D.norm() > 0;
+    }
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_EQ(ok, 100);
+    EXPECT_GT(rotated, 0);  // psi_D really rotated the board
   }
 }
 

@@ -207,6 +207,7 @@ struct SceneOptions {
   bool far = true;        // obstacles at 2..25 m (else 0.3..8 m)
   bool bounded = true;    // all input bounds finite
   bool threat = false;    // one obstacle close and fast: relaxed ticks
+  bool pose = false;      // danger pose / pose_exact with orientation covariances (drawn last)
 };
 
 Scene MakeScene(Rng& r, const SceneOptions& so) {
@@ -284,6 +285,23 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
   }
   sc.u_ref = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) sc.u_ref[i] = 1.5 * r.N();
+  if (so.pose) {
+    // The pose danger modes: a joint 6-D covariance per body (position ~0.1 m,
+    // orientation up to ~0.3 rad, correlated), primitives offset by X_OP so
+    // the lever arm enlarges their position uncertainty.
+    c.danger = r.I(0, 2) == 0 ? DangerMode::kPoseExact : DangerMode::kPose;
+    c.params.k = r.U(0.5, 2.0);
+    for (ObstacleState& os : sc.obstacles) {
+      Eigen::Matrix<double, 6, 6> B;
+      for (int a = 0; a < 6; ++a) {
+        for (int b = 0; b < 6; ++b) B(a, b) = (a < 3 ? 0.08 : 0.2) * r.N();
+      }
+      const Eigen::Matrix<double, 6, 6> S = B * B.transpose();
+      os.Sigma_p = S.topLeftCorner<3, 3>();
+      os.Sigma_ptheta = S.topRightCorner<3, 3>();
+      os.Sigma_theta = S.bottomRightCorner<3, 3>();
+    }
+  }
   return sc;
 }
 
@@ -383,6 +401,16 @@ TEST(SafetyFilterCull, ArmFarUnboundedMatchesUnculled) {
 TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
   RunScenes({RobotKind::kArm, false, true, false}, 8, 33, "arm cluttered bounded", 0.0);
   RunScenes({RobotKind::kArm, false, false, true}, 8, 34, "arm cluttered unbounded + threat", 0.0);
+}
+
+// The pose danger modes: psi_D also rotates the obstacle, and an offset
+// primitive's position moves by the lever arm; the per-primitive bound keeps
+// the culled command the unculled one.
+TEST(SafetyFilterCull, PoseDangerMatchesUnculled) {
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 20, 41, "planar far bounded pose", 0.2);
+  RunScenes({RobotKind::kPlanar, false, false, true, true}, 15, 42, "planar cluttered + threat pose", 0.0);
+  RunScenes({RobotKind::kArm, true, true, false, true}, 10, 43, "arm far bounded pose", 0.02);
+  RunScenes({RobotKind::kArm, false, false, false, true}, 5, 44, "arm cluttered unbounded pose", 0.0);
 }
 
 // A far pair whose row binds at the unculled optimum: tentatively dropped
