@@ -101,6 +101,17 @@ TEST(ScenarioFile, OverridesByPath) {
       << ErrorOf(kMinimal, {"controller.k='2'"});
 }
 
+// controller.danger by name, including the pose modes; an unknown name is
+// rejected with the value and the allowed names.
+TEST(ScenarioFile, DangerModesParseByName) {
+  EXPECT_EQ(Parse(kMinimal).controller.danger, DangerMode::kPaper);  // default
+  EXPECT_EQ(Parse(kMinimal, {"controller.danger=exact"}).controller.danger, DangerMode::kExact);
+  EXPECT_EQ(Parse(kMinimal, {"controller.danger=pose"}).controller.danger, DangerMode::kPose);
+  EXPECT_EQ(Parse(kMinimal, {"controller.danger=pose_exact"}).controller.danger, DangerMode::kPoseExact);
+  const std::string e = ErrorOf(kMinimal, {"controller.danger=poses"});
+  EXPECT_NE(e.find("controller.danger must be one of paper, exact, pose, pose_exact; got \"poses\""), std::string::npos) << e;
+}
+
 TEST(ScenarioFile, BadOverridesAreNamed) {
   EXPECT_NE(ErrorOf(kMinimal, {"controller"}).find("expected path=value"), std::string::npos);
   EXPECT_NE(ErrorOf(kMinimal, {"nope.k=1"}).find("scenario has unknown key \"nope\""), std::string::npos)

@@ -157,6 +157,69 @@ TEST(PlanarSim, ValidationNamesTheField) {
   }
 }
 
+// estimator.type: pose_ekf on a planar robot: the obstacle's orientation is
+// measured (noise about z only) and estimated; with danger pose the
+// controller gets the orientation covariance (about z only), with danger
+// paper it does not; bad values are rejected naming the field.
+TEST(PlanarSim, PoseEkfEstimatesTheOrientationAndPassesItsCovariance) {
+  Scenario s = StraightLine(2.5);
+  s.duration = 3;
+  s.obstacles[0].shapes = {Shape::Box(Eigen::Vector3d(3.0, 0.1, 1.0))};
+  s.obstacles[0].motion.angular_velocity = Eigen::Vector3d(0, 0, 0.5);
+  s.estimator.type = EstimatorType::kPoseEkf;
+  s.sensor.noise_std = 0.005;
+  s.sensor.rotation_noise_std = 0.05;
+  s.controller.type = ControllerType::kTvcbf;
+  s.controller.params.k = 2;
+  RunOptions opt;
+  opt.record_inputs = true;
+  for (const DangerMode danger : {DangerMode::kPaper, DangerMode::kPose, DangerMode::kPoseExact}) {
+    SCOPED_TRACE(EnumName(danger));
+    s.controller.danger = danger;
+    const RunResult r = RunScenario(s, opt);
+    ASSERT_EQ(r.inputs.size(), static_cast<size_t>(r.log.rows()));
+    const int t_col = r.log.column("t");
+    double max_angle_error = 0;
+    for (size_t i = 100; i < r.inputs.size(); ++i) {
+      const ObstacleState& o = r.inputs[i].obstacles[0];
+      const double t = r.log.at(static_cast<int>(i), t_col);
+      // The estimate is predicted one period ahead of the truth.
+      const Eigen::Matrix3d R_true = ExpSO3(Eigen::Vector3d(0, 0, 0.5 * (t + s.dt)));
+      const Eigen::AngleAxisd err(o.X_WO.rotation() * R_true.transpose());
+      max_angle_error = std::max(max_angle_error, err.angle());
+      EXPECT_NEAR(o.w_WO.z(), 0.5, 0.1);
+      EXPECT_TRUE(o.Sigma_p.allFinite() && o.Sigma_theta.allFinite() && o.Sigma_ptheta.allFinite());
+      if (IsPoseDangerMode(danger)) {
+        EXPECT_GT(o.Sigma_theta(2, 2), 1e-5);               // about z: the measured noise, filtered
+        EXPECT_LT(o.Sigma_theta(2, 2), 0.05 * 0.05);
+        EXPECT_LT(o.Sigma_theta(0, 0), 1e-3 * o.Sigma_theta(2, 2));  // x, y: measured exactly
+      } else {
+        EXPECT_EQ(o.Sigma_theta, Eigen::Matrix3d::Zero());
+        EXPECT_EQ(o.Sigma_ptheta, Eigen::Matrix3d::Zero());
+      }
+    }
+    EXPECT_LT(max_angle_error, 0.06);  // a few sigma of the filtered estimate
+    EXPECT_GT(max_angle_error, 0.0);   // estimated, not the truth
+  }
+  // Bad values name the field.
+  s.sensor.rotation_noise_std = -0.1;
+  try {
+    RunScenario(s);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor.rotation_noise_std must be finite and >= 0, got -0.1"), std::string::npos)
+        << e.what();
+  }
+  s.sensor.rotation_noise_std = 0.05;
+  s.estimator.angular_process_noise = 0;
+  try {
+    RunScenario(s);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("estimator.angular_process_noise"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Motion, VelocityIsTheDerivativeOfPosition) {
   Motion wp;
   wp.type = MotionType::kWaypoints;
