@@ -26,7 +26,7 @@ obstacles:
       type: constant_velocity
       position: [0.0, 1.2, 0.0]
       quaternion: [1.0, 0.0, 0.0, 0.0]
-      angular_velocity: [0.0, 0.0, 0.4]   # rad/s about z: the bar sweeps across the robot's path
+      angular_velocity: [0.0, 0.0, -0.4]  # rad/s about z (clockwise): the lower end sweeps across the path towards the robot
 sensor:
   noise_std: 0.005            # m on x and y
   rotation_noise_std: 0.0873  # rad (5 degrees), about z (planar world)

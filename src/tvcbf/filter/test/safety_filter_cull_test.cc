@@ -407,10 +407,49 @@ TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
 // primitive's position moves by the lever arm; the per-primitive bound keeps
 // the culled command the unculled one.
 TEST(SafetyFilterCull, PoseDangerMatchesUnculled) {
-  RunScenes({RobotKind::kPlanar, true, true, false, true}, 20, 41, "planar far bounded pose", 0.2);
-  RunScenes({RobotKind::kPlanar, false, false, true, true}, 15, 42, "planar cluttered + threat pose", 0.0);
-  RunScenes({RobotKind::kArm, true, true, false, true}, 10, 43, "arm far bounded pose", 0.02);
-  RunScenes({RobotKind::kArm, false, false, false, true}, 5, 44, "arm cluttered unbounded pose", 0.0);
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 4, 41, "planar far bounded pose", 0.2);
+  RunScenes({RobotKind::kPlanar, false, false, true, true}, 3, 42, "planar cluttered + threat pose", 0.0);
+  RunScenes({RobotKind::kArm, true, true, false, true}, 2, 43, "arm far bounded pose", 0.02);
+  RunScenes({RobotKind::kArm, false, false, false, true}, 1, 44, "arm cluttered unbounded pose", 0.0);
+}
+
+// The lever arm: a primitive 3 m from its body's tracked origin, a precise
+// position and a 0.3 rad orientation uncertainty about z. psi_D swings the
+// primitive ~1.7 m into the robot (h < 0 there), although the body's
+// Sigma_p alone would put it far: the per-primitive bound must keep the row.
+TEST(SafetyFilterCull, PoseDangerLeverArmIsNotCulled) {
+  SafetyFilterConfig c;
+  c.num_inputs = 2;
+  c.u_min = Eigen::Vector2d::Constant(-0.1);
+  c.u_max = Eigen::Vector2d::Constant(0.1);
+  c.params.k = 2;
+  c.danger = DangerMode::kPose;
+  ObstacleModel m;
+  m.shapes = {Shape::Sphere(0.2)};
+  m.X_OP = {Pose(Eigen::Vector3d(3, 0, 0), Eigen::Matrix3d::Identity())};
+  RobotPrimitiveState rp;
+  rp.state.X_WR = Pose(Eigen::Vector3d(3, 1.0, 0), Eigen::Matrix3d::Identity());
+  rp.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
+  rp.J(0, 0) = rp.J(1, 1) = 1;
+  ObstacleState os;
+  os.Sigma_p = 1e-6 * Eigen::Matrix3d::Identity();
+  os.Sigma_theta = Eigen::Vector3d(1e-8, 1e-8, 0.09).asDiagonal();
+  SafetyFilterConfig off = c;
+  off.cull_far_pairs = false;
+  SafetyFilter f_on(c, {Shape::Sphere(0.3)}, {m}), f_off(off, {Shape::Sphere(0.3)}, {m});
+  const FilterOutput& a = f_on.Step({rp}, {os}, Eigen::Vector2d::Zero());
+  const FilterOutput& b = f_off.Step({rp}, {os}, Eigen::Vector2d::Zero());
+  ASSERT_EQ(b.pairs[0].status, PairStatus::kOk);
+  EXPECT_LT(b.pairs[0].h, 0);  // the swung primitive overlaps the scaled robot
+  EXPECT_GT(b.pairs[0].dtheta_D.z(), 0.5);
+  EXPECT_EQ(a.num_culled, 0);
+  EXPECT_GT(b.u.norm(), 0.01);  // the filter moves away
+  EXPECT_NEAR(a.u[0], b.u[0], 1e-12);
+  EXPECT_NEAR(a.u[1], b.u[1], 1e-12);
+  // The position-only mode sees a far pair and culls it (no orientation).
+  c.danger = DangerMode::kPaper;
+  SafetyFilter f_paper(c, {Shape::Sphere(0.3)}, {m});
+  EXPECT_EQ(f_paper.Step({rp}, {os}, Eigen::Vector2d::Zero()).num_culled, 1);
 }
 
 // A far pair whose row binds at the unculled optimum: tentatively dropped

@@ -187,7 +187,7 @@ TEST(PlanarSim, PoseEkfEstimatesTheOrientationAndPassesItsCovariance) {
       const Eigen::Matrix3d R_true = ExpSO3(Eigen::Vector3d(0, 0, 0.5 * (t + s.dt)));
       const Eigen::AngleAxisd err(o.X_WO.rotation() * R_true.transpose());
       max_angle_error = std::max(max_angle_error, err.angle());
-      EXPECT_NEAR(o.w_WO.z(), 0.5, 0.1);
+      EXPECT_NEAR(o.w_WO.z(), 0.5, 0.25);  // the rate from 5 cm-rad noisy angles at 100 Hz
       EXPECT_TRUE(o.Sigma_p.allFinite() && o.Sigma_theta.allFinite() && o.Sigma_ptheta.allFinite());
       if (IsPoseDangerMode(danger)) {
         EXPECT_GT(o.Sigma_theta(2, 2), 1e-5);               // about z: the measured noise, filtered
