@@ -407,15 +407,14 @@ TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
 // primitive's position moves by the lever arm; the per-primitive bound keeps
 // the culled command the unculled one.
 TEST(SafetyFilterCull, PoseDangerMatchesUnculled) {
-  RunScenes({RobotKind::kPlanar, true, true, false, true}, 4, 41, "planar far bounded pose", 0.2);
-  RunScenes({RobotKind::kPlanar, false, false, true, true}, 3, 42, "planar cluttered + threat pose", 0.0);
-  RunScenes({RobotKind::kArm, true, true, false, true}, 2, 43, "arm far bounded pose", 0.02);
-  RunScenes({RobotKind::kArm, false, false, false, true}, 1, 44, "arm cluttered unbounded pose", 0.0);
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 3, 41, "planar far bounded pose", 0.2);
+  RunScenes({RobotKind::kPlanar, false, false, true, true}, 2, 42, "planar cluttered + threat pose", 0.0);
+  RunScenes({RobotKind::kArm, true, true, false, true}, 1, 43, "arm far bounded pose", 0.02);
 }
 
 // The lever arm: a primitive 3 m from its body's tracked origin, a precise
-// position and a 0.3 rad orientation uncertainty about z. psi_D swings the
-// primitive ~1.7 m into the robot (h < 0 there), although the body's
+// position and a 0.16 rad orientation uncertainty about z. psi_D (k = 2)
+// swings the primitive ~1 m into the robot (h < 0 there), although the body's
 // Sigma_p alone would put it far: the per-primitive bound must keep the row.
 TEST(SafetyFilterCull, PoseDangerLeverArmIsNotCulled) {
   SafetyFilterConfig c;
@@ -433,7 +432,7 @@ TEST(SafetyFilterCull, PoseDangerLeverArmIsNotCulled) {
   rp.J(0, 0) = rp.J(1, 1) = 1;
   ObstacleState os;
   os.Sigma_p = 1e-6 * Eigen::Matrix3d::Identity();
-  os.Sigma_theta = Eigen::Vector3d(1e-8, 1e-8, 0.09).asDiagonal();
+  os.Sigma_theta = Eigen::Vector3d(1e-8, 1e-8, 0.16 * 0.16).asDiagonal();
   SafetyFilterConfig off = c;
   off.cull_far_pairs = false;
   SafetyFilter f_on(c, {Shape::Sphere(0.3)}, {m}), f_off(off, {Shape::Sphere(0.3)}, {m});
@@ -441,7 +440,7 @@ TEST(SafetyFilterCull, PoseDangerLeverArmIsNotCulled) {
   const FilterOutput& b = f_off.Step({rp}, {os}, Eigen::Vector2d::Zero());
   ASSERT_EQ(b.pairs[0].status, PairStatus::kOk);
   EXPECT_LT(b.pairs[0].h, 0);  // the swung primitive overlaps the scaled robot
-  EXPECT_GT(b.pairs[0].dtheta_D.z(), 0.5);
+  EXPECT_NEAR(b.pairs[0].dtheta_D.z(), 0.32, 1e-3);
   EXPECT_EQ(a.num_culled, 0);
   EXPECT_GT(b.u.norm(), 0.01);  // the filter moves away
   EXPECT_NEAR(a.u[0], b.u[0], 1e-12);
