@@ -89,6 +89,32 @@ def test_evaluate_pair_matches_compute_scaling():
     np.testing.assert_allclose(noisy.p_D, np.array([3, 4, 0]) * (1 - 0.2 / 5), atol=1e-9)
 
 
+def test_pose_danger_mode_uses_the_orientation_covariance():
+    # A 3 m bar, the robot near its end: a 5 degree orientation sigma about z
+    # swings the end towards the robot (danger='pose'); zero orientation
+    # covariance and an isotropic position one give eq:p_danger exactly.
+    robot, bar = tvcbf.Shape.sphere(0.3), tvcbf.Shape.box([3.0, 0.1, 0.4])
+    rs = tvcbf.PrimitiveState(pose=tvcbf.Pose([1.3, 0.8, 0]))
+    os_ = tvcbf.ObstacleState(pose=tvcbf.Pose([0, 0, 0]), position_covariance=0.01 ** 2 * np.eye(3))
+    opts = tvcbf.PairOptions(params=tvcbf.BarrierParams(k=2), danger="pose")
+    assert opts.danger == "pose"
+    same = tvcbf.evaluate_pair(robot, rs, bar, os_, opts)
+    paper = tvcbf.evaluate_pair(robot, rs, bar, os_, tvcbf.PairOptions(params=tvcbf.BarrierParams(k=2)))
+    np.testing.assert_allclose(same.p_D, paper.p_D, atol=1e-12)
+    np.testing.assert_array_equal(same.dtheta_D, [0, 0, 0])
+    os_.orientation_covariance = np.diag([0, 0, np.radians(5) ** 2])
+    os_.cross_covariance = np.zeros((3, 3))
+    np.testing.assert_array_equal(os_.orientation_covariance, np.diag([0, 0, np.radians(5) ** 2]))
+    pose = tvcbf.evaluate_pair(robot, rs, bar, os_, opts)
+    assert pose.dtheta_D[2] > 0.1 and pose.h < paper.h - 0.05
+    exact = tvcbf.evaluate_pair(robot, rs, bar, os_, tvcbf.PairOptions(params=tvcbf.BarrierParams(k=2),
+                                                                        danger="pose_exact"))
+    assert exact.h <= pose.h + 1e-12
+    assert tvcbf.SafetyFilterConfig(danger="pose_exact").danger == "pose_exact"
+    with pytest.raises(ValueError, match="ObstacleState.orientation_covariance"):
+        tvcbf.ObstacleState(orientation_covariance=np.zeros((2, 2)))
+
+
 @pytest.mark.parametrize("make, field", [
     (lambda: tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[0, 0, 0]), [], []),
      "safety_filter.u_min"),

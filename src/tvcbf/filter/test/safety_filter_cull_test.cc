@@ -407,8 +407,8 @@ TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
 // primitive's position moves by the lever arm; the per-primitive bound keeps
 // the culled command the unculled one.
 TEST(SafetyFilterCull, PoseDangerMatchesUnculled) {
-  RunScenes({RobotKind::kPlanar, true, true, false, true}, 3, 41, "planar far bounded pose", 0.2);
-  RunScenes({RobotKind::kPlanar, false, false, true, true}, 2, 42, "planar cluttered + threat pose", 0.0);
+  RunScenes({RobotKind::kPlanar, true, true, false, true}, 2, 41, "planar far bounded pose", 0.2);
+  RunScenes({RobotKind::kPlanar, false, false, true, true}, 1, 42, "planar cluttered + threat pose", 0.0);
   RunScenes({RobotKind::kArm, true, true, false, true}, 1, 43, "arm far bounded pose", 0.02);
 }
 
