@@ -143,7 +143,7 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
       // Minimise h over the ellipsoid in the offset coordinates delta (X =
       // X_WO.Perturbed(delta)): move towards the linearised minimiser at the
       // current pose with backtracking, accepting only decreases of h. The
-      // targets lie on the ellipsoid and the start on it, so every iterate (a
+      // targets lie on the ellipsoid and the start in it, so every iterate (a
       // convex combination) stays in it. The search direction uses the
       // world-frame gradient at the current pose (the offset's rotation
       // Jacobian J_l(delta_theta) ~ I is not applied; it only steers the search).

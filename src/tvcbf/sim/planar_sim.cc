@@ -175,7 +175,9 @@ class ObstacleTracker {
     if (st == MeasurementStatus::kAccepted) last_accepted_ = t;
     return st;
   }
-  bool has_covariance() const { return (kf_.has_value() && kf_->initialized()) || (ekf_.has_value() && ekf_->initialized()); }
+  bool has_covariance() const {
+    return (kf_.has_value() && kf_->initialized()) || (ekf_.has_value() && ekf_->initialized());
+  }
   double last_accepted() const { return last_accepted_; }
 
   // The estimate handed to the controller at time t.
