@@ -2,3 +2,4 @@
 tvcbf_module(barrier SOURCES barrier.cc MODULES collision)
 tvcbf_test(barrier_test SOURCES test/barrier_test.cc MODULES barrier)
 tvcbf_test(barrier_far_field_test SOURCES test/far_field_test.cc MODULES barrier)  # docs/spinning.md: class_k, rotation = clearance
+tvcbf_test(barrier_pose_test SOURCES test/barrier_pose_test.cc MODULES barrier)  # the pose danger modes (6-D k-ellipsoid)

@@ -211,6 +211,7 @@ struct SceneOptions {
   bool bounded = true;    // all input bounds finite
   bool threat = false;    // one obstacle close and fast: relaxed ticks
   bool far_field = false; // random class_k, rotation, gamma2 and faster spin (docs/spinning.md)
+  bool pose = false;      // danger pose / pose_exact with orientation covariances (drawn last)
   RelaxationMode relaxation = RelaxationMode::kHardBounds;
 };
 
@@ -295,6 +296,23 @@ Scene MakeScene(Rng& r, const SceneOptions& so) {
   }
   sc.u_ref = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) sc.u_ref[i] = 1.5 * r.N();
+  if (so.pose) {
+    // The pose danger modes: a joint 6-D covariance per body (position ~0.1 m,
+    // orientation up to ~0.3 rad, correlated), primitives offset by X_OP so
+    // the lever arm enlarges their position uncertainty.
+    c.danger = r.I(0, 2) == 0 ? DangerMode::kPoseExact : DangerMode::kPose;
+    c.params.k = r.U(0.5, 2.0);
+    for (ObstacleState& os : sc.obstacles) {
+      Eigen::Matrix<double, 6, 6> B;
+      for (int a = 0; a < 6; ++a) {
+        for (int b = 0; b < 6; ++b) B(a, b) = (a < 3 ? 0.08 : 0.2) * r.N();
+      }
+      const Eigen::Matrix<double, 6, 6> S = B * B.transpose();
+      os.Sigma_p = S.topLeftCorner<3, 3>();
+      os.Sigma_ptheta = S.topRightCorner<3, 3>();
+      os.Sigma_theta = S.bottomRightCorner<3, 3>();
+    }
+  }
   return sc;
 }
 
@@ -390,9 +408,9 @@ TEST(SafetyFilterCull, PlanarRelaxedTicksMatchUnculled) {
 TEST(SafetyFilterCull, SoftRelaxationsMatchUnculled) {
   for (RelaxationMode mode : {RelaxationMode::kSoftBounds, RelaxationMode::kSoftBoundsClip}) {
     const std::string m(EnumName(mode));
-    RunScenes({RobotKind::kPlanar, true, true, true, false, mode}, 12, 27, ("planar far + threat " + m).c_str(), 0.1);
-    RunScenes({RobotKind::kPlanar, false, true, true, false, mode}, 12, 28, ("planar cluttered + threat " + m).c_str(), 0.0);
-    RunScenes({RobotKind::kArm, false, true, true, false, mode}, 3, 35, ("arm cluttered + threat " + m).c_str(), 0.0);
+    RunScenes({RobotKind::kPlanar, true, true, true, false, false, mode}, 12, 27, ("planar far + threat " + m).c_str(), 0.1);
+    RunScenes({RobotKind::kPlanar, false, true, true, false, false, mode}, 12, 28, ("planar cluttered + threat " + m).c_str(), 0.0);
+    RunScenes({RobotKind::kArm, false, true, true, false, false, mode}, 3, 35, ("arm cluttered + threat " + m).c_str(), 0.0);
   }
 }
 TEST(SafetyFilterCull, ArmFarBoundedMatchesUnculled) {
@@ -476,6 +494,54 @@ TEST(SafetyFilterCull, FarSpinningBarCulledUnderFarFieldModes) {
     EXPECT_EQ(a.status, b.status) << mode;
     EXPECT_NEAR((a.u - b.u).norm(), 0, 1e-9) << mode;
   }
+}
+
+// The pose danger modes: psi_D also rotates the obstacle, and an offset
+// primitive's position moves by the lever arm; the per-primitive bound keeps
+// the culled command the unculled one.
+TEST(SafetyFilterCull, PoseDangerMatchesUnculled) {
+  RunScenes({RobotKind::kPlanar, true, true, false, false, true}, 2, 41, "planar far bounded pose", 0.2);
+  RunScenes({RobotKind::kPlanar, false, false, true, false, true}, 1, 42, "planar cluttered + threat pose", 0.0);
+  RunScenes({RobotKind::kArm, true, true, false, false, true}, 1, 43, "arm far bounded pose", 0.02);
+}
+
+// The lever arm: a primitive 3 m from its body's tracked origin, a precise
+// position and a 0.16 rad orientation uncertainty about z. psi_D (k = 2)
+// swings the primitive ~1 m into the robot (h < 0 there), although the body's
+// Sigma_p alone would put it far: the per-primitive bound must keep the row.
+TEST(SafetyFilterCull, PoseDangerLeverArmIsNotCulled) {
+  SafetyFilterConfig c;
+  c.num_inputs = 2;
+  c.u_min = Eigen::Vector2d::Constant(-0.1);
+  c.u_max = Eigen::Vector2d::Constant(0.1);
+  c.params.k = 2;
+  c.danger = DangerMode::kPose;
+  ObstacleModel m;
+  m.shapes = {Shape::Sphere(0.2)};
+  m.X_OP = {Pose(Eigen::Vector3d(3, 0, 0), Eigen::Matrix3d::Identity())};
+  RobotPrimitiveState rp;
+  rp.state.X_WR = Pose(Eigen::Vector3d(3, 1.0, 0), Eigen::Matrix3d::Identity());
+  rp.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
+  rp.J(0, 0) = rp.J(1, 1) = 1;
+  ObstacleState os;
+  os.Sigma_p = 1e-6 * Eigen::Matrix3d::Identity();
+  os.Sigma_theta = Eigen::Vector3d(1e-8, 1e-8, 0.16 * 0.16).asDiagonal();
+  SafetyFilterConfig off = c;
+  off.cull_far_pairs = false;
+  SafetyFilter f_on(c, {Shape::Sphere(0.3)}, {m}), f_off(off, {Shape::Sphere(0.3)}, {m});
+  const FilterOutput& a = f_on.Step({rp}, {os}, Eigen::Vector2d::Zero());
+  const FilterOutput& b = f_off.Step({rp}, {os}, Eigen::Vector2d::Zero());
+  ASSERT_EQ(b.pairs[0].status, PairStatus::kOk);
+  EXPECT_LT(b.pairs[0].h, 0);  // the swung primitive overlaps the scaled robot
+  EXPECT_NEAR(b.pairs[0].dtheta_D.z(), 0.32, 1e-3);
+  EXPECT_EQ(a.num_culled, 0);
+  EXPECT_GT(b.u.norm(), 0.01);  // the filter moves away
+  EXPECT_NEAR(a.u[0], b.u[0], 1e-12);
+  EXPECT_NEAR(a.u[1], b.u[1], 1e-12);
+  // The position-only mode sees a far pair and culls it (no orientation).
+  c.danger = DangerMode::kPaper;
+  SafetyFilter f_paper(c, {Shape::Sphere(0.3)}, {m});
+  EXPECT_EQ(f_paper.Step({rp}, {os}, Eigen::Vector2d::Zero()).num_culled, 1);
 }
 
 // A far pair whose row binds at the unculled optimum: tentatively dropped
