@@ -2,6 +2,7 @@
 #include "tvcbf/common/check.h"
 #include "tvcbf/common/format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -37,12 +38,23 @@ bool IsPsd(const Matrix6d& Sigma) {
 }
 
 // -k Sigma g / sqrt(g^T Sigma g) for a Sigma known to be PSD (zero if undefined).
+// For a PSD Sigma its position part has |delta_p|^2 <= k^2 lambda_max(Sigma_pp)
+// <= k^2 G (G: the Gershgorin bound max_i (Sigma_ii + sum_{j != i} |Sigma_ij|)
+// of the position block, which the filter's culling bound uses); IsPsd accepts pivots down to -1e-12 of the
+// scale, where that can fail, so the offset is shrunk towards the mean (it
+// stays in the ellipsoid) until it holds.
 Vector6d OffsetOnEllipsoid(const Matrix6d& Sigma, double k, const Vector6d& g) {
   const Vector6d Sg = Sigma * g;
   const double q = g.dot(Sg);
   if (!(k > 0) || !(q > 0) || !std::isfinite(q)) return Vector6d::Zero();
-  const Vector6d delta = -(k / std::sqrt(q)) * Sg;
-  return delta.allFinite() ? delta : Vector6d::Zero();
+  Vector6d delta = -(k / std::sqrt(q)) * Sg;
+  if (!delta.allFinite()) return Vector6d::Zero();
+  const Eigen::Matrix3d P = Sigma.topLeftCorner<3, 3>();
+  const double a = std::abs(P(1, 0)), b = std::abs(P(2, 0)), c = std::abs(P(2, 1));
+  const double G = std::max({P(0, 0) + a + b, P(1, 1) + a + c, P(2, 2) + b + c, 0.0});
+  const double dp = delta.head<3>().norm(), cap = k * std::sqrt(G);
+  if (dp > cap) delta *= cap / dp;
+  return delta;
 }
 
 }  // namespace
@@ -282,7 +294,11 @@ PairBarrier EvaluatePair(const Shape& robot, const PrimitiveState& rs, const Sha
       }
       [[fallthrough]];
     case DhDtMode::kAnalytic: {
-      double rot = r.grad_B.tail<3>().dot(os.w_WO);
+      // psi_D = (mu + delta_p, Exp(dtheta_D) R) with the offset held fixed
+      // turns at Exp(dtheta_D) w (as the finite difference above sees it).
+      const Eigen::Vector3d w_D =
+          IsPoseDangerMode(opt.danger) ? Eigen::Vector3d(ExpSO3(out.dtheta_D) * os.w_WO) : os.w_WO;
+      double rot = r.grad_B.tail<3>().dot(w_D);
       // kClearance: the rotation's effect on the unscaled obstacle (barrier.h).
       if (opt.dhdt == DhDtMode::kAnalytic && opt.rotation == RotationMode::kClearance && r.alpha > prm.beta) rot *= prm.beta / r.alpha;
       out.dhdt = r.grad_B.head<3>().dot(os.v_WO) + rot;

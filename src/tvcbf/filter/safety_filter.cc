@@ -2,6 +2,7 @@
 #include "tvcbf/common/check.h"
 #include "tvcbf/common/format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -70,6 +71,19 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
   const int n = config_.num_inputs;
   config_.weights = qp_.settings().weights;
   Validate(config_.params, "safety_filter.params");
+  // Enumerations set from integers (e.g. a cast) must name a mode.
+  const auto check_enum = [](auto value, const char* field) {
+    if (EnumName(value) == "unknown") {
+      ThrowInputError(std::string("safety_filter.") + field,
+                      "must be one of " + EnumNameList<decltype(value)>() + ", got " +
+                          std::to_string(static_cast<int>(value)));
+    }
+  };
+  check_enum(config_.dhdt, "dhdt");
+  check_enum(config_.danger, "danger");
+  check_enum(config_.inflation, "inflation");
+  check_enum(config_.class_k, "class_k");
+  check_enum(config_.rotation, "rotation");
   for (size_t j = 0; j < obstacles_.size(); ++j) {
     const std::string where = "obstacles[" + std::to_string(j) + "]";
     if (!obstacles_[j].params) obstacles_[j].params = config_.params;
@@ -461,6 +475,13 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
   out_.qp_status = qp_.qp_status();
   out_.u = qp_.u();
   out_.max_slack = qp_.max_slack();
+  if (st == FilterStatus::kRelaxed && config_.relaxation == RelaxationMode::kSoftBoundsClip) {
+    // Rows added after the last solve hold at its optimum but may be violated
+    // at the clipped command, where the soft modes' max_slack is measured.
+    for (int p = 0; p < num_packed_; ++p) {
+      if (lp_[p] > -kInf) out_.max_slack = std::max(out_.max_slack, lp_[p] - Cp_.row(p).dot(out_.u));
+    }
+  }
   std::fill(out_.active.begin(), out_.active.end(), 0);
   const std::vector<char>& act = qp_.active();
   for (int p = 0; p < num_packed_; ++p) out_.active[static_cast<size_t>(row_of_[p])] = act[static_cast<size_t>(p)];
