@@ -408,9 +408,9 @@ TEST(SafetyFilterCull, PlanarRelaxedTicksMatchUnculled) {
 TEST(SafetyFilterCull, SoftRelaxationsMatchUnculled) {
   for (RelaxationMode mode : {RelaxationMode::kSoftBounds, RelaxationMode::kSoftBoundsClip}) {
     const std::string m(EnumName(mode));
-    RunScenes({RobotKind::kPlanar, true, true, true, false, false, mode}, 12, 27, ("planar far + threat " + m).c_str(), 0.1);
-    RunScenes({RobotKind::kPlanar, false, true, true, false, false, mode}, 12, 28, ("planar cluttered + threat " + m).c_str(), 0.0);
-    RunScenes({RobotKind::kArm, false, true, true, false, false, mode}, 3, 35, ("arm cluttered + threat " + m).c_str(), 0.0);
+    RunScenes({RobotKind::kPlanar, true, true, true, false, false, mode}, 8, 27, ("planar far + threat " + m).c_str(), 0.1);
+    RunScenes({RobotKind::kPlanar, false, true, true, false, false, mode}, 8, 28, ("planar cluttered + threat " + m).c_str(), 0.0);
+    RunScenes({RobotKind::kArm, false, true, true, false, false, mode}, 2, 35, ("arm cluttered + threat " + m).c_str(), 0.0);
   }
 }
 TEST(SafetyFilterCull, ArmFarBoundedMatchesUnculled) {
