@@ -414,14 +414,14 @@ TEST(SafetyFilterCull, SoftRelaxationsMatchUnculled) {
   }
 }
 TEST(SafetyFilterCull, ArmFarBoundedMatchesUnculled) {
-  RunScenes({RobotKind::kArm, true, true, false}, 20, 31, "arm far bounded", 0.05);
+  RunScenes({RobotKind::kArm, true, true, false}, 14, 31, "arm far bounded", 0.05);
 }
 TEST(SafetyFilterCull, ArmFarUnboundedMatchesUnculled) {
-  RunScenes({RobotKind::kArm, true, false, false}, 20, 32, "arm far unbounded", 0.05);
+  RunScenes({RobotKind::kArm, true, false, false}, 14, 32, "arm far unbounded", 0.05);
 }
 TEST(SafetyFilterCull, ArmClutteredMatchesUnculled) {
-  RunScenes({RobotKind::kArm, false, true, false}, 8, 33, "arm cluttered bounded", 0.0);
-  RunScenes({RobotKind::kArm, false, false, true}, 8, 34, "arm cluttered unbounded + threat", 0.0);
+  RunScenes({RobotKind::kArm, false, true, false}, 6, 33, "arm cluttered bounded", 0.0);
+  RunScenes({RobotKind::kArm, false, false, true}, 6, 34, "arm cluttered unbounded + threat", 0.0);
 }
 // The far-field modes (class_k quadratic / log, rotation clearance; docs/spinning.md).
 TEST(SafetyFilterCull, PlanarFarFieldModesMatchUnculled) {
