@@ -31,4 +31,4 @@ for f in spin_bar_planar spin_capsule_planar spin_bar_close_planar fr3_spin_boar
     echo "done $d"
   done
 done
-python3 scripts/spin_report.py "$out"
+/usr/bin/python3 scripts/spin_report.py "$out"
