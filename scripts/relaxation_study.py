@@ -14,10 +14,11 @@ Wilson 95% interval entirely above A's: the contrast is visible in the
 rates, not in one lucky seed.
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
+
+from safety_report import load  # batch.json and runs.jsonl of a batch directory
 
 CIRCLES = ["circles_tvcbf", "circles_static", "circles_noise_aware", "circles_noise_unaware",
            "circles_limits_inflated", "circles_limits_plain"]
@@ -34,13 +35,7 @@ def batch(tvcbf, scenario, seeds, out, sets):
         for s in sets:
             cmd += ["--set", s]
         subprocess.run(cmd, check=True)
-    with open(os.path.join(out, "batch.json")) as f:
-        b = json.load(f)
-    runs = []
-    with open(os.path.join(out, "runs.jsonl")) as f:
-        for line in f:
-            if line.strip():
-                runs.append(json.loads(line))
+    b, runs = load(out)
     b["max_abs_y_median"] = median([r.get("summary", r).get("max_abs_y", float("nan")) for r in runs])
     b["time_to_goal_median"] = median([r.get("summary", r).get("time_to_goal", -1) for r in runs
                                        if r.get("summary", r).get("goal_reached")])

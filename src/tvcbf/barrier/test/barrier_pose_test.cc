@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include "pair_fixtures.h"
 #include "shape_pair_checks.h"
 #include "test_shapes.h"
 
@@ -18,7 +19,7 @@ using testing::ForEachShapePair;
 using testing::NamedShape;
 using testing::PoseSampler;
 
-Pose At(double x, double y, double z) { return Pose(Eigen::Vector3d(x, y, z), Eigen::Matrix3d::Identity()); }
+using testing::At;
 
 // A random symmetric positive definite 6 x 6 covariance: position block of
 // ~ (0.1 m)^2, orientation block of ~ (0.15 rad)^2, with cross terms.

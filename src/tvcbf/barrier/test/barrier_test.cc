@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pair_fixtures.h"
 #include "shape_pair_checks.h"
 #include "test_shapes.h"
 
@@ -14,14 +15,8 @@ using testing::ForEachShapePair;
 using testing::NamedShape;
 using testing::PoseSampler;
 
-Pose At(double x, double y, double z) { return Pose(Eigen::Vector3d(x, y, z), Eigen::Matrix3d::Identity()); }
-
-// The obstacle's estimated twist over time dt, [v dt; w dt].
-Vector6d TwistStep(const ObstacleState& os, double dt) {
-  Vector6d step;
-  step << os.v_WO * dt, os.w_WO * dt;
-  return step;
-}
+using testing::At;
+using testing::TwistStep;
 
 TEST(Barrier, ApproachSpeedAndInflation) {
   // Paper's moving circles: robot at (-5, -0.5), obstacle at (5, 0) moving at -4 m/s.
@@ -116,11 +111,9 @@ TEST(Barrier, DangerDirectionMovesObstacleTowardsRobot) {
 TEST(Barrier, AnalyticDhDtMatchesMotion) {
   PoseSampler rng(8);
   ForEachShapePair([&](const NamedShape& R, const NamedShape& O) {
-    PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
-    ObstacleState os;
-    os.X_WO = rng.Random(Eigen::Vector3d(1.2, 0.3, 0), 0.3);
-    os.v_WO = rng.Gaussian3(1.0);
-    os.w_WO = rng.Gaussian3(1.0);
+    testing::MovingPair mp = testing::RandomMovingPair(rng, Eigen::Vector3d(1.2, 0.3, 0), 1.0);
+    PrimitiveState& rs = mp.robot;
+    ObstacleState& os = mp.obstacle;
     PairOptions opt;
     opt.scaling.tolerance = 1e-14;
     const PairBarrier pb = EvaluatePair(R.shape, rs, O.shape, os, opt);

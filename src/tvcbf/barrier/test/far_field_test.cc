@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pair_fixtures.h"
 #include "shape_pair_checks.h"
 #include "test_shapes.h"
 
@@ -90,11 +91,9 @@ TEST(FarField, Gamma2Validation) {
 TEST(FarField, LogBarrierGradientsByFiniteDifferences) {
   PoseSampler rng(31);
   ForEachShapePair([&](const NamedShape& R, const NamedShape& O) {
-    PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
-    ObstacleState os;
-    os.X_WO = rng.Random(Eigen::Vector3d(2.5, 0.4, 0), 0.3);
-    os.v_WO = rng.Gaussian3(1.0);
-    os.w_WO = rng.Gaussian3(1.0);
+    testing::MovingPair mp = testing::RandomMovingPair(rng, Eigen::Vector3d(2.5, 0.4, 0), 1.0);
+    PrimitiveState& rs = mp.robot;
+    ObstacleState& os = mp.obstacle;
     PairOptions opt;
     opt.scaling.tolerance = 1e-14;
     const PairBarrier pb = EvaluatePair(R.shape, rs, O.shape, os, opt);
@@ -119,9 +118,7 @@ TEST(FarField, LogBarrierGradientsByFiniteDifferences) {
     EXPECT_LT((grad_H - fd).norm(), 1e-4 * (1 + fd.norm())) << R.name << " x " << O.name;
     const auto along = [&](double s) {
       ObstacleState moved = os;
-      Vector6d step;
-      step << os.v_WO * s, os.w_WO * s;
-      moved.X_WO = os.X_WO.Perturbed(step);
+      moved.X_WO = os.X_WO.Perturbed(testing::TwistStep(os, s));
       return H(rs, moved);
     };
     const double dHdt = testing::CentralDifference(along, 1e-6);
@@ -139,11 +136,9 @@ TEST(FarField, LogBarrierGradientsByFiniteDifferences) {
 TEST(FarField, ClearanceRotationTermByFiniteDifferences) {
   PoseSampler rng(32);
   ForEachShapePair([&](const NamedShape& R, const NamedShape& O) {
-    PrimitiveState rs{rng.Random(Eigen::Vector3d::Zero(), 0.3), Eigen::Vector3d::Zero()};
-    ObstacleState os;
-    os.X_WO = rng.Random(Eigen::Vector3d(3.0, 0.5, 0), 0.3);
-    os.v_WO = rng.Gaussian3(1.0);
-    os.w_WO = rng.Gaussian3(1.5);
+    testing::MovingPair mp = testing::RandomMovingPair(rng, Eigen::Vector3d(3.0, 0.5, 0), 1.5);
+    PrimitiveState& rs = mp.robot;
+    ObstacleState& os = mp.obstacle;
     PairOptions full;
     full.scaling.tolerance = 1e-14;
     PairOptions clear = full;
