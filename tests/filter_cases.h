@@ -4,6 +4,7 @@
 // with the estimator) and an arm-sized case (7 primitives x 2 boxes, 7 inputs,
 // optionally with self-collision rows).
 
+#include <cmath>
 #include <limits>
 #include <random>
 #include <utility>
@@ -126,6 +127,36 @@ inline FilterCase ArmSizedCase(std::vector<SelfCollisionPair> self_pairs = {}) {
   fc.noise_std = 0.002;
   fc.true_position = {Eigen::Vector3d(1.0, -0.6, -0.3), Eigen::Vector3d(1.0, 0.6, -0.3)};
   fc.true_velocity = {Eigen::Vector3d(-0.2, 0.2, 0.3), Eigen::Vector3d(-0.2, -0.2, 0.3)};
+  return fc;
+}
+
+/// A pinch (docs/safety.md, "Pinches"): `num` spheres of radius 0.6 spread
+/// evenly over 270 degrees around the planar robot (a sphere of 0.4 m at the
+/// origin, U = [-2, 2]^2), converging at 3 m/s, Kalman-estimated; the
+/// one-step QP becomes infeasible about 0.4 s in. escape: the filter's
+/// SafetyFilterConfig::escape.mode.
+inline FilterCase PinchCase(EscapeMode escape, int num = 3) {
+  SafetyFilterConfig c;
+  c.num_inputs = 2;
+  c.u_min = Eigen::Vector2d(-2, -2);
+  c.u_max = Eigen::Vector2d(2, 2);
+  c.escape.mode = escape;
+  std::vector<ObstacleModel> obs(static_cast<size_t>(num));
+  for (auto& o : obs) o.shapes = {Shape::Sphere(0.6)};
+  FilterCase fc{SafetyFilter(c, {Shape::Sphere(0.4)}, obs), {}, {}, {}, Eigen::Vector2d(0.5, 0), {}, {}};
+  RobotPrimitiveState r;
+  r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
+  r.J(0, 0) = 1;
+  r.J(1, 1) = 1;
+  fc.robot = {r};
+  fc.obstacles.resize(static_cast<size_t>(num));
+  for (int j = 0; j < num; ++j) {
+    const double a = num == 1 ? 0.0 : 1.5 * 3.14159265358979323846 * j / (num - 1);
+    const Eigen::Vector3d d(std::cos(a), std::sin(a), 0);
+    fc.estimators.emplace_back(PlanarKalman(0.05));
+    fc.true_position.push_back(4.0 * d);
+    fc.true_velocity.push_back(-3.0 * d);
+  }
   return fc;
 }
 

@@ -292,7 +292,8 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                       const std::vector<std::pair<int, int>>& self_pairs, std::optional<double> self_gamma,
                       std::optional<double> self_beta, bool cull_far_pairs, const std::string& class_k,
                       const std::string& rotation,
-                      const std::string& relaxation) {
+                      const std::string& relaxation, const std::string& escape, double escape_horizon,
+                      int escape_steps, double escape_speed, double escape_trust, int escape_max_solves) {
             SafetyFilterConfig c;
             c.class_k = ParseEnum<ClassKMode>(class_k, "class_k");
             c.rotation = ParseEnum<RotationMode>(rotation, "rotation");
@@ -313,6 +314,12 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
             c.self_beta = self_beta;
             c.cull_far_pairs = cull_far_pairs;
             c.relaxation = ParseEnum<RelaxationMode>(relaxation, "relaxation");
+            c.escape.mode = ParseEnum<EscapeMode>(escape, "escape");
+            c.escape.horizon = escape_horizon;
+            c.escape.steps = escape_steps;
+            c.escape.speed = escape_speed;
+            c.escape.trust = escape_trust;
+            c.escape.max_solves = escape_max_solves;
             return c;
           }),
           py::arg("num_inputs") = 2, py::arg("params") = BarrierParams{}, py::arg("u_min") = py::none(),
@@ -321,11 +328,16 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
           py::arg("relaxation_weight") = 1e6, py::arg("qp") = py::none(),
           py::arg("self_pairs") = std::vector<std::pair<int, int>>{}, py::arg("self_gamma") = py::none(),
           py::arg("self_beta") = py::none(), py::arg("cull_far_pairs") = true, py::arg("class_k") = "linear",
-          py::arg("rotation") = "full", py::arg("relaxation") = "hard_bounds",
+          py::arg("rotation") = "full", py::arg("relaxation") = "hard_bounds", py::arg("escape") = "none",
+          py::arg("escape_horizon") = EscapeSettings{}.horizon, py::arg("escape_steps") = EscapeSettings{}.steps,
+          py::arg("escape_speed") = EscapeSettings{}.speed, py::arg("escape_trust") = EscapeSettings{}.trust,
+          py::arg("escape_max_solves") = EscapeSettings{}.max_solves,
           "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
           "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
           "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None, "
-          "cull_far_pairs=True, class_k='linear', rotation='full', relaxation='hard_bounds').");
+          "cull_far_pairs=True, class_k='linear', rotation='full', relaxation='hard_bounds', escape='none', "
+          "escape_horizon=1.0, escape_steps=10, escape_speed=inf, escape_trust=0.25, escape_max_solves=4000) "
+          "(escape: docs/safety_filter.md, \"Escape\").");
   cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
   cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
   EigenProperty(cfg, "u_min", &SafetyFilterConfig::u_min, "u_min", "Lower input bounds (num_inputs,).");
@@ -343,6 +355,21 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                "\"soft_bounds\" (least squared violation over the unit-norm barrier rows and the box rows; the "
                "command may leave U) or \"soft_bounds_clip\" (the same, clipped to U).");
   cfg.def_readwrite("qp", &SafetyFilterConfig::qp, "QpSettings.");
+  cfg.def_property(
+      "escape", [](const SafetyFilterConfig& c) { return std::string(EnumName(c.escape.mode)); },
+      [](SafetyFilterConfig& c, const std::string& v) { c.escape.mode = ParseEnum<EscapeMode>(v, "escape"); },
+      "What a relaxed tick does next: \"none\" (the relaxation's command) or \"horizon\" (the best constant "
+      "candidate over escape_horizon, blended in through the QP; docs/safety_filter.md, \"Escape\").");
+  const auto escape_field = [&cfg](const char* name, auto member, const char* doc) {
+    cfg.def_property(
+        name, [member](const SafetyFilterConfig& c) { return c.escape.*member; },
+        [member](SafetyFilterConfig& c, decltype(EscapeSettings{}.*member) v) { c.escape.*member = v; }, doc);
+  };
+  escape_field("escape_horizon", &EscapeSettings::horizon, "Horizon T (s) of the escape's rollouts.");
+  escape_field("escape_steps", &EscapeSettings::steps, "Steps K of the rollouts, in [1, 100].");
+  escape_field("escape_speed", &EscapeSettings::speed, "Largest |u - u0| of a ray candidate (inf: U's boundary).");
+  escape_field("escape_trust", &EscapeSettings::trust, "Trust region of the QP blend, relative to |u_c - u0| (0: the candidate).");
+  escape_field("escape_max_solves", &EscapeSettings::max_solves, "Budget of alpha* solves per relaxed tick.");
   cfg.def_property(
       "self_pairs", [](const SafetyFilterConfig& c) { return FromSelfPairs(c.self_pairs); },
       [](SafetyFilterConfig& c, const std::vector<std::pair<int, int>>& pairs) { c.self_pairs = ToSelfPairs(pairs); },
@@ -448,6 +475,12 @@ primitives. status "scaling_failed": alpha = 0, h = -self_beta, zero gradients.
   out.def_readonly("num_pairs", &FilterOutput::num_pairs, "Number of obstacle pairs (len(pairs)).");
   out.def_readonly("num_self_pairs", &FilterOutput::num_self_pairs, "Number of self-collision pairs (len(self)).");
   out.def_readonly("num_culled", &FilterOutput::num_culled, "Obstacle pairs culled this tick (status 'culled').");
+  out.def_readonly("num_solves", &FilterOutput::num_solves, "QP solves this tick.");
+  out.def_readonly("escaped", &FilterOutput::escaped, "escape='horizon', relaxed tick: the command is the escape's.");
+  out.def_readonly("escape_candidates", &FilterOutput::escape_candidates, "Escape candidates scored this tick.");
+  out.def_readonly("escape_solves", &FilterOutput::escape_solves, "alpha* solves of the escape's rollouts this tick.");
+  out.def_readonly("escape_h", &FilterOutput::escape_h, "Predicted worst h along the horizon of the chosen candidate.");
+  out.def_readonly("escape_h_relaxed", &FilterOutput::escape_h_relaxed, "The same for the relaxation's command.");
   out.def("__repr__", [](const FilterOutput& o) {
     std::string u;
     for (int i = 0; i < o.u.size(); ++i) u += (i ? ", " : "") + Fmt(o.u[i]);

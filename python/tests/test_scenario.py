@@ -15,7 +15,7 @@ import tvcbf
 
 SUMMARY_FIELDS = ["scenario", "description", "controller", "seed", "collided", "first_collision_time", "min_distance",
                   "min_h_true", "min_h_true_time", "goal_reached", "time_to_goal", "max_abs_y", "final_position",
-                  "step_time_us", "qp_status_counts", "status_counts", "max_slack", "ticks",
+                  "step_time_us", "qp_status_counts", "status_counts", "max_slack", "escaped_ticks", "ticks",
                   "unsafe_tick_fraction", "measurement_counts", "max_position_error", "mahalanobis_coverage"]
 
 

@@ -61,11 +61,14 @@ int RunRunCommand(const RunOptions& o) {
     const sim::RunSummary& s = result.summary;
     const auto relaxed = s.status_counts.find("relaxed");
     const int num_relaxed = relaxed == s.status_counts.end() ? 0 : relaxed->second;
+    const bool escape = scenario.controller.type == sim::ControllerType::kTvcbf &&
+                        scenario.controller.escape.mode != EscapeMode::kNone;
+    const std::string escaped = escape ? ", escaped " + std::to_string(s.escaped_ticks) : "";
     std::printf("%s (%s, seed %llu): %s, min distance %.3f m, min h_true %.3f, goal %s, max |dy| %.3f m, "
-                "relaxed %d of %d ticks (max slack %.3g), step %.1f us median\n",
+                "relaxed %d of %d ticks (max slack %.3g%s), step %.1f us median\n",
                 s.scenario.c_str(), s.controller.c_str(), static_cast<unsigned long long>(s.seed),
                 s.collided ? "COLLIDED" : "safe", s.min_distance, s.min_h_true, s.goal_reached ? "reached" : "not reached",
-                s.max_abs_y, num_relaxed, s.ticks, s.max_slack, s.step_time_us.median);
+                s.max_abs_y, num_relaxed, s.ticks, s.max_slack, escaped.c_str(), s.step_time_us.median);
   }
   return kExitOk;
 }

@@ -168,6 +168,13 @@ struct PrimitiveState {
   Eigen::Vector3d v_WR = Eigen::Vector3d::Zero();  ///< velocity of the primitive's origin (for a_v)
 };
 
+/// A robot primitive's current state for a controller: pose, origin velocity
+/// (for a_v) and its 6 x num_inputs world-aligned Jacobian ([v; w] = J u).
+struct RobotPrimitiveState {
+  PrimitiveState state;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J;
+};
+
 struct PairOptions {
   BarrierParams params;
   DhDtMode dhdt = DhDtMode::kAnalytic;

@@ -109,6 +109,23 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     TVCBF_THROW_UNLESS(sp.b >= 0 && sp.b < num_robot, where + ".b", range + std::to_string(sp.b));
     TVCBF_THROW_UNLESS(sp.a != sp.b, where, "must pair two different primitives, got a = b = " + std::to_string(sp.a));
   }
+  Validate(config_.escape, "safety_filter");
+  if (config_.escape.mode != EscapeMode::kNone) {
+    const Eigen::VectorXd& lo = qp_.settings().u_min;
+    const Eigen::VectorXd& hi = qp_.settings().u_max;
+    for (int c = 0; c < n && !std::isfinite(config_.escape.speed); ++c) {
+      TVCBF_THROW_UNLESS(std::isfinite(lo[c]) && std::isfinite(hi[c]), "safety_filter.escape_speed",
+                         "must be finite when U is unbounded (u_min[" + std::to_string(c) + "] = " + FormatNumber(lo[c]) +
+                             ", u_max[" + std::to_string(c) + "] = " + FormatNumber(hi[c]) + "), got inf");
+    }
+    std::vector<EscapeObstacle> eo;
+    for (const ObstacleModel& o : obstacles_) eo.push_back({o.shapes, o.X_OP, o.params->beta});
+    std::vector<std::pair<int, int>> self;
+    for (const SelfCollisionPair& sp : config_.self_pairs) self.emplace_back(sp.a, sp.b);
+    escape_.emplace(n, config_.escape, robot_, std::move(eo), std::move(self), *config_.self_beta, config_.scaling);
+    trust_lo_.resize(n);
+    trust_hi_.resize(n);
+  }
   const int P = num_pairs_;
   const int M = num_pairs_ + num_self_;
   out_.u = qp_.fallback_command();
@@ -244,6 +261,10 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   out_.qp_status = QpStatus::kInvalidInput;
   out_.num_culled = 0;
   out_.num_solves = 0;
+  out_.escaped = false;
+  out_.escape_candidates = 0;
+  out_.escape_solves = 0;
+  out_.escape_h = out_.escape_h_relaxed = 0;
   // Input checks: sizes and finiteness.
   bool valid = robot.size() == robot_.size() && obstacles.size() == obstacles_.size() && u_ref.size() == n &&
                u_ref.allFinite();
@@ -279,7 +300,47 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   out_.u = qp_.u();
   out_.max_slack = qp_.max_slack();
   out_.active = qp_.active();
+  if (st == FilterStatus::kRelaxed && escape_) Escape(robot, obstacles, u_ref, u_min, u_max, C_, l_, num_rows(), nullptr);
   return out_;
+}
+
+void SafetyFilter::Escape(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
+                          const Eigen::VectorXd& u_ref, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max,
+                          const Eigen::MatrixXd& C, const Eigen::VectorXd& l, int rows, const int* row_map) {
+  EscapePlanner& e = *escape_;
+  const int best = e.Plan(robot, obstacles, out_.u, C, l, rows, u_min, u_max);
+  out_.escape_candidates = e.num_candidates();
+  out_.escape_h_relaxed = e.relaxed_score();
+  out_.escape_h = e.best_score();
+  out_.escape_solves = e.solves();
+  if (best == 0) return;  // the relaxation's command is (one of) the best
+  const Eigen::VectorXd& uc = e.best();
+  bool blend = false;
+  if (config_.escape.trust > 0) {
+    // The relaxed QP again, over U and the trust box around the candidate.
+    const double r = config_.escape.trust * (uc - e.origin()).norm();
+    for (int c = 0; c < config_.num_inputs; ++c) {
+      trust_lo_[c] = std::clamp(uc[c] - r, u_min[c], u_max[c]);
+      trust_hi_[c] = std::clamp(uc[c] + r, u_min[c], u_max[c]);
+    }
+    const FilterStatus st = qp_.Solve(u_ref, C, l, trust_lo_, trust_hi_, rows);
+    ++out_.num_solves;
+    if ((st == FilterStatus::kOk || st == FilterStatus::kRelaxed) && qp_.u().allFinite()) {
+      blend = e.Score(robot, qp_.u(), e.best_score()) >= e.best_score();  // no worse than the candidate
+      out_.escape_solves = e.solves();
+    }
+  }
+  out_.u = blend ? qp_.u() : uc;
+  out_.escaped = true;
+  // max_slack and the active rows at the command (rows' units, as the relaxation reports them).
+  out_.max_slack = 0;
+  std::fill(out_.active.begin(), out_.active.end(), 0);
+  for (int p = 0; p < rows; ++p) {
+    if (!(l[p] > -kInf)) continue;
+    const double gap = C.row(p).dot(out_.u) - l[p];
+    out_.max_slack = std::max(out_.max_slack, -gap);
+    if (gap <= 1e-9 * (1 + std::abs(l[p]))) out_.active[static_cast<size_t>(row_map ? row_map[p] : p)] = 1;
+  }
 }
 
 }  // namespace tvcbf
@@ -485,6 +546,19 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
   std::fill(out_.active.begin(), out_.active.end(), 0);
   const std::vector<char>& act = qp_.active();
   for (int p = 0; p < num_packed_; ++p) out_.active[static_cast<size_t>(row_of_[p])] = act[static_cast<size_t>(p)];
+  if (st == FilterStatus::kRelaxed && escape_) {
+    // The escape's commands are not the relaxed optimum: every row still
+    // dropped only tentatively is evaluated first (rows dropped outright
+    // hold on all of U, where the hard-bounds escape's commands lie).
+    for (const Tentative& c : tentative_) {
+      EvaluateRow(c.k, robot, obstacles, opt);
+      PackRow(c.k);
+      --num_culled;
+    }
+    tentative_.clear();
+    out_.num_culled = num_culled;
+    Escape(robot, obstacles, u_ref, u_min, u_max, Cp_, lp_, num_packed_, row_of_.data());
+  }
   return out_;
 }
 

@@ -151,6 +151,7 @@
 
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/filter/cbf_qp.h"
+#include "tvcbf/filter/escape.h"
 #include "tvcbf/qp/dense_qp.h"
 
 namespace tvcbf {
@@ -211,14 +212,16 @@ struct SafetyFilterConfig {
   /// pair is solved, exactly as without this option. No effect (nothing is
   /// culled) under DhDtMode::kFiniteDifference; self rows are never culled.
   bool cull_far_pairs = true;
+  /// What a relaxed tick does next (tvcbf/filter/escape.h, docs/safety_filter.md
+  /// "Escape"): kNone (default) keeps the relaxation's command; kHorizon scores
+  /// constant candidate commands over escape.horizon against the estimated
+  /// obstacle motion and, when one is strictly better than the relaxed
+  /// command, blends it in through the QP (a trust region around it).
+  /// Needs a finite escape.speed when U is unbounded.
+  EscapeSettings escape;
 };
 
-/// A robot primitive's current state: pose, origin velocity (for a_v) and its
-/// 6 x num_inputs world-aligned Jacobian ([v; w] = J u).
-struct RobotPrimitiveState {
-  PrimitiveState state;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J;
-};
+// RobotPrimitiveState (pose, velocity and Jacobian of a robot primitive): tvcbf/barrier/barrier.h.
 
 // FilterStatus (ok, relaxed, fallback, invalid_input): tvcbf/filter/cbf_qp.h.
 
@@ -250,7 +253,14 @@ struct FilterOutput {
   int num_pairs = 0;                 ///< obstacle pairs (size of `pairs`)
   int num_self_pairs = 0;            ///< self pairs (size of `self`)
   int num_culled = 0;                ///< obstacle pairs culled this tick (status kCulled)
-  int num_solves = 0;                ///< CbfQp solves this tick (> 1: culled rows bound at the first solution)
+  int num_solves = 0;                ///< CbfQp solves this tick (> 1: culled rows bound at the first solution, or the escape's blend)
+  /// escape = horizon, on a relaxed tick: the command is the escape's (a
+  /// candidate, or the blend QP's solution near it), not the relaxation's.
+  bool escaped = false;
+  int escape_candidates = 0;   ///< candidates scored this tick (0: no escape planned)
+  int escape_solves = 0;       ///< alpha* solves of the escape's rollouts this tick
+  double escape_h = 0;         ///< predicted worst h along the horizon of the chosen candidate
+  double escape_h_relaxed = 0; ///< the same for the relaxation's command
 };
 
 namespace internal {
@@ -302,6 +312,12 @@ class SafetyFilter {
   void SelfRow(int t, const std::vector<RobotPrimitiveState>& robot);
   // Appends full row k to the packed rows Cp_, lp_.
   void PackRow(int k);
+  // escape = horizon on a relaxed tick: plans over the rows C u >= l (the
+  // first `rows`; row_map: packed row -> full row, or null) and replaces
+  // out_.u, max_slack and active when a candidate is better.
+  void Escape(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
+              const Eigen::VectorXd& u_ref, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max,
+              const Eigen::MatrixXd& C, const Eigen::VectorXd& l, int rows, const int* row_map);
   const FilterOutput& StepCulled(const std::vector<RobotPrimitiveState>& robot,
                                  const std::vector<ObstacleState>& obstacles, const Eigen::VectorXd& u_ref,
                                  const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
@@ -345,6 +361,8 @@ class SafetyFilter {
   int num_self_ = 0;
   FilterOutput out_;
   CbfQp qp_;
+  std::optional<EscapePlanner> escape_;
+  Eigen::VectorXd trust_lo_, trust_hi_;
   Eigen::MatrixXd C_;
   Eigen::VectorXd l_;
 };

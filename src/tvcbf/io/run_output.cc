@@ -61,6 +61,7 @@ ordered_json SummaryToJson(const sim::RunSummary& s, const std::string& descript
   j["status_counts"] = ordered_json::object();
   for (const auto& [k, v] : s.status_counts) j["status_counts"][k] = v;
   j["max_slack"] = Num(s.max_slack);
+  j["escaped_ticks"] = s.escaped_ticks;
   j["ticks"] = s.ticks;
   j["unsafe_tick_fraction"] = Num(s.unsafe_tick_fraction);
   j["measurement_counts"] = ordered_json::object();

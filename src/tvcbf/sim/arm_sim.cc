@@ -167,6 +167,7 @@ const FilterOutput& ArmController::Step(const ArmTickInput& in) {
     none_.status = FilterStatus::kOk;
     none_.qp_status = QpStatus::kSolved;
     none_.max_slack = 0;
+    none_.escaped = false;
     return none_;
   }
   return filter_.Step(robot_, obstacles_, u_ref_, lb_, ub_);
@@ -235,7 +236,7 @@ class ArmHarness final : public internal::RobotHarness {
     u_ = f_->u.allFinite() ? f_->u : Eigen::VectorXd::Zero(n_);
     if (first_) hand_y0_ = controller_.robot_data().X_WP[P_ - 1].translation().y();
     first_ = false;
-    return {FilterStatusName(f_->status), QpStatusName(f_->qp_status), f_->max_slack};
+    return {FilterStatusName(f_->status), QpStatusName(f_->qp_status), f_->max_slack, f_->escaped};
   }
 
   const ObstacleState& estimate(size_t j) const override { return controller_.estimates()[j]; }

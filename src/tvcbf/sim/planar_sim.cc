@@ -59,6 +59,7 @@ class TvcbfController final : public Controller {
     out->status = FilterStatusName(f.status);
     out->qp_status = QpStatusName(f.qp_status);
     out->max_slack = f.max_slack;
+    out->escaped = f.escaped;
     for (int k = 0; k < f.num_pairs; ++k) out->values[k] = f.pairs[k].h;
   }
 
@@ -331,7 +332,7 @@ class PlanarHarness final : public internal::RobotHarness {
   internal::TickStatus AfterControl(double) override {
     u_ = out_.u;
     if (!u_.allFinite()) u_.setZero();  // never integrate a non-finite command
-    return {out_.status, out_.qp_status, out_.max_slack};
+    return {out_.status, out_.qp_status, out_.max_slack, out_.escaped};
   }
 
   const ObstacleState& estimate(size_t j) const override { return in_.obstacles[j]; }

@@ -20,6 +20,7 @@ struct ControllerOutput {
   std::string_view status, qp_status;
   Eigen::VectorXd values;  ///< the barrier values the controller used (log columns h_ctrl_<value_names()>)
   double max_slack = 0;
+  bool escaped = false;  ///< TVCBF with controller.escape: the command is the escape's
 };
 
 /// A planar controller built from a scenario's `controller` section.

@@ -62,6 +62,7 @@ SafetyFilterConfig FilterConfigFor(const Scenario& s, int num_inputs, const Eige
   c.relaxation_weight = s.controller.relaxation_weight;
   c.relaxation = s.controller.relaxation;
   c.cull_far_pairs = s.controller.cull_far_pairs;
+  c.escape = s.controller.escape;
   return c;
 }
 
@@ -274,6 +275,7 @@ void RunLoop(const Scenario& s, RobotHarness& harness, const RunOptions& options
     ++sum.qp_status_counts[std::string(st.qp_status)];
     ++sum.status_counts[std::string(st.status)];
     sum.max_slack = std::max(sum.max_slack, st.max_slack);
+    sum.escaped_ticks += st.escaped;
     harness.UpdateSummary(t, &sum);
     if (i + 1 == ticks) break;
     // Plant, with the collision check (and the harness's between-tick work) at every substep.

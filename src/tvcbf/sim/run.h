@@ -87,6 +87,9 @@ struct RunSummary {
   std::map<std::string, int> qp_status_counts;  ///< per tick: the controller's QP status
   std::map<std::string, int> status_counts;     ///< per tick: ok / relaxed / fallback / invalid_input
   double max_slack = 0;
+  /// Ticks whose command came from the escape (controller.escape: horizon;
+  /// FilterOutput::escaped), a subset of the relaxed ticks.
+  int escaped_ticks = 0;
   /// Fraction of ticks at which some pair's h_true < 0 (the paper's notion of
   /// unsafe: alpha* < beta at the true poses).
   double unsafe_tick_fraction = 0;

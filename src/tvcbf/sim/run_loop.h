@@ -109,6 +109,7 @@ class TruthMonitor {
 struct TickStatus {
   std::string_view status, qp_status;
   double max_slack = 0;
+  bool escaped = false;  ///< the command is the escape's (FilterOutput::escaped)
 };
 
 /// One robot's half of the loop.

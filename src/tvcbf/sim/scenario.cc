@@ -214,6 +214,7 @@ void Validate(const Scenario& s) {
   }
   Validate(s.controller.params, "controller");
   Positive(s.controller.relaxation_weight, "controller.relaxation_weight");
+  Validate(s.controller.escape, "controller");
 }
 
 void ValidatePlanar(const Scenario& s) {
@@ -234,6 +235,15 @@ void ValidatePlanar(const Scenario& s) {
         hi == -std::numeric_limits<double>::infinity()) {
       ThrowInputError("robot.u_min" + idx, "must satisfy u_min <= u_max (finite or outward infinite), got u_min = " + FormatNumber(lo) +
                                     ", u_max = " + FormatNumber(hi));
+    }
+  }
+  if (s.controller.type == ControllerType::kTvcbf && s.controller.escape.mode != EscapeMode::kNone &&
+      !std::isfinite(s.controller.escape.speed)) {
+    for (int a = 0; a < 2; ++a) {
+      if (!std::isfinite(s.robot.u_min[a]) || !std::isfinite(s.robot.u_max[a])) {
+        ThrowInputError("controller.escape_speed", "must be finite when robot.u_min / u_max are unbounded (input " +
+                                                       std::to_string(a) + "), got inf");
+      }
     }
   }
   // Reference.

@@ -23,6 +23,7 @@
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/filter/cbf_qp.h"
+#include "tvcbf/filter/escape.h"
 #include "tvcbf/common/enum_names.h"
 #include "tvcbf/geometry/shape.h"
 #include "tvcbf/geometry/triangle_mesh.h"
@@ -202,6 +203,7 @@ struct ControllerSpec {
   /// kTvcbf and kCircularCbf: what an infeasible tick solves (tvcbf/filter/cbf_qp.h).
   RelaxationMode relaxation = RelaxationMode::kHardBounds;
   bool cull_far_pairs = true;  ///< kTvcbf: SafetyFilterConfig::cull_far_pairs
+  EscapeSettings escape;       ///< kTvcbf: SafetyFilterConfig::escape (controller.escape, escape_*)
   std::vector<CircleCover> circles;  ///< kCircularCbf: one per obstacle
   baselines::MpcSettings mpc;        ///< kMpc
 };

@@ -47,6 +47,25 @@ TEST(SafetyFilterAllocation, RectangleTickSoftRelaxations) {
   }
 }
 
+// The escape (controller.escape: horizon): the pinch's relaxed ticks plan
+// over the candidates and blend the chosen one in through a second QP.
+TEST(SafetyFilterAllocation, PinchTickWithEscape) {
+  testing::FilterCase fc = testing::PinchCase(EscapeMode::kHorizon);
+  for (int i = 0; i < 30; ++i) fc.Tick();  // the first estimates
+  g_allocations = 0;
+  g_counting = true;
+  int escaped = 0, planned = 0;
+  for (int i = 0; i < 60; ++i) {
+    const FilterOutput& out = fc.Tick();
+    escaped += out.escaped;
+    planned += out.escape_candidates > 0;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(escaped, 5);  // the measured ticks include escapes
+  EXPECT_GE(planned, escaped);
+}
+
 TEST(SafetyFilterAllocation, ArmSizedTick) { ExpectNoAllocation(testing::ArmSizedCase(), 100); }
 
 // The same with self-collision rows (non-adjacent primitive pairs, both orders).
