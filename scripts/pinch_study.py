@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The pinch study of controller.escape (docs/safety.md, "Pinches: escape"):
 2-4 obstacles (spheres and boxes, some spinning) aimed at the planar robot
-from random directions at 2-4 m/s, arriving together after 1.5-2.5 s, with
+(holding its position, u_ref = 0) from directions spread around it (evenly,
+each jittered by up to a quarter of the spacing, a random rotation) at
+2-4 m/s, arriving together after 1.5-2.5 s, with
 U = [-2, 2]^2, [-4, 4]^2 or R^2. Each case is run with controller.escape
 none and horizon, and checked for escapability: some constant command within
 U (24 directions x 2 speeds: half and all of the bound, 4 and 8 m/s for R^2),
@@ -31,27 +33,30 @@ def case_yaml(i):
     rng = np.random.default_rng(i)
     k = int(rng.integers(2, 5))
     arrive = float(rng.uniform(1.5, 2.5))
+    target = np.array([0.0, 0.0])  # the robot holds its position (reference u = 0)
     lines = [
-        "# Pinch case %d (scripts/pinch_study.py): %d obstacles aimed at the robot, arriving at t = %.3f s" % (i, k, arrive),
+        "# Pinch case %d (scripts/pinch_study.py): %d obstacles converging on the robot, arriving at t = %.3f s"
+        % (i, k, arrive),
         "name: pinch_%04d" % i,
         'description: "Pinch: %d obstacles converging on the robot"' % k,
         "dt: 0.01", "plant_substeps: 10", "duration: %.3f" % (arrive + 1.5), "seed: 1",
         "robot:", "  start: [0.0, 0.0, 0.0]", "  u_min: [-2.0, -2.0]", "  u_max: [2.0, 2.0]",
         "  primitives:", "    - {type: sphere, radius: 0.5}",
-        "reference:", "  type: constant", "  u: [1.0, 0.0]",
+        "reference:", "  type: constant", "  u: [0.0, 0.0]",
         "estimator:", "  type: truth",
         "controller:", "  type: tvcbf", "  gamma: 1.0", "  beta: 1.03", "  k: 0.0", "  b: 1.0",
         "obstacles:",
     ]
+    a0 = float(rng.uniform(0, 2 * math.pi))
     for j in range(k):
-        a = float(rng.uniform(0, 2 * math.pi))
+        a = a0 + 2 * math.pi * (j + float(rng.uniform(-0.25, 0.25))) / k  # spread around the robot, jittered
         speed = float(rng.uniform(2.0, 4.0))
         d = np.array([math.cos(a), math.sin(a)])
-        p = d * speed * arrive
+        p = target + d * speed * arrive
         v = -d * speed
         lines.append("  - name: o%d" % j)
         if rng.uniform() < 0.7:
-            lines.append("    primitives: [{type: sphere, radius: %.3f}]" % rng.uniform(0.4, 0.8))
+            lines.append("    primitives: [{type: sphere, radius: %.3f}]" % rng.uniform(0.5, 1.0))
             spin = 0.0
         else:
             lines.append("    primitives: [{type: box, size: [%.3f, %.3f, 1.0]}]" % (rng.uniform(0.8, 2.0), rng.uniform(0.3, 0.6)))
