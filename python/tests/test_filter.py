@@ -202,3 +202,33 @@ def test_relaxation_modes():
     assert tvcbf.SafetyFilterConfig(relaxation="soft_bounds").relaxation == "soft_bounds"
     with pytest.raises(ValueError, match="relaxation"):
         tvcbf.SafetyFilterConfig(relaxation="soft")
+
+
+def test_escape_horizon_leaves_a_pinch():
+    """Three spheres 1.8 m away closing at 3 m/s from 0, 120 and 240 degrees: the relaxed
+    command stays between them; escape='horizon' picks a strictly better constant command."""
+    def step(escape, **kw):
+        config = tvcbf.SafetyFilterConfig(num_inputs=2, u_min=[-2, -2], u_max=[2, 2], escape=escape, **kw)
+        spheres = [tvcbf.ObstacleModel([tvcbf.Shape.sphere(0.6)]) for _ in range(3)]
+        f = tvcbf.SafetyFilter(config, [tvcbf.Shape.sphere(0.4)], spheres)
+        obs = []
+        for a in (0.0, 2 * math.pi / 3, 4 * math.pi / 3):
+            d = np.array([math.cos(a), math.sin(a), 0.0])
+            obs.append(tvcbf.ObstacleState(pose=tvcbf.Pose(list(1.8 * d)), velocity=list(-3 * d)))
+        return f.step([planar_state([0, 0, 0], [0, 0])], obs, [0.5, 0])
+    none, esc = step("none"), step("horizon", escape_trust=0.0)
+    assert none.status == esc.status == "relaxed"
+    assert not none.escaped and none.escape_candidates == 0
+    assert esc.escaped and esc.escape_candidates > 2 and esc.escape_solves > 0
+    assert esc.escape_h > esc.escape_h_relaxed
+    assert abs(np.abs(esc.u).max() - 2) < 1e-9  # trust 0: the candidate itself, on U's boundary
+    assert np.linalg.norm(np.asarray(esc.u) - np.asarray(none.u)) > 0.5
+    c = tvcbf.SafetyFilterConfig(escape="horizon", escape_horizon=0.5, escape_steps=4, escape_speed=3.0)
+    assert (c.escape, c.escape_horizon, c.escape_steps, c.escape_speed) == ("horizon", 0.5, 4, 3.0)
+    with pytest.raises(ValueError, match="escape"):
+        tvcbf.SafetyFilterConfig(escape="mpc")
+    with pytest.raises(ValueError, match="safety_filter.escape_steps"):
+        tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(u_min=[-1, -1], u_max=[1, 1], escape="horizon", escape_steps=0),
+                           [tvcbf.Shape.sphere(0.5)], [])
+    with pytest.raises(ValueError, match="safety_filter.escape_speed"):  # U = R^2 needs a speed
+        tvcbf.SafetyFilter(tvcbf.SafetyFilterConfig(escape="horizon"), [tvcbf.Shape.sphere(0.5)], [])

@@ -155,3 +155,14 @@ def test_relaxation_mode_from_the_scenario(source_dir):
     assert max(np.abs(runs["soft_bounds"]["u_x"]).max(), np.abs(runs["soft_bounds"]["u_y"]).max()) > 1.01
     with pytest.raises(tvcbf.ScenarioError, match="controller.relaxation"):
         tvcbf.load_scenario(f, ["controller.relaxation=soft"])
+
+
+def test_escape_from_the_scenario(source_dir):
+    """controller.escape reaches the filter: scenarios/pinch_planar.yaml collides without it."""
+    f = str(source_dir / "scenarios" / "pinch_planar.yaml")
+    runs = {m: tvcbf.run_scenario(tvcbf.load_scenario(f, ["controller.escape=" + m])) for m in ("none", "horizon")}
+    assert runs["none"].summary["collided"] and runs["none"].summary["escaped_ticks"] == 0
+    assert not runs["horizon"].summary["collided"]
+    assert 0 < runs["horizon"].summary["escaped_ticks"] <= runs["horizon"].summary["status_counts"]["relaxed"]
+    with pytest.raises(tvcbf.ScenarioError, match="controller.escape_horizon"):
+        tvcbf.load_scenario(f, ["controller.escape_horizon=0"])
