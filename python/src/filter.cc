@@ -293,7 +293,8 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
                       std::optional<double> self_beta, bool cull_far_pairs, const std::string& class_k,
                       const std::string& rotation,
                       const std::string& relaxation, const std::string& escape, double escape_horizon,
-                      int escape_steps, double escape_speed, double escape_trust, int escape_max_solves) {
+                      int escape_steps, double escape_speed, double escape_trust, double escape_hysteresis,
+                      int escape_max_solves) {
             SafetyFilterConfig c;
             c.class_k = ParseEnum<ClassKMode>(class_k, "class_k");
             c.rotation = ParseEnum<RotationMode>(rotation, "rotation");
@@ -319,6 +320,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
             c.escape.steps = escape_steps;
             c.escape.speed = escape_speed;
             c.escape.trust = escape_trust;
+            c.escape.hysteresis = escape_hysteresis;
             c.escape.max_solves = escape_max_solves;
             return c;
           }),
@@ -331,12 +333,13 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
           py::arg("rotation") = "full", py::arg("relaxation") = "hard_bounds", py::arg("escape") = "none",
           py::arg("escape_horizon") = EscapeSettings{}.horizon, py::arg("escape_steps") = EscapeSettings{}.steps,
           py::arg("escape_speed") = EscapeSettings{}.speed, py::arg("escape_trust") = EscapeSettings{}.trust,
+          py::arg("escape_hysteresis") = EscapeSettings{}.hysteresis,
           py::arg("escape_max_solves") = EscapeSettings{}.max_solves,
           "SafetyFilterConfig(num_inputs=2, params=BarrierParams(), u_min=-inf, u_max=+inf, weights=ones, "
           "dhdt='analytic', danger='paper', inflation='right_hand_side', scaling=ScalingSettings(), "
           "relaxation_weight=1e6, qp=QpSettings(), self_pairs=[], self_gamma=None, self_beta=None, "
           "cull_far_pairs=True, class_k='linear', rotation='full', relaxation='hard_bounds', escape='none', "
-          "escape_horizon=1.0, escape_steps=10, escape_speed=inf, escape_trust=0.25, escape_max_solves=4000) "
+          "escape_horizon=1.0, escape_steps=10, escape_speed=inf, escape_trust=0.25, escape_hysteresis=0.05, escape_max_solves=4000) "
           "(escape: docs/safety_filter.md, \"Escape\").");
   cfg.def_readwrite("num_inputs", &SafetyFilterConfig::num_inputs, "Number of inputs m.");
   cfg.def_readwrite("params", &SafetyFilterConfig::params, "Global BarrierParams.");
@@ -369,6 +372,7 @@ ValueError naming the field ("safety_filter.u_min[0] ...").
   escape_field("escape_steps", &EscapeSettings::steps, "Steps K of the rollouts, in [1, 100].");
   escape_field("escape_speed", &EscapeSettings::speed, "Largest |u - u0| of a ray candidate (inf: U's boundary).");
   escape_field("escape_trust", &EscapeSettings::trust, "Trust region of the QP blend, relative to |u_c - u0| (0: the candidate).");
+  escape_field("escape_hysteresis", &EscapeSettings::hysteresis, "Margin (in h) to replace the incumbent candidate.");
   escape_field("escape_max_solves", &EscapeSettings::max_solves, "Budget of alpha* solves per relaxed tick.");
   cfg.def_property(
       "self_pairs", [](const SafetyFilterConfig& c) { return FromSelfPairs(c.self_pairs); },

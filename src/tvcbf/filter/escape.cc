@@ -30,6 +30,8 @@ void Validate(const EscapeSettings& s, const char* where) {
                      "must be > 0 (inf: the input bounds), got " + FormatNumber(s.speed));
   TVCBF_THROW_UNLESS(std::isfinite(s.trust) && s.trust >= 0, w + ".escape_trust",
                      "must be finite and >= 0, got " + FormatNumber(s.trust));
+  TVCBF_THROW_UNLESS(std::isfinite(s.hysteresis) && s.hysteresis >= 0, w + ".escape_hysteresis",
+                     "must be finite and >= 0, got " + FormatNumber(s.hysteresis));
   TVCBF_THROW_UNLESS(s.max_solves >= 1, w + ".escape_max_solves",
                      "must be an integer >= 1, got " + std::to_string(s.max_solves));
 }
@@ -151,12 +153,15 @@ void EscapePlanner::AddRay(const Eigen::VectorXd& d, const Eigen::VectorXd& u_mi
 
 int EscapePlanner::Plan(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
                         const Eigen::VectorXd& u_relaxed, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
-                        int num_rows, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
+                        int num_rows, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max,
+                        const Eigen::VectorXd* previous) {
   solves_ = 0;
   num_candidates_ = 0;
   // u0: the point of U nearest to zero.
   for (int c = 0; c < n_; ++c) u0_[c] = std::clamp(0.0, u_min[c], u_max[c]);
   num_cand_ = 0;
+  if (previous) candidates_.col(num_cand_++) = previous->cwiseMax(u_min).cwiseMin(u_max);
+  relaxed_index_ = num_cand_;
   candidates_.col(num_cand_++) = u_relaxed;
   candidates_.col(num_cand_++) = u0_;
   if (n_ == 2) {
@@ -190,20 +195,26 @@ int EscapePlanner::Plan(const std::vector<RobotPrimitiveState>& robot, const std
   }
 
   PredictObstacles(obstacles);
+  // The incumbent (candidate 0: the previous escape command, else the
+  // relaxed solution) is replaced only by a score above its own plus the
+  // hysteresis; later challengers must beat the current best strictly.
   int best = 0;
-  best_score_ = -kInf;
-  for (int c = 0; c < num_cand_; ++c) {
+  best_score_ = Evaluate(robot, candidates_.col(0), -kInf, true);
+  relaxed_score_ = best_score_;
+  double bar = best_score_ + settings_.hysteresis;
+  num_candidates_ = 1;
+  // Without a previous escape, the relaxed command is kept when it is
+  // predicted to stay in the safe set (h >= 0 over the horizon).
+  const int last = relaxed_index_ == 0 && best_score_ >= 0 ? 1 : num_cand_;
+  for (int c = 1; c < last && solves_ < settings_.max_solves; ++c) {
     ++num_candidates_;
-    const double v = Evaluate(robot, candidates_.col(c), best_score_, true);
-    if (c == 0) {
-      relaxed_score_ = best_score_ = v;
-      continue;
-    }
-    if (v > best_score_) {
-      best_score_ = v;
+    const bool relaxed = c == relaxed_index_;
+    const double v = Evaluate(robot, candidates_.col(c), relaxed ? -kInf : bar, true);  // the relaxed one exactly
+    if (relaxed) relaxed_score_ = v;
+    if (v > bar) {
+      best_score_ = bar = v;
       best = c;
     }
-    if (solves_ >= settings_.max_solves) break;
   }
   best_ = candidates_.col(best);
   return best;

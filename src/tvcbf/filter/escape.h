@@ -21,8 +21,13 @@
 //
 // Candidates (at most MaxCandidates(n)), from u0 = the point of U nearest to
 // zero (the fallback; 0 when 0 is in U), every one in U:
-//   0. the relaxed solution (the incumbent: ties keep it, so the escape never
-//      replaces it by a candidate that is not strictly better);
+//   0. the incumbent: the previous tick's escape command (clipped to U) when
+//      the filter escaped on the previous tick, else the relaxed solution;
+//      then the relaxed solution if it is not the incumbent. A candidate
+//      replaces the incumbent only with a score above the incumbent's plus
+//      `hysteresis`, later ones must beat the best so far strictly; so the
+//      escape never replaces the relaxed solution by a candidate that is not
+//      better by the margin, and does not dither between near-equal ones;
 //   1. u0 (stop);
 //   2. rays u0 + s d to U's boundary, s = min(speed, the largest s with
 //      u0 + s d in U): n = 2: 16 unit directions at 22.5 degree steps;
@@ -73,6 +78,11 @@ struct EscapeSettings {
   /// around the chosen candidate u_c, and its solution is the command when
   /// its own score is at least u_c's (else u_c). 0: the command is u_c.
   double trust = 0.25;
+  /// Margin (in h) by which a candidate must beat the incumbent: the
+  /// previous tick's escape command while escaping, else the relaxed
+  /// solution (finite, >= 0). Keeps the escape from dithering between
+  /// near-equal candidates tick by tick.
+  double hysteresis = 0.05;
   /// Budget of alpha* solves per relaxed tick (>= 1).
   int max_solves = 4000;
 };
@@ -93,16 +103,20 @@ class EscapePlanner {
   EscapePlanner(int n, const EscapeSettings& settings, std::vector<Shape> robot, std::vector<EscapeObstacle> obstacles,
                 std::vector<std::pair<int, int>> self_pairs, double self_beta, const ScalingSettings& scaling);
 
-  static int MaxCandidates(int n) { return (n == 2 ? 16 : 2 * n) + 3; }
+  static int MaxCandidates(int n) { return (n == 2 ? 16 : 2 * n) + 4; }
 
   /// Scores the candidates for this tick. robot: pose and J (6 x n) of each
   /// primitive; obstacles: estimates (X_WO, v_WO, w_WO); u_relaxed: the
   /// relaxation's command; rows C u >= l (first num_rows rows) for the
   /// ascent candidate; U = [u_min, u_max] with u_min <= u_max. Returns the
-  /// index of the best candidate (0: the relaxed solution).
+  /// index of the chosen candidate (relaxed_index(): the relaxed solution).
+  /// previous: the command of the previous tick if it was an escape (the
+  /// incumbent), else null.
   int Plan(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
            const Eigen::VectorXd& u_relaxed, const Eigen::MatrixXd& C, const Eigen::VectorXd& l, int num_rows,
-           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
+           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, const Eigen::VectorXd* previous = nullptr);
+  /// The relaxed solution's index in the last Plan's list (1 with a previous command, else 0).
+  int relaxed_index() const { return relaxed_index_; }
 
   /// The score of command u over the horizon (the same prediction), with
   /// pruning against `floor`: the exact score if it is >= floor, otherwise
@@ -114,7 +128,7 @@ class EscapePlanner {
   double best_score() const { return best_score_; }
   double relaxed_score() const { return relaxed_score_; }
   int num_candidates() const { return num_candidates_; }  ///< candidates scored (or started)
-  /// The last Plan's candidate list (index 0: the relaxed solution).
+  /// The last Plan's candidate list.
   int num_generated() const { return num_cand_; }
   Eigen::VectorXd candidate(int c) const { return candidates_.col(c); }
   int solves() const { return solves_; }                  ///< alpha* solves since the last Plan began
@@ -151,6 +165,7 @@ class EscapePlanner {
   Eigen::MatrixXd candidates_;     // n x MaxCandidates
   Eigen::VectorXd u0_, best_, dir_;
   int num_cand_ = 0;
+  int relaxed_index_ = 0;
   int num_candidates_ = 0;
   int solves_ = 0;
   double best_score_ = 0, relaxed_score_ = 0;

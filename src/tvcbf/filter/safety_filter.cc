@@ -125,6 +125,7 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     escape_.emplace(n, config_.escape, robot_, std::move(eo), std::move(self), *config_.self_beta, config_.scaling);
     trust_lo_.resize(n);
     trust_hi_.resize(n);
+    last_escape_.resize(n);
   }
   const int P = num_pairs_;
   const int M = num_pairs_ + num_self_;
@@ -265,6 +266,8 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   out_.escape_candidates = 0;
   out_.escape_solves = 0;
   out_.escape_h = out_.escape_h_relaxed = 0;
+  was_escaping_ = escaping_;  // the previous tick's command was an escape
+  escaping_ = false;
   // Input checks: sizes and finiteness.
   bool valid = robot.size() == robot_.size() && obstacles.size() == obstacles_.size() && u_ref.size() == n &&
                u_ref.allFinite();
@@ -308,12 +311,12 @@ void SafetyFilter::Escape(const std::vector<RobotPrimitiveState>& robot, const s
                           const Eigen::VectorXd& u_ref, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max,
                           const Eigen::MatrixXd& C, const Eigen::VectorXd& l, int rows, const int* row_map) {
   EscapePlanner& e = *escape_;
-  const int best = e.Plan(robot, obstacles, out_.u, C, l, rows, u_min, u_max);
+  const int best = e.Plan(robot, obstacles, out_.u, C, l, rows, u_min, u_max, was_escaping_ ? &last_escape_ : nullptr);
   out_.escape_candidates = e.num_candidates();
   out_.escape_h_relaxed = e.relaxed_score();
   out_.escape_h = e.best_score();
   out_.escape_solves = e.solves();
-  if (best == 0) return;  // the relaxation's command is (one of) the best
+  if (best == e.relaxed_index()) return;  // the relaxation's command stays
   const Eigen::VectorXd& uc = e.best();
   bool blend = false;
   if (config_.escape.trust > 0) {
@@ -332,6 +335,8 @@ void SafetyFilter::Escape(const std::vector<RobotPrimitiveState>& robot, const s
   }
   out_.u = blend ? qp_.u() : uc;
   out_.escaped = true;
+  last_escape_ = out_.u;
+  escaping_ = true;
   // max_slack and the active rows at the command (rows' units, as the relaxation reports them).
   out_.max_slack = 0;
   std::fill(out_.active.begin(), out_.active.end(), 0);

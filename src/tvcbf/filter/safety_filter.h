@@ -362,7 +362,8 @@ class SafetyFilter {
   FilterOutput out_;
   CbfQp qp_;
   std::optional<EscapePlanner> escape_;
-  Eigen::VectorXd trust_lo_, trust_hi_;
+  Eigen::VectorXd trust_lo_, trust_hi_, last_escape_;
+  bool escaping_ = false, was_escaping_ = false;  // this / the previous tick escaped
   Eigen::MatrixXd C_;
   Eigen::VectorXd l_;
 };

@@ -334,7 +334,7 @@ sim::ObstacleSpec ParseObstacle(const json& o, const std::string& p, const std::
 void ParseController(const json& c, sim::ControllerSpec* ctl) {
   const std::string p = "controller";
   Keys(c, p, {"type", "gamma", "beta", "k", "b", "gamma2", "dhdt", "danger", "inflation", "class_k", "rotation", "relaxation_weight", "relaxation", "cull_far_pairs", "escape", "escape_horizon", "escape_steps", "escape_speed", "escape_trust",
-              "escape_max_solves", "circles", "mpc"});
+              "escape_hysteresis", "escape_max_solves", "circles", "mpc"});
   ctl->type = Enum(c, p, "type", ctl->type);
   ctl->params.gamma = Number(c, p, "gamma", ctl->params.gamma);
   ctl->params.beta = Number(c, p, "beta", ctl->params.beta);
@@ -354,6 +354,7 @@ void ParseController(const json& c, sim::ControllerSpec* ctl) {
   ctl->escape.steps = Integer(c, p, "escape_steps", ctl->escape.steps, 1, 100);
   ctl->escape.speed = Number(c, p, "escape_speed", ctl->escape.speed);
   ctl->escape.trust = Number(c, p, "escape_trust", ctl->escape.trust);
+  ctl->escape.hysteresis = Number(c, p, "escape_hysteresis", ctl->escape.hysteresis);
   ctl->escape.max_solves = Integer(c, p, "escape_max_solves", ctl->escape.max_solves, 1, 100000000);
   const json& circles = Array(c, p, "circles", false);
   for (size_t j = 0; j < circles.size(); ++j) {

@@ -137,7 +137,7 @@ Scene RandomScene(std::mt19937& rng, int n) {
 // scores the reference's, bit for bit: pruning changes neither.
 TEST(EscapePlanner, MatchesBruteForceReference) {
   std::mt19937 rng(11);
-  int escapes = 0, pruned = 0;
+  int escapes = 0, pruned = 0, kept_safe = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const int n = trial % 3 == 0 ? 2 : trial % 3 == 1 ? 3 : 7;
     const Scene s = RandomScene(rng, n);
@@ -147,6 +147,7 @@ TEST(EscapePlanner, MatchesBruteForceReference) {
     es.steps = 6;
     es.speed = trial % 2 ? 1.7 : kInf;
     es.max_solves = 1000000;
+    es.hysteresis = trial % 4 < 2 ? 0.0 : 0.05;
     EscapePlanner planner(n, es, s.robot_shapes, s.obstacles, s.self, 1.05, ScalingSettings{});
     const Eigen::MatrixXd C = Eigen::MatrixXd::Random(3, n);
     const Eigen::VectorXd l = Eigen::VectorXd::Constant(3, 5.0);  // all violated: the ascent ray exists
@@ -154,7 +155,7 @@ TEST(EscapePlanner, MatchesBruteForceReference) {
     ASSERT_GE(planner.num_generated(), 3);
     ASSERT_LE(planner.num_generated(), EscapePlanner::MaxCandidates(n));
     int ref_best = 0;
-    double ref_score = -kInf;
+    double ref_score = -kInf, bar = -kInf;
     std::vector<double> scores;
     int pairs = 0;
     for (const auto& o : s.obstacles) pairs += static_cast<int>(o.shapes.size());
@@ -173,10 +174,15 @@ TEST(EscapePlanner, MatchesBruteForceReference) {
       if (c == 0) {
         EXPECT_NEAR(planner.relaxed_score(), v, 1e-10) << trial;
         ref_score = v;
-      } else if (v > ref_score) {
-        ref_score = v;
+        bar = v + es.hysteresis;  // the incumbent's margin
+      } else if (v > bar) {
+        ref_score = bar = v;
         ref_best = c;
       }
+    }
+    if (scores[0] >= 0) {  // the relaxed command is predicted safe: kept, nothing else scored
+      ref_best = 0;
+      ref_score = scores[0];
     }
     // The same choice, up to ties within rounding (the prediction is
     // computed in a different order here).
@@ -187,11 +193,13 @@ TEST(EscapePlanner, MatchesBruteForceReference) {
     EXPECT_EQ(planner.best(), planner.candidate(best));
     // Cost bound: candidates x steps x pairs solves at most.
     EXPECT_LE(planner.solves(), planner.num_generated() * es.steps * pairs) << trial;
-    pruned += planner.solves() < planner.num_generated() * es.steps * pairs;
+    pruned += scores[0] < 0 && planner.solves() < planner.num_generated() * es.steps * pairs;
     escapes += best != 0;
+    kept_safe += scores[0] >= 0;
   }
   EXPECT_GT(escapes, 10);  // the scenes exercise the choice,
-  EXPECT_GT(pruned, 10);   // and the pruning
+  EXPECT_GT(pruned, 10);   // and the pruning,
+  EXPECT_GT(kept_safe, 3);  // and the relaxed command predicted safe
 }
 
 TEST(EscapePlanner, BudgetBoundsTheSolves) {
@@ -246,6 +254,9 @@ TEST(EscapePlanner, ValidatesSettings) {
   s = {};
   s.trust = -0.1;
   expect_error(s, "controller.escape_trust");
+  s = {};
+  s.hysteresis = -1;
+  expect_error(s, "controller.escape_hysteresis");
   s = {};
   s.max_solves = 0;
   expect_error(s, "controller.escape_max_solves");
@@ -316,7 +327,9 @@ LoopResult RunPinch(SafetyFilter& f, const Pinch& k, double seconds, const Eigen
     r.escaped += out.escaped;
     if (out.escaped) {
       EXPECT_EQ(out.status, FilterStatus::kRelaxed);
-      EXPECT_GT(out.escape_h, out.escape_h_relaxed);  // strictly better over the horizon than the relaxed command
+      // Better over the horizon than the relaxed command by the margin (first
+      // escape), or within the margin of it (a continuing escape, the incumbent).
+      EXPECT_GE(out.escape_h + f.config().escape.hysteresis, out.escape_h_relaxed);
     }
     r.commands.push_back(out.u);
     for (int s = 1; s <= 10; ++s) {
