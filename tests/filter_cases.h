@@ -65,11 +65,12 @@ inline CvKalmanSettings PlanarKalman(double noise_std) {
   return s;
 }
 
-inline FilterCase RectangleCase(RelaxationMode relaxation) {
+inline FilterCase RectangleCase(RelaxationMode relaxation, EscapeMode escape = EscapeMode::kNone) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   (void)kInf;
   SafetyFilterConfig c;
   c.relaxation = relaxation;
+  c.escape.mode = escape;
   c.num_inputs = 2;
   c.u_min = Eigen::Vector2d(-1, -1);
   c.u_max = Eigen::Vector2d(1, 1);

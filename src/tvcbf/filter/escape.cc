@@ -121,7 +121,9 @@ double EscapePlanner::Evaluate(const std::vector<RobotPrimitiveState>& robot, co
     for (size_t i = 0; i < num_robot; ++i) {
       for (int q = 0; q < num_obs_prims_; ++q) {
         const size_t qq = static_cast<size_t>(q);
-        if (!pair(robot_[i], robot_pred_[i], robot_bounds_[i], *obs_shape_[qq], obs[q], obs_bounds_[qq], obs_beta_[qq])) {
+        Pose X_B = obs[q];
+        if (offsets_) X_B.translation() += (*offsets_)[i * static_cast<size_t>(num_obs_prims_) + qq];
+        if (!pair(robot_[i], robot_pred_[i], robot_bounds_[i], *obs_shape_[qq], X_B, obs_bounds_[qq], obs_beta_[qq])) {
           return score;
         }
       }
@@ -154,9 +156,10 @@ void EscapePlanner::AddRay(const Eigen::VectorXd& d, const Eigen::VectorXd& u_mi
 int EscapePlanner::Plan(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
                         const Eigen::VectorXd& u_relaxed, const Eigen::MatrixXd& C, const Eigen::VectorXd& l,
                         int num_rows, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max,
-                        const Eigen::VectorXd* previous) {
+                        const Eigen::VectorXd* previous, const std::vector<Eigen::Vector3d>* offsets) {
   solves_ = 0;
   num_candidates_ = 0;
+  offsets_ = offsets;
   // u0: the point of U nearest to zero.
   for (int c = 0; c < n_; ++c) u0_[c] = std::clamp(0.0, u_min[c], u_max[c]);
   num_cand_ = 0;

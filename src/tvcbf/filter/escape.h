@@ -111,10 +111,14 @@ class EscapePlanner {
   /// ascent candidate; U = [u_min, u_max] with u_min <= u_max. Returns the
   /// index of the chosen candidate (relaxed_index(): the relaxed solution).
   /// previous: the command of the previous tick if it was an escape (the
-  /// incumbent), else null.
+  /// incumbent), else null. offsets: null, or one per obstacle pair (robot
+  /// primitive major): a displacement of the obstacle primitive for that
+  /// pair at every step (the filter passes psi_D's, p_D - mean, so the
+  /// rollouts keep the noise margin of the rows). Kept until the next Plan.
   int Plan(const std::vector<RobotPrimitiveState>& robot, const std::vector<ObstacleState>& obstacles,
            const Eigen::VectorXd& u_relaxed, const Eigen::MatrixXd& C, const Eigen::VectorXd& l, int num_rows,
-           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, const Eigen::VectorXd* previous = nullptr);
+           const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max, const Eigen::VectorXd* previous = nullptr,
+           const std::vector<Eigen::Vector3d>* offsets = nullptr);
   /// The relaxed solution's index in the last Plan's list (1 with a previous command, else 0).
   int relaxed_index() const { return relaxed_index_; }
 
@@ -166,6 +170,7 @@ class EscapePlanner {
   Eigen::VectorXd u0_, best_, dir_;
   int num_cand_ = 0;
   int relaxed_index_ = 0;
+  const std::vector<Eigen::Vector3d>* offsets_ = nullptr;
   int num_candidates_ = 0;
   int solves_ = 0;
   double best_score_ = 0, relaxed_score_ = 0;

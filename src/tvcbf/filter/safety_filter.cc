@@ -126,6 +126,7 @@ SafetyFilter::SafetyFilter(const SafetyFilterConfig& config, std::vector<Shape> 
     trust_lo_.resize(n);
     trust_hi_.resize(n);
     last_escape_.resize(n);
+    escape_offsets_.assign(static_cast<size_t>(num_pairs_), Eigen::Vector3d::Zero());
   }
   const int P = num_pairs_;
   const int M = num_pairs_ + num_self_;
@@ -311,7 +312,31 @@ void SafetyFilter::Escape(const std::vector<RobotPrimitiveState>& robot, const s
                           const Eigen::VectorXd& u_ref, const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max,
                           const Eigen::MatrixXd& C, const Eigen::VectorXd& l, int rows, const int* row_map) {
   EscapePlanner& e = *escape_;
-  const int best = e.Plan(robot, obstacles, out_.u, C, l, rows, u_min, u_max, was_escaping_ ? &last_escape_ : nullptr);
+  // psi_D's displacement of every pair (0 for k = 0): culled pairs evaluated
+  // exactly first (their rows hold on U; the QP's rows are unchanged).
+  PairOptions opt;
+  opt.dhdt = config_.dhdt;
+  opt.danger = config_.danger;
+  opt.inflation = config_.inflation;
+  opt.rotation = config_.rotation;
+  opt.scaling = config_.scaling;
+  for (int k = 0; k < num_pairs_; ++k) {
+    const int q = k % num_obs_prims_;
+    const ObstacleModel& model = obstacles_[static_cast<size_t>(prim_body_[q])];
+    if (!(model.params->k > 0)) {
+      escape_offsets_[k].setZero();
+      continue;
+    }
+    if (out_.pairs[k].status == PairStatus::kCulled) {
+      EvaluateRow(k, robot, obstacles, opt);
+      --out_.num_culled;
+    }
+    const ObstacleState& body = obstacles[static_cast<size_t>(prim_body_[q])];
+    const Eigen::Vector3d mean = body.X_WO * model.X_OP[static_cast<size_t>(prim_index_[q])].translation();
+    escape_offsets_[k] = out_.pairs[k].p_D - mean;
+  }
+  const int best = e.Plan(robot, obstacles, out_.u, C, l, rows, u_min, u_max, was_escaping_ ? &last_escape_ : nullptr,
+                          &escape_offsets_);
   out_.escape_candidates = e.num_candidates();
   out_.escape_h_relaxed = e.relaxed_score();
   out_.escape_h = e.best_score();

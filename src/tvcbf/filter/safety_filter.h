@@ -363,6 +363,7 @@ class SafetyFilter {
   CbfQp qp_;
   std::optional<EscapePlanner> escape_;
   Eigen::VectorXd trust_lo_, trust_hi_, last_escape_;
+  std::vector<Eigen::Vector3d> escape_offsets_;  // per obstacle pair: psi_D's p_D - mean
   bool escaping_ = false, was_escaping_ = false;  // this / the previous tick escaped
   Eigen::MatrixXd C_;
   Eigen::VectorXd l_;

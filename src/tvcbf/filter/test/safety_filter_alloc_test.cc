@@ -66,6 +66,20 @@ TEST(SafetyFilterAllocation, PinchTickWithEscape) {
   EXPECT_GE(planned, escaped);
 }
 
+// The escape with k = 1 (the rollouts keep psi_D's offsets; culled pairs
+// are evaluated first): the rectangle's relaxed ticks.
+TEST(SafetyFilterAllocation, RectangleTickWithEscape) {
+  testing::FilterCase fc = testing::RectangleCase(RelaxationMode::kHardBounds, EscapeMode::kHorizon);
+  for (int i = 0; i < 60; ++i) fc.Tick();
+  g_allocations = 0;
+  g_counting = true;
+  int planned = 0;
+  for (int i = 0; i < 100; ++i) planned += fc.Tick().escape_candidates > 0;
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(planned, 0);
+}
+
 TEST(SafetyFilterAllocation, ArmSizedTick) { ExpectNoAllocation(testing::ArmSizedCase(), 100); }
 
 // The same with self-collision rows (non-adjacent primitive pairs, both orders).
