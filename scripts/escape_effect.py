@@ -50,7 +50,7 @@ def main():
     ap.add_argument("--out", default="out/escape_effect")
     a = ap.parse_args()
     print("| scenario | controller | collisions, none -> horizon | new collisions | min distance (min over seeds), "
-          "none / horizon | relaxed ticks | escaped ticks | step median / max (us, median over seeds), none / horizon |")
+          "none / horizon | relaxed ticks | escaped ticks | step median / p99 (us, median over seeds), none / horizon |")
     print("|---|---|---|---|---|---|---|---|")
     for s in PLANAR + ARM:
         res = {}
@@ -71,7 +71,7 @@ def main():
         print("| %s | %s | %d -> %d | %d | %.3f / %.3f | %.1f %% | %d | %.1f / %.0f, %.1f / %.0f |" % (
             s, n[seeds[0]]["controller"], cn, ch, new, min(n[k]["min_distance"] for k in seeds),
             min(h[k]["min_distance"] for k in seeds), 100.0 * relaxed / ticks, escaped,
-            st(n, "median"), st(n, "max"), st(h, "median"), st(h, "max")))
+            st(n, "median"), st(n, "p99"), st(h, "median"), st(h, "p99")))
 
 
 if __name__ == "__main__":
