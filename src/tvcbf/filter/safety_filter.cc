@@ -28,6 +28,17 @@ constexpr double kWitnessSlack = 1e-3;
 
 }  // namespace
 
+// The per-pair options the filter's configuration sets (params per obstacle).
+static PairOptions PairOptionsOf(const SafetyFilterConfig& c) {
+  PairOptions opt;
+  opt.dhdt = c.dhdt;
+  opt.danger = c.danger;
+  opt.inflation = c.inflation;
+  opt.rotation = c.rotation;
+  opt.scaling = c.scaling;
+  return opt;
+}
+
 namespace internal {
 
 double TorqueArm(const Shape& s) {
@@ -288,12 +299,7 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
   if (cull_) return StepCulled(robot, obstacles, u_ref, u_min, u_max);
 
   // Barrier rows.
-  PairOptions opt;
-  opt.dhdt = config_.dhdt;
-  opt.danger = config_.danger;
-  opt.inflation = config_.inflation;
-  opt.rotation = config_.rotation;
-  opt.scaling = config_.scaling;
+  PairOptions opt = PairOptionsOf(config_);
   for (int k = 0; k < num_pairs_; ++k) EvaluateRow(k, robot, obstacles, opt);
   for (int t = 0; t < num_self_; ++t) SelfRow(t, robot);
 
@@ -314,12 +320,7 @@ void SafetyFilter::Escape(const std::vector<RobotPrimitiveState>& robot, const s
   EscapePlanner& e = *escape_;
   // psi_D's displacement of every pair (0 for k = 0): culled pairs evaluated
   // exactly first (their rows hold on U; the QP's rows are unchanged).
-  PairOptions opt;
-  opt.dhdt = config_.dhdt;
-  opt.danger = config_.danger;
-  opt.inflation = config_.inflation;
-  opt.rotation = config_.rotation;
-  opt.scaling = config_.scaling;
+  PairOptions opt = PairOptionsOf(config_);
   for (int k = 0; k < num_pairs_; ++k) {
     const int q = k % num_obs_prims_;
     const ObstacleModel& model = obstacles_[static_cast<size_t>(prim_body_[q])];
@@ -381,12 +382,7 @@ const FilterOutput& SafetyFilter::StepCulled(const std::vector<RobotPrimitiveSta
                                              const std::vector<ObstacleState>& obstacles, const Eigen::VectorXd& u_ref,
                                              const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
   const int n = config_.num_inputs;
-  PairOptions opt;
-  opt.dhdt = config_.dhdt;
-  opt.danger = config_.danger;
-  opt.inflation = config_.inflation;
-  opt.rotation = config_.rotation;
-  opt.scaling = config_.scaling;
+  PairOptions opt = PairOptionsOf(config_);
   const bool whole = config_.inflation == InflationMode::kWholeConstraint;
   const bool analytic = config_.dhdt == DhDtMode::kAnalytic;
   // The least-squares relaxations' optimum may lie outside U: rows certified
