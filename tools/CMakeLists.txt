@@ -12,6 +12,7 @@ add_library(tvcbf_tool STATIC
   tvcbf/batch_files.cc
   tvcbf/batch_statistics.cc
   tvcbf/batch_progress.cc
+  tvcbf/sweep_command.cc
 )
 add_library(tvcbf::tool ALIAS tvcbf_tool)
 target_include_directories(tvcbf_tool PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -30,7 +31,7 @@ if(TVCBF_BUILD_TESTS)
   # The command-line contract, exercised through the built tool.
   set(_t ${CMAKE_CURRENT_SOURCE_DIR}/tvcbf/test)
   add_test(NAME cli_scaling_contract COMMAND ${TVCBF_PYTHON} ${_t}/scaling_cli_test.py $<TARGET_FILE:tvcbf_cli>)
-  foreach(_name run_contract:run_cli_test view_replay:viewer_test batch_contract:batch_cli_test
+  foreach(_name run_contract:run_cli_test view_replay:viewer_test batch_contract:batch_cli_test sweep_contract:sweep_cli_test
                 malformed_corpus:malformed_corpus_test)
     string(REPLACE ":" ";" _pair ${_name})
     list(GET _pair 0 _test)

@@ -24,8 +24,8 @@ std::string FormatDuration(double s) {
 
 }  // namespace
 
-BatchProgress::BatchProgress(std::uint64_t total, bool enabled)
-    : total_(total), enabled_(enabled && total > 0), tty_(isatty(STDERR_FILENO) == 1), start_(Clock::now()),
+BatchProgress::BatchProgress(std::uint64_t total, bool enabled, const char* label)
+    : total_(total), label_(label), enabled_(enabled && total > 0), tty_(isatty(STDERR_FILENO) == 1), start_(Clock::now()),
       last_(start_) {}
 
 void BatchProgress::Tick(std::uint64_t done) {
@@ -74,7 +74,7 @@ void BatchProgress::Draw(std::uint64_t done, Clock::time_point now) {
 
 void BatchProgress::Print(std::uint64_t done, Clock::time_point now) {
   const double rate = Rate(done, now);
-  std::fprintf(stderr, "batch: %llu/%llu runs, %.1f runs/s, %s left\n", static_cast<unsigned long long>(done),
+  std::fprintf(stderr, "%s: %llu/%llu runs, %.1f runs/s, %s left\n", label_, static_cast<unsigned long long>(done),
                static_cast<unsigned long long>(total_), rate, Eta(done, rate).c_str());
   std::fflush(stderr);
 }

@@ -15,7 +15,7 @@ class BatchProgress {
   using Clock = std::chrono::steady_clock;
 
   /// `total` runs; nothing is shown unless `enabled` and total > 0.
-  BatchProgress(std::uint64_t total, bool enabled);
+  BatchProgress(std::uint64_t total, bool enabled, const char* label = "batch");
 
   /// `done` runs have finished.
   void Tick(std::uint64_t done);
@@ -29,6 +29,7 @@ class BatchProgress {
   void Print(std::uint64_t done, Clock::time_point now);
 
   std::uint64_t total_;
+  const char* label_;  // "batch" or "sweep": the plain lines' prefix
   bool enabled_, tty_;
   bool drawn_ = false;
   std::uint64_t last_decile_ = 0;

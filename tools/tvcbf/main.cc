@@ -14,6 +14,7 @@
 #include "tvcbf/command.h"
 #include "tvcbf/run_command.h"
 #include "tvcbf/scaling_command.h"
+#include "tvcbf/sweep_command.h"
 #include "tvcbf/view_command.h"
 
 #ifndef TVCBF_VERSION
@@ -40,6 +41,7 @@ int Main(int argc, char** argv) {
   commands.push_back(tvcbf::tool::AddRunCommand(app));
   commands.push_back(tvcbf::tool::AddViewCommand(app));
   commands.push_back(tvcbf::tool::AddBatchCommand(app));
+  commands.push_back(tvcbf::tool::AddSweepCommand(app));
   // New subcommands are added here (command.h).
 
   app.footer("Run 'tvcbf SUBCOMMAND --help' for the options of a subcommand.");
