@@ -153,9 +153,7 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
   const bool bounds_ok = u_min.size() == n_ && u_max.size() == n_ && !u_min.hasNaN() && !u_max.hasNaN() &&
                          (u_min.array() <= u_max.array()).all() && (u_min.array() < kInf).all() &&
                          (u_max.array() > -kInf).all();
-  if (bounds_ok) {
-    fallback_ = Eigen::VectorXd::Zero(n_).cwiseMax(u_min).cwiseMin(u_max);
-  }
+  if (bounds_ok) ResetFallback(u_min, u_max);
   if (!bounds_ok || u_ref.size() != n_ || C.rows() != m_ || C.cols() != n_ || l.size() != m_ || num_rows < 0 ||
       num_rows > m_ || !u_ref.allFinite()) {
     SetFallback(FilterStatus::kInvalidInput);
@@ -244,6 +242,11 @@ FilterStatus CbfQp::Solve(const Eigen::VectorXd& u_ref, const Eigen::MatrixXd& C
     }
   }
   return status_;
+}
+
+void CbfQp::ResetFallback(const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max) {
+  if (u_min.size() != n_ || u_max.size() != n_ || !(u_min.array() <= u_max.array()).all()) return;
+  for (int i = 0; i < n_; ++i) fallback_[i] = std::clamp(0.0, u_min[i], u_max[i]);
 }
 
 }  // namespace tvcbf

@@ -121,6 +121,11 @@ class CbfQp {
   const CbfQpSettings& settings() const { return settings_; }
   /// Sets the fallback command as the result (for callers that detect bad input themselves).
   void SetFallback(FilterStatus status);
+  /// Sets the fallback command to the point of [u_min, u_max] nearest to zero
+  /// (each Solve does so for its bounds; for a caller whose last Solve had
+  /// other bounds than its input set, e.g. the escape's trust box).
+  /// u_min <= u_max of size n, else nothing changes. Allocation-free.
+  void ResetFallback(const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
 
  private:
   int n_, m_;

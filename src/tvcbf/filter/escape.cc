@@ -59,8 +59,8 @@ EscapePlanner::EscapePlanner(int n, const EscapeSettings& settings, std::vector<
   num_obs_prims_ = static_cast<int>(obs_bounds_.size());
   obs_pred_.resize(static_cast<size_t>(settings_.steps) * static_cast<size_t>(num_obs_prims_));
   robot_pred_.resize(robot_.size());
-  for (const EscapeObstacle& o : obstacles_) {
-    for (const Shape& sh : o.shapes) obs_shape_.push_back(&sh);
+  for (size_t j = 0; j < obstacles_.size(); ++j) {
+    for (size_t l = 0; l < obstacles_[j].shapes.size(); ++l) obs_shape_.emplace_back(j, l);
   }
   candidates_.resize(n_, MaxCandidates(n_));
   u0_.resize(n_);
@@ -114,7 +114,7 @@ double EscapePlanner::Evaluate(const std::vector<RobotPrimitiveState>& robot, co
       }
       ++solves_;
       const ScalingResult r = ComputeScaling(a, X_A, b, X_B, scaling_);
-      const double h = r.ok() ? r.alpha - beta : -beta;  // a failed solve counts as a collision
+      const double h = r.ok() && std::isfinite(r.alpha) ? r.alpha - beta : -beta;  // a failed solve counts as a collision
       score = std::min(score, h);
       return !lost(score);
     };
@@ -123,7 +123,7 @@ double EscapePlanner::Evaluate(const std::vector<RobotPrimitiveState>& robot, co
         const size_t qq = static_cast<size_t>(q);
         Pose X_B = obs[q];
         if (offsets_) X_B.translation() += (*offsets_)[i * static_cast<size_t>(num_obs_prims_) + qq];
-        if (!pair(robot_[i], robot_pred_[i], robot_bounds_[i], *obs_shape_[qq], X_B, obs_bounds_[qq], obs_beta_[qq])) {
+        if (!pair(robot_[i], robot_pred_[i], robot_bounds_[i], obstacles_[obs_shape_[qq].first].shapes[obs_shape_[qq].second], X_B, obs_bounds_[qq], obs_beta_[qq])) {
           return score;
         }
       }
@@ -171,6 +171,9 @@ int EscapePlanner::Plan(const std::vector<RobotPrimitiveState>& robot, const std
     for (int k = 0; k < 16; ++k) {
       const double a = 2 * kPi * k / 16;
       dir_ << std::cos(a), std::sin(a);
+      for (int c = 0; c < 2; ++c) {
+        if (std::abs(dir_[c]) < 1e-12) dir_[c] = 0;  // cos(pi / 2) is 6e-17, not 0: keep the axis rays exact
+      }
       AddRay(dir_, u_min, u_max);
     }
   } else {
@@ -204,6 +207,12 @@ int EscapePlanner::Plan(const std::vector<RobotPrimitiveState>& robot, const std
   int best = 0;
   best_score_ = Evaluate(robot, candidates_.col(0), -kInf, true);
   relaxed_score_ = best_score_;
+  if (best_score_ == -kInf && solves_ >= settings_.max_solves) {
+    // The budget ran out before the incumbent was scored: nothing to compare, no escape.
+    best_ = u_relaxed;
+    best_score_ = relaxed_score_ = -kInf;
+    return relaxed_index_;
+  }
   double bar = best_score_ + settings_.hysteresis;
   num_candidates_ = 1;
   // Without a previous escape, the relaxed command is kept when it is

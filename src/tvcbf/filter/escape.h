@@ -13,7 +13,8 @@
 //    forward kinematics, good while J changes little over T);
 //  - obstacle j moves with its estimate's constant velocity: p_O(t) = p_O +
 //    t v_WO, R_O(t) = exp([t w_WO]x) R_O, primitives at X_WO(t) X_OP (the
-//    mean: no psi_D, no s_a);
+//    mean, shifted per pair by the caller's offsets: the filter passes
+//    psi_D's p_D - mean; no s_a);
 //  - the candidate's score is min over m and over every pair of
 //    h = alpha*(robot primitive, obstacle primitive) - beta_j (the obstacle's
 //    beta) and, for the self pairs, alpha*(a, b) - self_beta. A failed solve
@@ -162,7 +163,7 @@ class EscapePlanner {
   ScalingSettings scaling_;
   std::vector<Bounds> robot_bounds_, obs_bounds_;
   std::vector<double> obs_beta_;
-  std::vector<const Shape*> obs_shape_;  // obstacle primitive q -> its shape (in obstacles_)
+  std::vector<std::pair<size_t, size_t>> obs_shape_;  // obstacle primitive q -> (obstacle, shape) in obstacles_
   int num_obs_prims_ = 0;
   std::vector<Pose> obs_pred_;     // [step][obstacle primitive]
   std::vector<Pose> robot_pred_;   // [robot primitive] at one step

@@ -353,6 +353,7 @@ void SafetyFilter::Escape(const std::vector<RobotPrimitiveState>& robot, const s
       trust_hi_[c] = std::clamp(uc[c] + r, u_min[c], u_max[c]);
     }
     const FilterStatus st = qp_.Solve(u_ref, C, l, trust_lo_, trust_hi_, rows);
+    qp_.ResetFallback(u_min, u_max);  // the fallback stays the point of U nearest to zero, not of the trust box
     ++out_.num_solves;
     if ((st == FilterStatus::kOk || st == FilterStatus::kRelaxed) && qp_.u().allFinite()) {
       blend = e.Score(robot, qp_.u(), e.best_score()) >= e.best_score();  // no worse than the candidate

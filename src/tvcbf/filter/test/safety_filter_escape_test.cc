@@ -224,6 +224,44 @@ TEST(EscapePlanner, BudgetBoundsTheSolves) {
   }
 }
 
+// Review findings: an incumbent the budget could not score is never kept;
+// the axis rays survive rounding (cos(pi / 2) != 0).
+TEST(EscapePlanner, BudgetSpentOnTheIncumbentMeansNoEscape) {
+  std::mt19937 rng(8);
+  const Scene s = RandomScene(rng, 2);
+  EscapeSettings es;
+  es.mode = EscapeMode::kHorizon;
+  es.max_solves = 1;
+  EscapePlanner planner(2, es, s.robot_shapes, s.obstacles, s.self, 1.05, ScalingSettings{});
+  const Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 2);
+  const Eigen::VectorXd l = Eigen::VectorXd::Zero(1);
+  const Eigen::VectorXd previous = Eigen::Vector2d(1.0, 0.5);
+  std::vector<RobotPrimitiveState> near = s.robot;  // every pair needs a solve at the first step
+  for (auto& st : const_cast<std::vector<ObstacleState>&>(s.states)) st.X_WO.translation() = 1.2 * st.X_WO.translation().normalized();
+  const int best = planner.Plan(near, s.states, s.u_relaxed, C, l, 1, s.u_min, s.u_max, &previous);
+  EXPECT_EQ(best, planner.relaxed_index());
+  EXPECT_EQ(planner.best(), s.u_relaxed);
+}
+
+TEST(EscapePlanner, AxisRaysSurviveRounding) {
+  std::mt19937 rng(9);
+  Scene s = RandomScene(rng, 2);
+  EscapeSettings es;
+  es.mode = EscapeMode::kHorizon;
+  EscapePlanner planner(2, es, s.robot_shapes, s.obstacles, s.self, 1.05, ScalingSettings{});
+  const Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 2);
+  const Eigen::VectorXd l = Eigen::VectorXd::Zero(1);
+  const Eigen::Vector2d lo(0, -1), hi(1, 1);  // u0 = 0 on the boundary of U
+  planner.Plan(s.robot, s.states, Eigen::Vector2d(0.5, 0), C, l, 1, lo, hi);
+  bool down = false, up = false;
+  for (int c = 0; c < planner.num_generated(); ++c) {
+    down |= planner.candidate(c).isApprox(Eigen::Vector2d(0, -1));
+    up |= planner.candidate(c).isApprox(Eigen::Vector2d(0, 1));
+  }
+  EXPECT_TRUE(down);
+  EXPECT_TRUE(up);
+}
+
 TEST(EscapePlanner, ValidatesSettings) {
   const auto expect_error = [](EscapeSettings s, const std::string& field) {
     try {
@@ -286,7 +324,7 @@ Pinch ThreeSided() {
 }
 
 SafetyFilter PinchFilter(EscapeMode mode, bool cull, double bound, double trust = 0.25,
-                         RelaxationMode relaxation = RelaxationMode::kHardBounds) {
+                         RelaxationMode relaxation = RelaxationMode::kHardBounds, double k = 0, int num = 3) {
   SafetyFilterConfig c;
   c.num_inputs = 2;
   c.u_min = Eigen::Vector2d::Constant(-bound);
@@ -298,14 +336,15 @@ SafetyFilter PinchFilter(EscapeMode mode, bool cull, double bound, double trust 
   c.escape.mode = mode;
   c.escape.trust = trust;
   if (!std::isfinite(bound)) c.escape.speed = 4;
-  std::vector<ObstacleModel> obs(3);
+  c.params.k = k;
+  std::vector<ObstacleModel> obs(static_cast<size_t>(num));
   for (auto& o : obs) o.shapes = {Shape::Sphere(0.6)};
   return SafetyFilter(c, {Shape::Sphere(0.4)}, obs);
 }
 
 struct LoopResult {
   double min_distance = kInf;
-  int relaxed = 0, escaped = 0;
+  int relaxed = 0, escaped = 0, culled_on_escape = 0, culled = 0;
   std::vector<Eigen::VectorXd> commands;
 };
 
@@ -320,11 +359,14 @@ LoopResult RunPinch(SafetyFilter& f, const Pinch& k, double seconds, const Eigen
     for (size_t j = 0; j < obs.size(); ++j) {
       obs[j].X_WO = At(k.p[j] + t * k.v[j]);
       obs[j].v_WO = k.v[j];
+      obs[j].Sigma_p = 0.01 * Eigen::Matrix3d::Identity();
     }
     const FilterOutput& out = f.Step(robot, obs, u_ref);
     EXPECT_TRUE(out.u.allFinite());
     r.relaxed += out.status == FilterStatus::kRelaxed;
     r.escaped += out.escaped;
+    r.culled += out.num_culled;
+    if (out.escape_candidates > 0) r.culled_on_escape += out.num_culled;
     if (out.escaped) {
       EXPECT_EQ(out.status, FilterStatus::kRelaxed);
       // Better over the horizon than the relaxed command by the margin (first
@@ -366,18 +408,51 @@ TEST(SafetyFilterEscape, ThreeSidedPinch) {
 TEST(SafetyFilterEscape, CulledMatchesUnculled) {
   for (RelaxationMode mode : {RelaxationMode::kHardBounds, RelaxationMode::kSoftBounds, RelaxationMode::kSoftBoundsClip}) {
     for (double trust : {0.0, 0.25}) {
-      SafetyFilter culled = PinchFilter(EscapeMode::kHorizon, true, 2.0, trust, mode);
-      SafetyFilter full = PinchFilter(EscapeMode::kHorizon, false, 2.0, trust, mode);
-      const LoopResult a = RunPinch(culled, ThreeSided(), 1.2, Eigen::Vector2d(0.5, 0));
-      const LoopResult b = RunPinch(full, ThreeSided(), 1.2, Eigen::Vector2d(0.5, 0));
+      for (double k : {0.0, 1.0}) {
+      // k = 1 and a fourth, far and slow sphere: culled on the relaxed ticks,
+      // so the tentative rows and the psi_D offsets of culled pairs are exercised.
+      Pinch pinch = ThreeSided();
+      pinch.p.push_back(Eigen::Vector3d(12, -9, 0));
+      pinch.v.push_back(Eigen::Vector3d(0.1, 0, 0));
+      SafetyFilter culled = PinchFilter(EscapeMode::kHorizon, true, 2.0, trust, mode, k, 4);
+      SafetyFilter full = PinchFilter(EscapeMode::kHorizon, false, 2.0, trust, mode, k, 4);
+      const LoopResult a = RunPinch(culled, pinch, 1.2, Eigen::Vector2d(0.5, 0));
+      const LoopResult b = RunPinch(full, pinch, 1.2, Eigen::Vector2d(0.5, 0));
+      EXPECT_GT(a.culled, 0) << EnumName(mode);
+      if (k > 0 || mode != RelaxationMode::kHardBounds) {
+        // Every culled pair evaluated before the escape: for its psi_D offset
+        // (k > 0), or because the soft modes drop rows only tentatively.
+        EXPECT_EQ(a.culled_on_escape, 0) << EnumName(mode);
+      } else {
+        EXPECT_GT(a.culled_on_escape, 0) << EnumName(mode);  // dropped outright: stays culled on the escape's ticks
+      }
       ASSERT_EQ(a.commands.size(), b.commands.size());
       EXPECT_GT(a.escaped, 0);
       EXPECT_EQ(a.escaped, b.escaped);
       for (size_t i = 0; i < a.commands.size(); ++i) {
         EXPECT_LT((a.commands[i] - b.commands[i]).norm(), 1e-6) << EnumName(mode) << " trust " << trust << " tick " << i;
       }
+      }
     }
   }
+}
+
+// With the blend (trust 0.25) a later invalid input still gets the stop command.
+TEST(SafetyFilterEscape, FallbackAfterABlendIsStop) {
+  SafetyFilter f = PinchFilter(EscapeMode::kHorizon, true, 2.0, 0.25);
+  std::vector<RobotPrimitiveState> robot = {PlanarPrimitive(Eigen::Vector3d::Zero())};
+  std::vector<ObstacleState> obs(3);
+  const Pinch k = ThreeSided();
+  for (size_t j = 0; j < 3; ++j) {
+    obs[j].X_WO = At(0.45 * k.p[j]);
+    obs[j].v_WO = k.v[j];
+  }
+  ASSERT_TRUE(f.Step(robot, obs, Eigen::Vector2d(0.5, 0)).escaped);
+  ASSERT_GE(f.output().num_solves, 2);  // the blend's QP ran
+  obs[1].v_WO.x() = std::numeric_limits<double>::infinity();
+  const FilterOutput& o = f.Step(robot, obs, Eigen::Vector2d(0.5, 0));
+  EXPECT_EQ(o.status, FilterStatus::kInvalidInput);
+  EXPECT_EQ(o.u, Eigen::Vector2d::Zero());
 }
 
 // Feasible ticks never plan; the escape's blend with trust 0 is the candidate itself.
@@ -402,10 +477,17 @@ TEST(SafetyFilterEscape, OnlyRelaxedTicksPlan) {
   EXPECT_GT(o2.escape_solves, 0);
   // trust 0: the command is a candidate on U's boundary.
   EXPECT_NEAR(o2.u.cwiseAbs().maxCoeff(), 2.0, 1e-12);
+  // The fallback stays the point of U nearest to zero (not of the blend's trust box).
+  EXPECT_EQ(f.fallback_command(), Eigen::Vector2d::Zero());
   // max_slack is the largest violation at the command.
   double viol = 0;
   for (int r = 0; r < f.num_rows(); ++r) viol = std::max(viol, f.barrier_bounds()[r] - f.barrier_rows().row(r).dot(o2.u));
   EXPECT_NEAR(o2.max_slack, viol, 1e-12);
+  std::vector<ObstacleState> bad = obs;
+  bad[0].Sigma_p(0, 0) = std::nan("");
+  const FilterOutput& o3 = f.Step(robot, bad, Eigen::Vector2d(0.5, 0));
+  EXPECT_EQ(o3.status, FilterStatus::kInvalidInput);
+  EXPECT_EQ(o3.u, Eigen::Vector2d::Zero());
 }
 
 TEST(SafetyFilterEscape, UnboundedInputsNeedASpeed) {
