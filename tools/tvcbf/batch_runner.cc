@@ -34,8 +34,13 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
-// Worker threads available to this process (its CPU affinity mask, which
-// cluster schedulers restrict), else the hardware's count.
+struct Job {
+  std::uint64_t seed;
+  std::string line;
+};
+
+}  // namespace
+
 unsigned AvailableCpus() {
   cpu_set_t set;
   CPU_ZERO(&set);
@@ -46,13 +51,6 @@ unsigned AvailableCpus() {
   const unsigned hc = std::thread::hardware_concurrency();
   return hc > 0 ? hc : 1;
 }
-
-struct Job {
-  std::uint64_t seed;
-  std::string line;
-};
-
-}  // namespace
 
 int RunBatch(const BatchOptions& o) {
   const std::string prefix = "tvcbf batch: ";

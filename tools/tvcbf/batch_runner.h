@@ -10,6 +10,10 @@ namespace tvcbf::tool {
 /// The largest --threads.
 inline constexpr unsigned kMaxThreads = 1024;
 
+/// Worker threads available to this process (its CPU affinity mask, which
+/// cluster schedulers restrict), else the hardware's count (>= 1).
+unsigned AvailableCpus();
+
 /// Runs the batch `options` describes and prints its summary line (unless
 /// quiet). Throws BatchUsageError for bad options or an unusable scenario;
 /// otherwise returns the exit code (kExitUsage for a setting rejected when a

@@ -1,7 +1,5 @@
 #include "tvcbf/sweep_command.h"
 
-#include <sched.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -41,17 +39,6 @@ using nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kPrefix = "tvcbf sweep: ";
-
-unsigned AvailableCpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof(set), &set) == 0) {
-    const int n = CPU_COUNT(&set);
-    if (n > 0) return static_cast<unsigned>(n);
-  }
-  const unsigned hc = std::thread::hardware_concurrency();
-  return hc > 0 ? hc : 1;
-}
 
 // The grid's points in row-major order (the last axis fastest): per point,
 // the value index on every axis.
