@@ -188,6 +188,22 @@ class Sweep(unittest.TestCase):
             self.assertEqual(r.returncode, 2, (extra, r.stderr))
             self.assertIn(message, r.stderr, extra)
 
+    def test_figures(self):
+        """scripts/plot_sweep.py: one figure per grid axis."""
+        figs = os.path.join(self.tmp.name, "figs")
+        p = subprocess.run([sys.executable, os.path.join(SRC, "scripts", "plot_sweep.py"), self.full, "--out", figs],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        for axis in ("controller_k", "sensor_noise_std"):
+            f = os.path.join(figs, "sweep_%s.png" % axis)
+            self.assertGreater(os.path.getsize(f), 10000)
+            with open(f, "rb") as fh:
+                self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
+        p = subprocess.run([sys.executable, os.path.join(SRC, "scripts", "plot_sweep.py"), self.tmp.name],
+                           capture_output=True, text=True)
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn("not a sweep directory", p.stderr)
+
     def test_bracketed_values(self):
         d = os.path.join(self.tmp.name, "vec")
         r = sweep(scenario("circles_limits_inflated"), "--grid", "robot.u_max=[1.0, 1.0],[2.0, 2.0]", "--seeds", "1",
