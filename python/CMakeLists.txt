@@ -72,6 +72,7 @@ target_link_libraries(tvcbf_python PRIVATE tvcbf_io tvcbf_sim)
 target_compile_definitions(tvcbf_python PRIVATE TVCBF_VERSION="${PROJECT_VERSION}")
 target_compile_options(tvcbf_python PRIVATE ${TVCBF_WARNINGS})
 configure_file(tvcbf/__init__.py ${TVCBF_PYTHON_PACKAGE_DIR}/__init__.py COPYONLY)
+configure_file(tvcbf/_sweep.py ${TVCBF_PYTHON_PACKAGE_DIR}/_sweep.py COPYONLY)
 
 # ---------------------------------------------------------------- tests and examples
 if(TVCBF_BUILD_TESTS)

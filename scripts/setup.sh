@@ -9,6 +9,7 @@ PACKAGES=(
   libassimp-dev libqhull-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-dev pybind11-dev python3-pybind11 python3-pytest
+  python3-pandas python3-distributed  # optional (tvcbf.sweep, docs/cluster.md): the core and the CLI do not need them
   nodejs chromium
 )
 missing=()

@@ -39,7 +39,10 @@ Meshes and convex hulls (tvcbf/io/mesh_file.h, tvcbf/hull)
 
 Scenarios (docs/scenarios.md)
     load_scenario(file, overrides=[]) -> Scenario, run_scenario(scenario) ->
-    RunResult (columns, data (rows, cols), qp_status, status, summary dict).
+    RunResult (columns, data (rows, cols), qp_status, status, summary dict);
+    sweep(file, grid={path: [values]}, seeds=N, client=None) -> (points,
+    runs) pandas DataFrames, locally or on a dask.distributed Client
+    (docs/cluster.md).
 
 Conventions: positions in metres, world frame; quaternions [w, x, y, z]; pose
 derivatives [d/dp, d/dtheta] with world-frame small rotations. Enumerations are
@@ -118,5 +121,6 @@ from ._tvcbf import (
     load_scenario,
     run_scenario,
 )
+from ._sweep import sweep  # noqa: E402 (pure Python; pandas, and dask.distributed with a client)
 
 __all__ = [name for name in dir() if not name.startswith("_")]
