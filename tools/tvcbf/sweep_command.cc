@@ -318,6 +318,10 @@ int RunSweep(const SweepOptions& o) {
                           " goes past the largest seed 2^64 - 1");
   }
   const std::uint64_t P = points.size();
+  if (o.seeds > std::numeric_limits<std::uint64_t>::max() / P) {
+    throw BatchUsageError(prefix + "--seeds " + std::to_string(o.seeds) + " x " + std::to_string(P) +
+                          " grid points is more runs than 2^64 - 1");
+  }
   const ordered_json def = Definition(o.file, o.overrides, o.grid, s0, o.seeds);
   MakeOutDir(o.out_dir, prefix);
   const fs::path dir(o.out_dir);
