@@ -23,6 +23,26 @@ bool ParseShard(const std::string& text, std::uint64_t* index, std::uint64_t* co
   return true;
 }
 
+std::string ParseSeedsAndThreads(const std::string& seeds, const std::string* first_seed, const std::string* threads,
+                                 std::uint64_t* num_seeds, std::optional<std::uint64_t>* first, unsigned* num_threads) {
+  const auto n = ParseUnsigned(seeds);
+  if (!n || *n == 0) return "--seeds must be an integer >= 1, got " + seeds;
+  *num_seeds = *n;
+  if (first_seed) {
+    const auto s = ParseUnsigned(*first_seed);
+    if (!s) return "--first-seed must be an integer in [0, 2^64 - 1], got " + *first_seed;
+    *first = *s;
+  }
+  if (threads) {
+    const auto t = ParseUnsigned(*threads);
+    if (!t || *t == 0 || *t > kMaxThreads) {
+      return "--threads must be an integer in [1, " + std::to_string(kMaxThreads) + "], got " + *threads;
+    }
+    *num_threads = static_cast<unsigned>(*t);
+  }
+  return "";
+}
+
 int RunBatchCommand(const BatchOptions& options) {
   try {
     return RunBatch(options);
@@ -101,22 +121,10 @@ Command AddBatchCommand(CLI::App& app) {
                    if (o.file.empty()) return fail("FILE is required (the scenario file)");
                    if (seeds->count() == 0) return fail("--seeds is required");
                    if (out->count() == 0) return fail("--out is required");
-                   const auto n = ParseUnsigned(st->seeds);
-                   if (!n || *n == 0) return fail("--seeds must be an integer >= 1, got " + st->seeds);
-                   o.seeds = *n;
-                   if (first->count() > 0) {
-                     const auto s = ParseUnsigned(st->first_seed);
-                     if (!s) return fail("--first-seed must be an integer in [0, 2^64 - 1], got " + st->first_seed);
-                     o.first_seed = *s;
-                   }
-                   if (threads->count() > 0) {
-                     const auto t = ParseUnsigned(st->threads);
-                     if (!t || *t == 0 || *t > kMaxThreads) {
-                       return fail("--threads must be an integer in [1, " + std::to_string(kMaxThreads) + "], got " +
-                                   st->threads);
-                     }
-                     o.threads = static_cast<unsigned>(*t);
-                   }
+                   const std::string counts =
+                       ParseSeedsAndThreads(st->seeds, first->count() > 0 ? &st->first_seed : nullptr,
+                                            threads->count() > 0 ? &st->threads : nullptr, &o.seeds, &o.first_seed, &o.threads);
+                   if (!counts.empty()) return fail(counts);
                    if (shard->count() > 0 && !ParseShard(st->shard, &o.shard_index, &o.shard_count)) {
                      return fail("--shard must be i/n with integers 0 <= i < n (e.g. 0/4), got " + st->shard);
                    }

@@ -60,6 +60,12 @@ class BatchUsageError : public InputError {
   using InputError::InputError;
 };
 
+/// The counts `tvcbf batch` and `tvcbf sweep` share, from their texts: --seeds
+/// (>= 1), --first-seed and --threads (in [1, kMaxThreads]), the last two
+/// only if given. Returns "" or the message naming the option and the value.
+std::string ParseSeedsAndThreads(const std::string& seeds, const std::string* first_seed, const std::string* threads,
+                                 std::uint64_t* num_seeds, std::optional<std::uint64_t>* first, unsigned* num_threads);
+
 /// "i/n" with integers 0 <= i < n. Returns false (and leaves the outputs
 /// alone) if the text is not of that form. (Exposed for tests.)
 bool ParseShard(const std::string& text, std::uint64_t* index, std::uint64_t* count);

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -554,24 +553,12 @@ Command AddSweepCommand(CLI::App& app) {
                    if (grid->count() == 0) return fail("at least one --grid PATH=V1,V2,... is required");
                    if (seeds->count() == 0) return fail("--seeds is required");
                    if (out->count() == 0) return fail("--out is required");
-                   const auto n = ParseUnsigned(st->seeds);
-                   if (!n || *n == 0) return fail("--seeds must be an integer >= 1, got " + st->seeds);
-                   o.seeds = *n;
+                   const std::string counts =
+                       ParseSeedsAndThreads(st->seeds, first->count() > 0 ? &st->first_seed : nullptr,
+                                            threads->count() > 0 ? &st->threads : nullptr, &o.seeds, &o.first_seed, &o.threads);
+                   if (!counts.empty()) return fail(counts);
                    try {
                      for (const std::string& g : st->grids) o.grid.push_back(ParseGrid(g));
-                     if (first->count() > 0) {
-                       const auto s = ParseUnsigned(st->first_seed);
-                       if (!s) return fail("--first-seed must be an integer in [0, 2^64 - 1], got " + st->first_seed);
-                       o.first_seed = *s;
-                     }
-                     if (threads->count() > 0) {
-                       const auto t = ParseUnsigned(st->threads);
-                       if (!t || *t == 0 || *t > kMaxThreads) {
-                         return fail("--threads must be an integer in [1, " + std::to_string(kMaxThreads) + "], got " +
-                                     st->threads);
-                       }
-                       o.threads = static_cast<unsigned>(*t);
-                     }
                      if (shard->count() > 0) {
                        if (st->shard == "slurm") {
                          std::tie(o.shard_index, o.shard_count) = SlurmShard();
