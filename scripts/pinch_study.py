@@ -33,7 +33,6 @@ def case_yaml(i):
     rng = np.random.default_rng(i)
     k = int(rng.integers(2, 5))
     arrive = float(rng.uniform(1.5, 2.5))
-    target = np.array([0.0, 0.0])  # the robot holds its position (reference u = 0)
     lines = [
         "# Pinch case %d (scripts/pinch_study.py): %d obstacles converging on the robot, arriving at t = %.3f s"
         % (i, k, arrive),
@@ -52,7 +51,7 @@ def case_yaml(i):
         a = a0 + 2 * math.pi * (j + float(rng.uniform(-0.25, 0.25))) / k  # spread around the robot, jittered
         speed = float(rng.uniform(2.0, 4.0))
         d = np.array([math.cos(a), math.sin(a)])
-        p = target + d * speed * arrive
+        p = d * speed * arrive  # aimed at the robot, which holds its position at the origin
         v = -d * speed
         lines.append("  - name: o%d" % j)
         if rng.uniform() < 0.7:
