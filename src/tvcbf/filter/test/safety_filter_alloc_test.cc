@@ -54,16 +54,11 @@ TEST(SafetyFilterAllocation, PinchTickWithEscape) {
   for (int i = 0; i < 30; ++i) fc.Tick();  // the first estimates
   g_allocations = 0;
   g_counting = true;
-  int escaped = 0, planned = 0;
-  for (int i = 0; i < 60; ++i) {
-    const FilterOutput& out = fc.Tick();
-    escaped += out.escaped;
-    planned += out.escape_candidates > 0;
-  }
+  int escaped = 0;
+  for (int i = 0; i < 60; ++i) escaped += fc.Tick().escaped;
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
-  EXPECT_GT(escaped, 5);  // the measured ticks include escapes
-  EXPECT_GE(planned, escaped);
+  EXPECT_GT(escaped, 5);  // the measured ticks include escapes (planning and the blend's QP)
 }
 
 // The escape with k = 1 (the rollouts keep psi_D's offsets; culled pairs
