@@ -5,13 +5,14 @@ Usage:
 
   scripts/safety_report.py DIR [--docs docs/safety.md] [--figures docs/figures]
 
-DIR is the output of scripts/safety_study.sh: one `tvcbf batch` directory
-per batch (batch.json + runs.jsonl), k_sweep/* and b_sweep/* below it. The
-tables replace the text between the `<!-- safety-report:begin -->` and
+DIR is the output of scripts/safety_study.sh: one `tvcbf sweep` directory
+per sweep (sweep.json, points.jsonl with each grid point's statistics,
+runs.jsonl with every run). Each table row is one grid point of one sweep.
+The tables replace the text between the `<!-- safety-report:begin -->` and
 `<!-- safety-report:end -->` markers of the docs file (printed to stdout when
 the file has no markers); the figures are written as
 FIGURES/safety_rates.png, safety_k_sweep.png and safety_b_sweep.png.
-Every number is read from the batch files; nothing is typed in.
+Every number is read from the sweep files; nothing is typed in.
 """
 
 import argparse
@@ -23,38 +24,82 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BEGIN, END = "<!-- safety-report:begin -->", "<!-- safety-report:end -->"
 
-# (id, what it is, ours?) in the order of the rates table.
+# (id, what it is, ours?, sweep, grid point) in the order of the rates table.
+# The id is the scenario file the point equals (its settings as --set); the
+# rows after the paper's are the other points of the ablation sweeps.
 RATE_ROWS = [
-    ("circles_noise_aware", "moving circles, 0.5 m noise: noise-aware TVCBF (k = 1)", True),
-    ("circles_noise_unaware", "  ablation: noise-unaware (k = 0)", False),
-    ("rectangle_tvcbf", "rectangle, 0.05 m noise: TVCBF (k = 1, b = 1)", True),
-    ("rectangle_mpc", "  baseline: MPC (White et al.)", False),
-    ("rectangle_fast_world", "rectangle at -8 m/s, world-frame sensor: TVCBF (k = 1, b = 4)", True),
-    ("rectangle_fast_ego", "rectangle at -8 m/s, egocentric sensor: TVCBF (k = 1, b = 4)", True),
-    ("rectangle_fast_plain", "  ablation: plain TVCBF (k = 0, b = 0)", False),
-    ("rectangle_fast_circular", "  baseline: circular CBF", False),
-    ("fr3_board_top", "FR3, board from above: TVCBF (k = 3, b = 2.5)", True),
-    ("fr3_board_top_plain", "  ablation: plain (k = 0, b = 0)", False),
-    ("fr3_board_behind", "FR3, board from behind: TVCBF (k = 3, b = 2.5)", True),
-    ("fr3_board_behind_plain", "  ablation: plain (k = 0, b = 0)", False),
-    ("fr3_two_boxes", "FR3, two boxes: TVCBF (k = 3, b = 1)", True),
-    ("fr3_two_boxes_plain", "  ablation: plain (k = 0, b = 0)", False),
+    ("circles_noise_aware", "moving circles, 0.5 m noise: noise-aware TVCBF (k = 1)", True,
+     "circles", {"sensor.noise_std": "0.5", "controller.k": "1"}),
+    ("circles_noise_unaware", "  ablation: noise-unaware (k = 0)", False,
+     "circles", {"sensor.noise_std": "0.5", "controller.k": "0"}),
+    ("rectangle_tvcbf", "rectangle, 0.05 m noise: TVCBF (k = 1, b = 1)", True,
+     "rectangle", {"controller.k": "1", "controller.b": "1"}),
+    ("rectangle_tvcbf", "  ablation: no inflation (k = 1, b = 0)", False,
+     "rectangle", {"controller.k": "1", "controller.b": "0"}),
+    ("rectangle_tvcbf", "  ablation: noise-unaware (k = 0, b = 1)", False,
+     "rectangle", {"controller.k": "0", "controller.b": "1"}),
+    ("rectangle_tvcbf", "  ablation: plain (k = 0, b = 0)", False,
+     "rectangle", {"controller.k": "0", "controller.b": "0"}),
+    ("rectangle_mpc", "  baseline: MPC (White et al.)", False, "rectangle_mpc", {"sensor.noise_std": "0.05"}),
+    ("rectangle_fast_world", "rectangle at -8 m/s, world-frame sensor: TVCBF (k = 1, b = 4)", True,
+     "rectangle_fast", {"sensor.frame": "world", "controller.k": "1", "controller.b": "4"}),
+    ("rectangle_fast_ego", "rectangle at -8 m/s, egocentric sensor: TVCBF (k = 1, b = 4)", True,
+     "rectangle_fast", {"sensor.frame": "robot", "controller.k": "1", "controller.b": "4"}),
+    ("rectangle_fast_plain", "  ablation: plain TVCBF (k = 0, b = 0)", False,
+     "rectangle_fast", {"sensor.frame": "world", "controller.k": "0", "controller.b": "0"}),
+    ("rectangle_fast_world", "  ablation: no inflation (k = 1, b = 0)", False,
+     "rectangle_fast", {"sensor.frame": "world", "controller.k": "1", "controller.b": "0"}),
+    ("rectangle_fast_world", "  ablation: noise-unaware (k = 0, b = 4)", False,
+     "rectangle_fast", {"sensor.frame": "world", "controller.k": "0", "controller.b": "4"}),
+    ("rectangle_fast_ego", "  ablation: egocentric, plain (k = 0, b = 0)", False,
+     "rectangle_fast", {"sensor.frame": "robot", "controller.k": "0", "controller.b": "0"}),
+    ("rectangle_fast_circular", "  baseline: circular CBF", False,
+     "rectangle_fast_circular", {"sensor.frame": "world"}),
+    ("rectangle_fast_circular", "  baseline: circular CBF, egocentric sensor", False,
+     "rectangle_fast_circular", {"sensor.frame": "robot"}),
 ]
+for task, what, kb in [("board_top", "board from above", "k = 3, b = 2.5"),
+                       ("board_behind", "board from behind", "k = 3, b = 2.5"),
+                       ("two_boxes", "two boxes", "k = 3, b = 1")]:
+    RATE_ROWS.append((f"fr3_{task}", f"FR3, {what}: TVCBF ({kb})", True, f"fr3_{task}", {}))
+    RATE_ROWS.append((f"fr3_{task}_plain", "  ablation: plain (k = 0, b = 0)", False, f"fr3_{task}_plain", {}))
 K_VALUES = ["0", "0.5", "1", "1.5", "2", "2.5", "3"]
 NOISE = ["0.5", "1.0", "3.0"]
 B_VALUES = ["0", "1", "2", "3", "4", "6"]
 RHOS = ["1e6", "1"]
 
 
-def load(d):
-    with open(os.path.join(d, "batch.json")) as f:
-        b = json.load(f)
-    runs = []
-    with open(os.path.join(d, "runs.jsonl")) as f:
-        for line in f:
-            if line.strip():
-                runs.append(json.loads(line))
-    return b, runs
+_SWEEPS = {}
+
+
+def load_sweep(d):
+    """(sweep.json, points.jsonl lines, runs.jsonl records) of a sweep directory, cached."""
+    if d not in _SWEEPS:
+        with open(os.path.join(d, "sweep.json")) as f:
+            definition = json.load(f)
+        with open(os.path.join(d, "points.jsonl")) as f:
+            points = [json.loads(line) for line in f if line.strip()]
+        with open(os.path.join(d, "runs.jsonl")) as f:
+            runs = [json.loads(line) for line in f if line.strip()]
+        _SWEEPS[d] = definition, points, runs
+    return _SWEEPS[d]
+
+
+def load(root, sweep, point):
+    """(statistics, runs, sweep.json) of the grid point of ROOT/SWEEP whose values include POINT,
+    or None when the sweep is not there. A point with failed runs is an error: a rate over the
+    runs that finished would hide them."""
+    d = os.path.join(root, sweep)
+    if not os.path.exists(os.path.join(d, "points.jsonl")):
+        return None
+    definition, points, runs = load_sweep(d)
+    match = [p for p in points if all(p["grid"].get(k) == v for k, v in point.items())]
+    if len(match) != 1:
+        raise SystemExit(f"safety_report.py: {d}: {len(match)} grid points match {point}, expected 1")
+    p = match[0]
+    if p["failed"]:
+        raise SystemExit(f"safety_report.py: {d}: point {p['grid']} has {p['failed']} failed runs (runs.jsonl)")
+    return p["statistics"], [r for r in runs if r["point"] == p["point"]], definition, p["grid"]
 
 
 def rate_percent(batches, key):
@@ -88,40 +133,55 @@ def mean(xs):
     return sum(xs) / len(xs) if xs else None
 
 
-def scenario_k_and_dof(d):
-    """The controller's k and the position dimension (2 planar, 3 arm) from DIR/scenario.yaml."""
+def scenario_k_and_dof(definition, grid):
+    """The controller's k (the grid's, else the scenario file's) and the position dimension
+    (2 planar, 3 arm) of a sweep point."""
     k, dof, section = 0.0, 2, None
-    with open(os.path.join(d, "scenario.yaml")) as f:
+    path = definition["file"]
+    if not os.path.isabs(path):
+        path = os.path.join(ROOT, path)
+    with open(path) as f:
         for line in f:
             if line and not line[0].isspace():
                 section = line.split(":")[0]
-            stripped = line.strip()
+            stripped = line.split("#")[0].strip()
             if section == "controller" and stripped.startswith("k:"):
                 k = float(stripped.split(":", 1)[1])
             if section == "robot" and stripped.replace('"', "") == "type: arm":
                 dof = 3
+    if "controller.k" in grid:
+        k = float(grid["controller.k"])
     return k, dof
 
 
-def rates_table(root, suffix, title):
+def point_text(sweep, grid):
+    return f"sweep `{sweep}`" + (": " + ", ".join(f"{k}={v}" for k, v in grid.items()) if grid else "")
+
+
+def rates_table(root, plant, title):
     lines = [f"**{title}**", "",
              "| scenario | seeds | collisions | collision rate (95 % CI) | runs with h_true < 0 (95 % CI) | "
              "min distance p01 / median (m) | relaxed ticks | coverage of S_k / Prob_k |",
              "|---|---|---|---|---|---|---|---|"]
     rows = []
-    for rid, what, ours in RATE_ROWS:
-        d = os.path.join(root, rid + suffix)
-        if not os.path.exists(os.path.join(d, "batch.json")):
+    for rid, what, ours, sweep, point in RATE_ROWS:
+        fr3 = rid.startswith("fr3_")
+        if plant == "mujoco" and not fr3:
             continue
-        b, runs = load(d)
+        if fr3:
+            point = dict(point, plant=plant)
+        got = load(root, sweep, point)
+        if got is None:
+            continue
+        b, runs, definition, grid = got
         q = b["quantiles"]["min_distance"]
-        name = f"`{rid}`"
-        k, dof = scenario_k_and_dof(d)
+        k, dof = scenario_k_and_dof(definition, grid)
         cov = b["mahalanobis_coverage_mean"]
         cov_text = "-" if cov is None or k == 0 else f"{cov:.3f} / {prob_k(k, dof):.3f}"
-        lines.append(f"| {what.strip()} ({name}) | {b['runs']} | {b['collisions']} | {pct(b['collision_rate'])} "
-                     f"{ci(b['collision_rate_ci95'])} | {b['unsafe_runs']} {ci(b['unsafe_rate_ci95'])} | "
-                     f"{q['p01']:.3f} / {q['median']:.3f} | {pct(b['relaxed_tick_fraction_mean'], 2)} | {cov_text} |")
+        lines.append(f"| {what.strip()} (`{rid}`; {point_text(sweep, grid)}) | {b['runs']} | {b['collisions']} | "
+                     f"{pct(b['collision_rate'])} {ci(b['collision_rate_ci95'])} | {b['unsafe_runs']} "
+                     f"{ci(b['unsafe_rate_ci95'])} | {q['p01']:.3f} / {q['median']:.3f} | "
+                     f"{pct(b['relaxed_tick_fraction_mean'], 2)} | {cov_text} |")
         rows.append((rid, what, ours, b))
     return lines, rows
 
@@ -141,15 +201,15 @@ def main():
     # ------------------------------------------------------------ rates
     out.append("### Collision rates")
     out.append("")
-    lines, rows = rates_table(a.dir, "", "Kinematic plants (planar single integrator; FR3 kinematic plant)")
+    lines, rows = rates_table(a.dir, "kinematic", "Kinematic plants (planar single integrator; FR3 kinematic plant)")
     out += lines + [""]
-    lines_m, rows_m = rates_table(a.dir, "_mujoco", "FR3 on the MuJoCo plant")
+    lines_m, rows_m = rates_table(a.dir, "mujoco", "FR3 on the MuJoCo plant")
     if rows_m:
         out += lines_m + [""]
     if rows:
         fig, ax = plt.subplots(figsize=(9, 0.35 * (len(rows) + len(rows_m)) + 1.2))
         tagged = [(r, "") for r in rows] + [(r, " [MuJoCo]") for r in rows_m]
-        labels = [rid + tag for (rid, _, _, _), tag in tagged]
+        labels = [f"{rid}: {what.strip()}"[:70] + tag for (rid, what, _, _), tag in tagged]
         colours = ["tab:blue" if ours else "tab:orange" for (_, _, ours, _), _ in tagged]
         val, err = rate_percent([b for (_, _, _, b), _ in tagged], "collision_rate")
         y = range(len(labels))
@@ -172,9 +232,9 @@ def main():
     ks = {}
     for std in NOISE:
         for k in K_VALUES:
-            d = os.path.join(a.dir, "k_sweep", f"noise{std}_k{k}")
-            if os.path.exists(os.path.join(d, "batch.json")):
-                ks[(std, k)] = load(d)
+            got = load(a.dir, "circles", {"sensor.noise_std": std, "controller.k": k})
+            if got is not None:
+                ks[(std, k)] = got[:2]
     if ks:
         out.append("### k against noise (moving circles, `circles_noise_aware`)")
         out.append("")
@@ -232,9 +292,9 @@ def main():
     bsw = {}
     for rho in RHOS:
         for bv in B_VALUES:
-            d = os.path.join(a.dir, "b_sweep", f"rho{rho}_b{bv}")
-            if os.path.exists(os.path.join(d, "batch.json")):
-                bsw[(rho, bv)] = load(d)
+            got = load(a.dir, "b_sweep", {"controller.relaxation_weight": rho, "controller.b": bv})
+            if got is not None:
+                bsw[(rho, bv)] = got[:2]
     if bsw:
         out.append("### b against the input limits (rectangle at -8 m/s, |u| <= 1, `rectangle_fast_world`)")
         out.append("")

@@ -96,6 +96,25 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
+// Calls f(point, successful runs, failed count) for every grid point, in order,
+// over the records (sorted by point, seed).
+template <typename F>
+void ForEachPoint(size_t num_points, const std::vector<Record>& records, F f) {
+  size_t r = 0;
+  for (size_t p = 0; p < num_points; ++p) {
+    std::vector<ordered_json> runs;
+    std::uint64_t failed = 0;
+    for (; r < records.size() && records[r].point == p; ++r) {
+      if (records[r].failed) {
+        ++failed;
+      } else {
+        runs.push_back(ordered_json::parse(records[r].line));
+      }
+    }
+    f(p, runs, failed);
+  }
+}
+
 // sweep.csv: one row per grid point over the records (sorted by point, seed).
 std::string SweepCsv(const std::vector<GridAxis>& grid, const std::vector<Record>& records) {
   static const char* kQuantiles[] = {"min", "p05", "median", "p95", "max"};
@@ -110,17 +129,7 @@ std::string SweepCsv(const std::vector<GridAxis>& grid, const std::vector<Record
   }
   out << "\n";
   const auto points = Points(grid);
-  size_t r = 0;
-  for (size_t p = 0; p < points.size(); ++p) {
-    std::vector<ordered_json> runs;
-    std::uint64_t failed = 0;
-    for (; r < records.size() && records[r].point == p; ++r) {
-      if (records[r].failed) {
-        ++failed;
-      } else {
-        runs.push_back(ordered_json::parse(records[r].line));
-      }
-    }
+  ForEachPoint(points.size(), records, [&](size_t p, const std::vector<ordered_json>& runs, std::uint64_t failed) {
     for (size_t a = 0; a < grid.size(); ++a) out << CsvField(grid[a].values[points[p][a]]) << ",";
     const ordered_json s = BatchStatistics(runs);
     const auto ci = [&](const char* key, int i) { return s[key].is_array() ? Fmt(s[key][i]) : ""; };
@@ -142,8 +151,26 @@ std::string SweepCsv(const std::vector<GridAxis>& grid, const std::vector<Record
       }
     }
     out << "\n";
-  }
+  });
   return out.str();
+}
+
+// points.jsonl: one line per grid point, {"point", "grid", "failed", "statistics"}
+// with the statistics of batch.json (BatchStatistics) over the point's runs.
+std::string PointsJsonl(const std::vector<GridAxis>& grid, const std::vector<Record>& records) {
+  const auto points = Points(grid);
+  std::string out;
+  ForEachPoint(points.size(), records, [&](size_t p, const std::vector<ordered_json>& runs, std::uint64_t failed) {
+    ordered_json line;
+    line["point"] = p;
+    ordered_json g = ordered_json::object();
+    for (size_t a = 0; a < grid.size(); ++a) g[grid[a].path] = grid[a].values[points[p][a]];
+    line["grid"] = g;
+    line["failed"] = failed;
+    line["statistics"] = BatchStatistics(runs);
+    out += line.dump() + "\n";
+  });
+  return out;
 }
 
 // sweep.json: the definition, the shard and the counts.
@@ -163,7 +190,7 @@ void SortRecords(std::vector<Record>* records) {
             [](const Record& a, const Record& b) { return a.point != b.point ? a.point < b.point : a.seed < b.seed; });
 }
 
-// Writes runs.jsonl (sorted), sweep.json and sweep.csv: the same bytes for
+// Writes runs.jsonl (sorted), sweep.json, sweep.csv and points.jsonl: the same bytes for
 // the same definition, shard and records, whichever command wrote them.
 void WriteSweep(const fs::path& dir, const ordered_json& def, std::uint64_t index, std::uint64_t count,
                 std::vector<Record> records) {
@@ -174,6 +201,7 @@ void WriteSweep(const fs::path& dir, const ordered_json& def, std::uint64_t inde
   io::WriteFileAtomic(dir / "runs.jsonl", runs);
   io::WriteFileAtomic(dir / "sweep.json", Pretty(SweepJson(def, index, count, records, Points(grid).size())) + "\n");
   io::WriteFileAtomic(dir / "sweep.csv", SweepCsv(grid, records));
+  io::WriteFileAtomic(dir / "points.jsonl", PointsJsonl(grid, records));
 }
 
 // Parses one runs.jsonl line; false if it is not a record of this sweep.
@@ -427,10 +455,10 @@ int RunSweep(const SweepOptions& o) {
     if (!r.failed && ordered_json::parse(r.line).value("collided", false)) ++collisions;
   }
   if (!o.quiet) {
-    std::printf("%s: %llu grid points x %llu seeds%s: %zu runs (%llu this time, %llu failed), %llu collisions; "
+    std::printf("%s: %llu grid point%s x %llu seed%s%s: %zu runs (%llu this time, %llu failed), %llu collisions; "
                 "%.3g s, %.1f runs/s on %u thread%s\n",
-                o.file.c_str(), static_cast<unsigned long long>(P), static_cast<unsigned long long>(o.seeds),
-                o.shard_count > 1 ? (", shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)).c_str() : "",
+                o.file.c_str(), static_cast<unsigned long long>(P), P == 1 ? "" : "s",
+                static_cast<unsigned long long>(o.seeds), o.seeds == 1 ? "" : "s", o.shard_count > 1 ? (", shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)).c_str() : "",
                 records.size(), static_cast<unsigned long long>(jobs.size()), static_cast<unsigned long long>(failed),
                 static_cast<unsigned long long>(collisions), wall, wall > 0 ? static_cast<double>(jobs.size()) / wall : 0.0,
                 threads, threads == 1 ? "" : "s");

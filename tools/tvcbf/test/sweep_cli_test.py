@@ -40,6 +40,20 @@ def untimed(rs):
     return [{k: v for k, v in r.items() if k != "step_time_us"} for r in rs]
 
 
+def points_of(d):
+    with open(os.path.join(d, "points.jsonl")) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def untimed_quantiles(q):
+    return {k: v for k, v in q.items() if not k.startswith("step_time_us")}
+
+
+def untimed_points(d):
+    return [dict(p, statistics=dict(p["statistics"], quantiles=untimed_quantiles(p["statistics"]["quantiles"])))
+            for p in points_of(d)]
+
+
 def read(path):
     with open(path) as f:
         return f.read()
@@ -111,6 +125,26 @@ class Sweep(unittest.TestCase):
             self.assertAlmostEqual(float(row["min_distance_median"]), 0.5 * (d[1] + d[2]), places=7)
         self.assertIn("4 grid points x 4 seeds: 16 runs", self.stdout)
 
+    def test_points_equal_tvcbf_batch(self):
+        """points.jsonl holds, per grid point, the statistics `tvcbf batch --set` writes to batch.json."""
+        points = points_of(self.full)
+        self.assertEqual([p["point"] for p in points], [0, 1, 2, 3])
+        self.assertEqual(points[2]["grid"], {"controller.k": "1", "sensor.noise_std": "0.5"})
+        out = os.path.join(self.tmp.name, "batch_k1")
+        r = subprocess.run([TOOL, "batch", scenario("circles_noise_aware"), "--seeds", "4", "--out", out, "--quiet",
+                            "--set", "duration=3.0", "--set", "controller.k=1", "--set", "sensor.noise_std=0.5"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "batch.json")) as f:
+            b = json.load(f)
+        s = points[2]["statistics"]
+        self.assertEqual(points[2]["failed"], 0)
+        for key in s:
+            if key != "quantiles":
+                self.assertEqual(s[key], b[key], key)
+        self.assertEqual(untimed_quantiles(s["quantiles"]), untimed_quantiles(b["quantiles"]))
+        self.assertIn("min_distance", s["quantiles"])
+
     def test_shards_merged_equal_the_unsharded_sweep(self):
         dirs = []
         for i in range(3):
@@ -126,6 +160,7 @@ class Sweep(unittest.TestCase):
         self.assertEqual(read(os.path.join(merged, "sweep.json")), read(os.path.join(self.full, "sweep.json")))
         self.assertEqual(untimed(runs(merged)), untimed(runs(self.full)))
         self.assertEqual(untimed_csv(merged), untimed_csv(self.full))
+        self.assertEqual(untimed_points(merged), untimed_points(self.full))
         # Incomplete, duplicated or foreign shards are refused.
         r = sweep("merge", dirs[0], dirs[1], "--out", os.path.join(self.tmp.name, "m2"))
         self.assertEqual(r.returncode, 2)
