@@ -50,17 +50,17 @@ endif()
 
 # ---------------------------------------------------------------- modules (docs/architecture.md)
 # One folder, one target, in dependency order:
-#   common -> geometry -> collision -> barrier -> filter (+ qp); estimation; kinematics   (the core: Eigen only)
+#   common -> geometry -> collision -> barrier (+ estimation) -> filter (+ qp); kinematics -> query   (the core: Eigen only)
 #   fcl (FCL ground truth) -> baselines -> sim -> io (files) -> tools/ (the command) ; python/
 #   hull (qhull: convex hulls of meshes) -> io
-foreach(_m common geometry collision barrier qp filter estimation kinematics fcl hull baselines sim io)
+foreach(_m common geometry collision estimation barrier qp filter kinematics query fcl hull baselines sim io)
   add_subdirectory(src/tvcbf/${_m})
 endforeach()
 # tvcbf::tvcbf: the whole core (what the examples and most users link).
 add_library(tvcbf INTERFACE)
 add_library(tvcbf::tvcbf ALIAS tvcbf)
 target_link_libraries(tvcbf INTERFACE tvcbf_common tvcbf_geometry tvcbf_collision tvcbf_barrier tvcbf_qp tvcbf_filter
-                                      tvcbf_estimation tvcbf_kinematics)
+                                      tvcbf_estimation tvcbf_kinematics tvcbf_query)
 set_target_properties(tvcbf PROPERTIES EXPORT_NAME tvcbf)
 add_subdirectory(tools)
 

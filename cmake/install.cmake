@@ -63,7 +63,7 @@ endif()
 # (FCL, MuJoCo); io: io (nlohmann_json, yaml-cpp, urdfdom); tool: tvcbf_tool
 # (CLI11). A consumer asking for some components needs only their
 # dependencies installed.
-set(_tvcbf_component_core common geometry collision barrier qp filter estimation kinematics)
+set(_tvcbf_component_core common geometry collision barrier qp filter estimation kinematics query)
 set(_tvcbf_component_sim fcl baselines sim)
 set(_tvcbf_component_io hull io)
 foreach(_component core sim io tool)

@@ -68,7 +68,7 @@ pybind11_add_module(tvcbf_python MODULE NO_EXTRAS
 set_target_properties(tvcbf_python PROPERTIES
   OUTPUT_NAME _tvcbf
   LIBRARY_OUTPUT_DIRECTORY $<1:${TVCBF_PYTHON_PACKAGE_DIR}>)
-target_link_libraries(tvcbf_python PRIVATE tvcbf_io tvcbf_sim)
+target_link_libraries(tvcbf_python PRIVATE tvcbf_io tvcbf_sim tvcbf_query)
 target_compile_definitions(tvcbf_python PRIVATE TVCBF_VERSION="${PROJECT_VERSION}")
 target_compile_options(tvcbf_python PRIVATE ${TVCBF_WARNINGS})
 configure_file(tvcbf/__init__.py ${TVCBF_PYTHON_PACKAGE_DIR}/__init__.py COPYONLY)

@@ -63,6 +63,12 @@ Eigen::MatrixXd ToMatrix(py::handle obj, const std::string& field, int rows, int
 }
 
 Eigen::Vector3d ToVec3(py::handle obj, const std::string& field) { return ToVector(obj, field, 3); }
+Eigen::Vector3d ToVec3OrPlanar(py::handle obj, const std::string& field) {
+  const Eigen::VectorXd v = ToVector(obj, field);
+  if (v.size() == 2) return Eigen::Vector3d(v[0], v[1], 0);
+  if (v.size() == 3) return v;
+  throw InputError(field + " must have 2 (x, y) or 3 entries, got " + std::to_string(v.size()));
+}
 Eigen::Vector4d ToVec4(py::handle obj, const std::string& field) { return ToVector(obj, field, 4); }
 Vector6d ToVec6(py::handle obj, const std::string& field) { return ToVector(obj, field, 6); }
 Eigen::Matrix3d ToMat3(py::handle obj, const std::string& field) { return ToMatrix(obj, field, 3, 3); }

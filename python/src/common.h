@@ -45,6 +45,8 @@ Eigen::VectorXd ToVector(py::handle obj, const std::string& field, int n = -1);
 /// A 2-D array-like of numbers -> matrix; rows / cols >= 0: required sizes.
 Eigen::MatrixXd ToMatrix(py::handle obj, const std::string& field, int rows = -1, int cols = -1);
 Eigen::Vector3d ToVec3(py::handle obj, const std::string& field);
+/// (2,) -> (x, y, 0) or (3,) as it is: a planar or spatial point / velocity.
+Eigen::Vector3d ToVec3OrPlanar(py::handle obj, const std::string& field);
 Eigen::Vector4d ToVec4(py::handle obj, const std::string& field);
 Vector6d ToVec6(py::handle obj, const std::string& field);
 Eigen::Matrix3d ToMat3(py::handle obj, const std::string& field);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.h"
+#include "tvcbf/barrier/states.h"
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/common/check.h"
 
@@ -146,6 +147,29 @@ the predicted pose pose_next (X_WO_next) at t + fd_dt.
                 "Sigma_ptheta = E[dp dtheta^T] (3, 3), m rad (danger='pose' modes).");
   obs.def_readwrite("pose_next", &ObstacleState::X_WO_next, "Predicted mean pose at t + fd_dt (finite difference).");
   obs.def_readwrite("fd_dt", &ObstacleState::fd_dt, "Time step of pose_next (s).");
+  obs.def_static(
+      "from_estimate",
+      [](const CvKalmanEstimate& e, ArrayLike rotation, ArrayLike angular_velocity, double fd_dt) {
+        const Eigen::Matrix3d R = rotation.is_none() ? Eigen::Matrix3d::Identity()
+                                                     : ToMat3(rotation, "ObstacleState.from_estimate.rotation");
+        const Eigen::Vector3d w = angular_velocity.is_none()
+                                      ? Eigen::Vector3d::Zero()
+                                      : ToVec3(angular_velocity, "ObstacleState.from_estimate.angular_velocity");
+        return ObstacleStateFrom(e, R, w, fd_dt);
+      },
+      py::arg("estimate"), py::arg("rotation") = py::none(), py::arg("angular_velocity") = py::none(),
+      py::arg("fd_dt") = 0.0, R"doc(
+From a CvKalmanEstimate: pose (mean position, `rotation` (3, 3), default the
+identity), velocity = the mean velocity, position_covariance = its position
+block, angular_velocity as given (the Kalman filter estimates no
+orientation). fd_dt > 0 also sets pose_next (the pose advanced by fd_dt).
+)doc");
+  obs.def_static(
+      "from_estimate", [](const PoseEstimate& e, double fd_dt) { return ObstacleStateFrom(e, fd_dt); },
+      py::arg("estimate"), py::arg("fd_dt") = 0.0, R"doc(
+From a PoseEstimate (PoseEkf): the mean pose and twist, the position and
+orientation covariances and their cross covariance (danger='pose' modes).
+)doc");
   Copyable(obs);
 
   py::class_<PrimitiveState> prim(m, "PrimitiveState", "A robot primitive's pose X_WR and origin velocity v_WR.");
@@ -434,6 +458,24 @@ v_WR (for a_v) and its 6 x num_inputs world-aligned Jacobian ([v; w] = J u).
       [](RobotPrimitiveState& r, ArrayLike J) { r.J = ToMatrix(J, "RobotPrimitiveState.jacobian", 6, -1); },
       "Jacobian (6, num_inputs).");
   Copyable(rps);
+  m.def(
+      "planar_robot_states",
+      [](const std::vector<ArrayLike>& offsets, ArrayLike position, ArrayLike velocity) {
+        std::vector<Eigen::Vector3d> o;
+        for (size_t i = 0; i < offsets.size(); ++i) {
+          o.push_back(ToVec3OrPlanar(offsets[i], "planar_robot_states.offsets[" + std::to_string(i) + "]"));
+        }
+        std::vector<RobotPrimitiveState> states;
+        PlanarRobotStates(o, ToVec3OrPlanar(position, "planar_robot_states.position"),
+                          ToVec3OrPlanar(velocity, "planar_robot_states.velocity"), states);
+        return states;
+      },
+      py::arg("offsets"), py::arg("position"), py::arg("velocity"), R"doc(
+The RobotPrimitiveStates of a planar robot (a body translating in the plane,
+inputs u = (v_x, v_y)): primitive i at position + offsets[i] (identity
+orientation), velocity `velocity`, Jacobian (6, 2) = [e_x e_y; 0]. Each of
+offsets[i], position, velocity is (2,) or (3,) (z = 0 when (2,)).
+)doc");
 
   py::class_<SelfPairBarrier> spb(m, "SelfPairBarrier", R"doc(
 The barrier of one self-collision pair (a, b) as the filter used it:

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.h"
+#include "tvcbf/fcl/distance.h"
 
 namespace tvcbf::python {
 namespace {
@@ -259,6 +260,30 @@ gradients grad_A, grad_B (6,) in the convention [d/dp, d/dtheta] (world frame).
            " iterations=" + std::to_string(r.iterations) + ">";
   });
   Copyable(result);
+
+  py::class_<SignedDistanceResult> sdr(m, "SignedDistanceResult", R"doc(
+Result of distance(): the signed distance (m, < 0 in contact: minus the
+penetration depth), witness points p_A on A and p_B on B (world), and
+contact. Separated: FCL's nearest points, distance = |p_B - p_A|. In
+contact: minus FCL's depth, and the deepest points (A's support point along
+FCL's contact normal n, from A to B, and B's along -n).
+)doc");
+  sdr.def_readonly("distance", &SignedDistanceResult::distance, "Signed distance (m).");
+  sdr.def_property_readonly(
+      "p_A", [](const SignedDistanceResult& r) -> Eigen::Vector3d { return r.p_A; }, "Witness point on A (3,).");
+  sdr.def_property_readonly(
+      "p_B", [](const SignedDistanceResult& r) -> Eigen::Vector3d { return r.p_B; }, "Witness point on B (3,).");
+  sdr.def_readonly("contact", &SignedDistanceResult::contact, "True when A and B touch or overlap.");
+  sdr.def("__repr__", [](const SignedDistanceResult& r) {
+    return "<SignedDistanceResult distance=" + Fmt(r.distance) + " contact=" + (r.contact ? "True" : "False") + ">";
+  });
+  Copyable(sdr);
+  m.def("distance", &SignedDistance, py::arg("A"), py::arg("X_A"), py::arg("B"), py::arg("X_B"), R"doc(
+Ground truth: the signed distance between shape A at pose X_A and shape B at
+X_B, with witness points, computed by FCL (an independent reference for
+alpha*: alpha* > 1 exactly when distance > 0). ValueError for a non-rigid pose
+or a padded_polygon (FCL has none).
+)doc");
 
   m.def(
       "compute_scaling",

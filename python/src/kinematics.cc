@@ -1,11 +1,14 @@
 // Serial-arm kinematics (tvcbf/kinematics/serial_chain.h) and robot files
 // (src/tvcbf/io/robot_file.h).
 
+#include <stdexcept>
 #include <variant>
 
 #include "common.h"
 #include "tvcbf/kinematics/serial_chain.h"
+#include "tvcbf/query/robot_scaling.h"
 #include "tvcbf/common/check.h"
+#include "tvcbf/common/format.h"
 
 namespace tvcbf::python {
 namespace {
@@ -18,6 +21,13 @@ int FrameArg(const RobotModel& model, const std::variant<int, std::string>& fram
                                 std::to_string(f));
   }
   return f;
+}
+
+void RequirePoses(bool valid, const char* what) {
+  if (!valid) {
+    throw std::logic_error(std::string(what) +
+                           ": no configuration yet; call tvcbf.forward_kinematics(model, data, q) first");
+  }
 }
 
 Eigen::MatrixXd AxisRows(const std::vector<Eigen::Vector3d>& v) {
@@ -121,9 +131,22 @@ Workspace of a RobotModel: the results of the last forward_kinematics
       "q", [](const RobotData& d) -> Eigen::VectorXd { return d.chain.q; },
       "The configuration of the last forward_kinematics (nq,).");
   data.def_property_readonly(
-      "frame_poses", [](const RobotData& d) { return d.chain.X_WF; }, "World pose of every frame (list[Pose]).");
+      "frame_poses",
+      [](const RobotData& d) {
+        RequirePoses(d.chain.has_kinematics, "RobotData.frame_poses");
+        return d.chain.X_WF;
+      },
+      "World pose of every frame (list[Pose]); RuntimeError before the first forward_kinematics.");
   data.def_property_readonly(
-      "primitive_poses", [](const RobotData& d) { return d.X_WP; }, "World pose of every primitive (list[Pose]).");
+      "primitive_poses",
+      [](const RobotData& d) {
+        RequirePoses(d.has_primitive_poses, "RobotData.primitive_poses");
+        return d.X_WP;
+      },
+      "World pose of every primitive (list[Pose]); RuntimeError before the first forward_kinematics.");
+  data.def_property_readonly(
+      "has_kinematics", [](const RobotData& d) { return d.chain.has_kinematics; },
+      "Whether forward_kinematics has run on this data (every query needs it).");
   data.def_property_readonly(
       "joint_axes", [](const RobotData& d) { return AxisRows(d.chain.axis_W); }, "World axis of every joint (nq, 3).");
   Copyable(data);
@@ -185,6 +208,71 @@ from the URDF <inertial> elements (0 for links without one).
       },
       py::arg("model"), py::arg("data"), py::arg("frame"), py::arg("p_W"),
       "Jacobian (6, nq) of the world point p_W rigidly attached to `frame` (index or name).");
+
+  py::class_<RobotObstaclePair> pair(m, "RobotObstaclePair", R"doc(
+One robot primitive x obstacle pair of compute_robot_scalings: alpha*, h =
+alpha* - beta, d alpha*/dq (nq,) = grad_primitive^T J (the chain rule), the
+pose gradients of alpha* with respect to the primitive (grad_primitive) and the
+obstacle (grad_obstacle), [d/dp, d/dtheta] in the world frame, and the witness
+point. dalpha_dq is zero unless ok.
+)doc");
+  pair.def_readonly("primitive", &RobotObstaclePair::primitive, "Index of the robot primitive.");
+  pair.def_readonly("obstacle", &RobotObstaclePair::obstacle, "Index of the obstacle.");
+  pair.def_property_readonly(
+      "alpha", [](const RobotObstaclePair& p) { return p.result.alpha; }, "alpha*.");
+  pair.def_readonly("h", &RobotObstaclePair::h, "alpha* - beta.");
+  pair.def_property_readonly(
+      "status", [](const RobotObstaclePair& p) { return std::string(ScalingStatusName(p.result.status)); },
+      "The solver status (\"solved\", ...).");
+  pair.def_property_readonly("ok", [](const RobotObstaclePair& p) { return p.result.ok(); }, "status == 'solved'.");
+  pair.def_property_readonly(
+      "dalpha_dq", [](const RobotObstaclePair& p) -> Eigen::VectorXd { return p.dalpha_dq; }, "d alpha*/dq (nq,).");
+  pair.def_property_readonly(
+      "grad_primitive", [](const RobotObstaclePair& p) -> Vector6d { return p.result.grad_A; },
+      "d alpha*/d X_WP of the robot primitive (6,).");
+  pair.def_property_readonly(
+      "grad_obstacle", [](const RobotObstaclePair& p) -> Vector6d { return p.result.grad_B; },
+      "d alpha*/d X_WO of the obstacle (6,).");
+  pair.def_property_readonly(
+      "p_W", [](const RobotObstaclePair& p) -> Eigen::Vector3d { return p.result.p_W; }, "Witness point (world).");
+  pair.def("__repr__", [](const RobotObstaclePair& p) {
+    return "<RobotObstaclePair primitive=" + std::to_string(p.primitive) + " obstacle=" + std::to_string(p.obstacle) +
+           " alpha=" + FormatNumber(p.result.alpha) + " status=" + std::string(ScalingStatusName(p.result.status)) + ">";
+  });
+  Copyable(pair);
+
+  m.def(
+      "compute_robot_scalings",
+      [](const RobotModel& model, const RobotData& data, const std::vector<Shape>& obstacles,
+         const std::vector<Pose>& poses, double beta, std::optional<ScalingSettings> settings) {
+        RobotScalingData out(model, static_cast<int>(obstacles.size()));
+        RobotScalingSettings s;
+        s.beta = beta;
+        if (settings) s.scaling = *settings;
+        ComputeRobotScalings(model, data, obstacles, poses, s, out);
+        return out.pairs;
+      },
+      py::arg("model"), py::arg("data"), py::arg("obstacles"), py::arg("poses"), py::arg("beta") = 1.03,
+      py::arg("settings") = py::none(), R"doc(
+alpha* of every robot primitive x obstacle pair at the last forward_kinematics
+(obstacles[j] at poses[j]), with h = alpha* - beta, d alpha*/dq and the pose
+gradients: list[RobotObstaclePair], primitive-major (pairs[i * len(obstacles) + j]).
+The C++ ComputeRobotScalings (tvcbf/query/robot_scaling.h) allocates nothing.
+RuntimeError before forward_kinematics.
+)doc");
+  m.def(
+      "scaling_joint_gradient",
+      [](const RobotModel& model, const RobotData& data, int primitive, ArrayLike grad) {
+        Matrix6Xd J(6, model.chain.nq());
+        Eigen::VectorXd g(model.chain.nq());
+        ScalingJointGradient(model, data, primitive, ToVec6(grad, "grad"), J, g);
+        return g;
+      },
+      py::arg("model"), py::arg("data"), py::arg("primitive"), py::arg("grad"), R"doc(
+d alpha*/dq (nq,) = grad^T J for robot primitive `primitive`, grad its pose
+gradient (ScalingResult.grad_A when the primitive is compute_scaling's A,
+[d/dp, d/dtheta], world frame) and J its primitive_jacobian.
+)doc");
 }
 
 }  // namespace tvcbf::python

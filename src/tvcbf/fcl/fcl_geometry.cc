@@ -1,4 +1,5 @@
 #include "tvcbf/fcl/fcl_geometry.h"
+#include "tvcbf/fcl/distance.h"
 
 #include <algorithm>
 #include <cmath>
@@ -139,6 +140,43 @@ double FclSignedDistance(const FclShape& a, const Pose& X_WA, const FclShape& b,
   fcl::collide(a.geometry.get(), Xa, b.geometry.get(), Xb, creq, cres);
   if (cres.numContacts() > 0) return -std::abs(cres.getContact(0).penetration_depth);
   return 0.0;
+}
+
+SignedDistanceResult SignedDistance(const Shape& A, const Pose& X_WA, const Shape& B, const Pose& X_WB) {
+  RequireRigid(X_WA, "X_WA");
+  RequireRigid(X_WB, "X_WB");
+  TVCBF_THROW_UNLESS(FclRepresentable(A.type()), "A", "must not be a padded_polygon (FCL has no such shape)");
+  TVCBF_THROW_UNLESS(FclRepresentable(B.type()), "B", "must not be a padded_polygon (FCL has no such shape)");
+  const FclShape a = MakeFclShape(A), b = MakeFclShape(B);
+  const fcl::Transform3d Xa = FclTransform(X_WA, a), Xb = FclTransform(X_WB, b);
+  fcl::DistanceRequestd request(/*enable_nearest_points=*/true, /*enable_signed_distance=*/false, 0.0, 0.0, 1e-6,
+                                fcl::GST_INDEP);
+  fcl::DistanceResultd result;
+  fcl::distance(a.geometry.get(), Xa, b.geometry.get(), Xb, request, result);
+  SignedDistanceResult r;
+  if (result.min_distance > 0) {
+    r.distance = result.min_distance;
+    r.p_A = result.nearest_points[0];  // world frame (FCL >= 0.6)
+    r.p_B = result.nearest_points[1];
+    return r;
+  }
+  r.contact = true;
+  fcl::CollisionRequestd creq(/*num_max_contacts=*/1, /*enable_contact=*/true);
+  creq.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd cres;
+  fcl::collide(a.geometry.get(), Xa, b.geometry.get(), Xb, creq, cres);
+  if (cres.numContacts() == 0) {
+    r.p_A = r.p_B = result.nearest_points[0];
+    return r;
+  }
+  // FCL's contact point is solver-specific (not the middle of the overlap):
+  // the witnesses are the shapes' support points along the contact normal.
+  const fcl::Contactd& c = cres.getContact(0);
+  const Eigen::Vector3d n = c.normal.normalized();
+  r.distance = -std::abs(c.penetration_depth);
+  r.p_A = X_WA.ToWorld(A.Support(X_WA.rotation().transpose() * n));
+  r.p_B = X_WB.ToWorld(B.Support(-(X_WB.rotation().transpose() * n)));
+  return r;
 }
 
 }  // namespace tvcbf

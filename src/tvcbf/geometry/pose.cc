@@ -8,6 +8,14 @@
 
 namespace tvcbf {
 
+void RequireRigid(const Pose& X, const std::string& what) {
+  if (!X.translation().allFinite() || !X.rotation().allFinite()) ThrowInputError({}, what + " must be finite");
+  const double err = (X.rotation().transpose() * X.rotation() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(err < 1e-9) || !(X.rotation().determinant() > 0)) {
+    ThrowInputError({}, what + " must be a rotation (orthonormal, determinant +1), got an error of " + FormatNumber(err));
+  }
+}
+
 Pose Pose::FromPositionQuaternion(const Eigen::Vector3d& p, const Eigen::Vector4d& wxyz) {
   TVCBF_THROW_UNLESS(p.allFinite(), "position", "must be finite, got " + FormatVector(p));
   // Normalised robustly: divided by the largest |entry| first, so that the

@@ -7,6 +7,8 @@
 //  * a pose derivative is a 6-vector [d/dp (3), d/dtheta (3)] where theta is a
 //    small rotation applied in the world frame: R <- exp([dtheta]x) R.
 
+#include <string>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -54,5 +56,10 @@ class Pose {
 
 /// Rotation matrix exp([w]x) (Rodrigues), exact for any |w|.
 Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w);
+
+/// Throws InputError("<what> must be finite" / "<what> must be a rotation
+/// (orthonormal, determinant +1), got an error of e") unless X is rigid:
+/// finite, with |R^T R - I| < 1e-9 entrywise and det R > 0.
+void RequireRigid(const Pose& X, const std::string& what);
 
 }  // namespace tvcbf

@@ -13,15 +13,6 @@ namespace {
 
 std::string Quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
 
-// R is a rotation (orthonormal, det +1) and p finite, to within rounding.
-void RequireRigid(const Pose& X, const std::string& what) {
-  if (!X.translation().allFinite() || !X.rotation().allFinite()) ThrowInputError({}, what + " must be finite");
-  const double err = (X.rotation().transpose() * X.rotation() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(err < 1e-9) || !(X.rotation().determinant() > 0)) {
-    ThrowInputError({}, what + " must be a rotation (orthonormal, determinant +1), got an error of " + FormatNumber(err));
-  }
-}
-
 void RequireInertial(const LinkInertial& I, const std::string& what) {
   if (!std::isfinite(I.mass) || I.mass < 0) ThrowInputError({}, what + ".mass must be finite and >= 0, got " + FormatNumber(I.mass));
   if (!I.com.allFinite()) ThrowInputError({}, what + ".com must be finite");
@@ -44,6 +35,15 @@ void RequireData(const ChainModel& model, const ChainData& data) {
     ThrowInputError({}, "data was made for a different model (" + std::to_string(data.X_WF.size()) + " frames, " +
          std::to_string(data.axis_W.size()) + " joints; the model has " + std::to_string(model.num_frames()) +
          " frames, " + std::to_string(model.nq()) + " joints)");
+  }
+}
+
+// The precondition of every query of a data: one ForwardKinematics on it.
+void RequireKinematics(const ChainData& data, const char* query) {
+  if (!data.has_kinematics) {
+    throw std::logic_error(std::string(query) +
+                           ": no configuration yet; call ForwardKinematics(model, data, q) on this data first "
+                           "(before it the poses are identities and the Jacobians zero)");
   }
 }
 
@@ -226,11 +226,13 @@ void ForwardKinematics(const ChainModel& model, ChainData& data, const Eigen::Re
       }
     }
   }
+  data.has_kinematics = true;
 }
 
 void PointJacobian(const ChainModel& model, const ChainData& data, int frame, const Eigen::Vector3d& p_W,
                    Eigen::Ref<Matrix6Xd> J) {
   RequireData(model, data);
+  RequireKinematics(data, "PointJacobian");
   RequireFrame(model, frame);
   RequireJacobian(model, J);
   const std::vector<ChainJoint>& joints = model.joints();
@@ -258,6 +260,7 @@ void FrameJacobian(const ChainModel& model, const ChainData& data, int frame, Ei
 
 void JointInertiaDiagonal(const ChainModel& model, const ChainData& data, Eigen::Ref<Eigen::VectorXd> diagonal) {
   RequireData(model, data);
+  RequireKinematics(data, "JointInertiaDiagonal");
   if (diagonal.size() != model.nq()) {
     ThrowInputError("diagonal", "must have size nq = " + std::to_string(model.nq()) + ", got " + std::to_string(diagonal.size()));
   }
@@ -319,6 +322,7 @@ RobotData::RobotData(const RobotModel& model) : chain(model.chain), X_WP(model.s
 void PrimitivePoses(const RobotModel& model, RobotData& data) {
   RequireRobot(model, data);
   RequireData(model.chain, data.chain);
+  RequireKinematics(data.chain, "PrimitivePoses");
   for (size_t i = 0; i < model.attachments.size(); ++i) {
     const PrimitiveAttachment& a = model.attachments[i];
     RequireFrame(model.chain, a.frame);
@@ -328,6 +332,7 @@ void PrimitivePoses(const RobotModel& model, RobotData& data) {
     P.translation() += L.translation();
     P.rotation().noalias() = L.rotation() * a.X_LP.rotation();
   }
+  data.has_primitive_poses = true;
 }
 
 void ForwardKinematics(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
@@ -343,6 +348,7 @@ void PrimitiveJacobian(const RobotModel& model, const RobotData& data, int i, Ei
   }
   const PrimitiveAttachment& a = model.attachments[static_cast<size_t>(i)];
   RequireData(model.chain, data.chain);
+  RequireKinematics(data.chain, "PrimitiveJacobian");
   RequireFrame(model.chain, a.frame);
   const Eigen::Vector3d p_W = data.chain.X_WF[static_cast<size_t>(a.frame)].ToWorld(a.X_LP.translation());
   PointJacobian(model.chain, data.chain, a.frame, p_W, J);

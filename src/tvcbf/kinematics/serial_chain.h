@@ -21,7 +21,9 @@
 // ForwardKinematics, PrimitivePoses and the Jacobian functions allocate
 // nothing. Every function throws std::invalid_argument naming the field and
 // the value on bad input (wrong q size, non-finite q, index out of range,
-// data made for another model, wrong Jacobian size).
+// data made for another model, wrong Jacobian size). Precondition of every
+// query of a data (Jacobians, JointInertiaDiagonal, PrimitivePoses): one
+// ForwardKinematics on it; before that they throw std::logic_error.
 
 #include <functional>
 #include <limits>
@@ -137,6 +139,10 @@ struct ChainData {
   std::vector<Pose> X_WF;               ///< world pose of every frame
   std::vector<Eigen::Vector3d> axis_W;  ///< world axis of every joint
   Eigen::VectorXd q;                    ///< the configuration of the last call
+  /// Set by ForwardKinematics. Every query of the data (Jacobians, inertia,
+  /// primitive poses) requires it and throws std::logic_error before the first
+  /// ForwardKinematics (the poses would be identities and the Jacobians zero).
+  bool has_kinematics = false;
 };
 
 /// World pose of every frame at configuration q (size nq, finite).
@@ -189,7 +195,8 @@ struct RobotData {
   explicit RobotData(const RobotModel& model);
 
   ChainData chain;
-  std::vector<Pose> X_WP;  ///< world pose of every primitive
+  std::vector<Pose> X_WP;  ///< world pose of every primitive (valid once has_primitive_poses)
+  bool has_primitive_poses = false;  ///< set by PrimitivePoses (and so by ForwardKinematics)
 };
 
 /// Chain forward kinematics followed by PrimitivePoses.

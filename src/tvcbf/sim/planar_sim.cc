@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "tvcbf/barrier/states.h"
 #include "tvcbf/baselines/circular_cbf.h"
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/collision/scaling.h"
@@ -40,20 +41,12 @@ class TvcbfController final : public Controller {
       : filter_(internal::FilterConfigFor(s, 2, ToX(s.robot.u_min), ToX(s.robot.u_max)), s.robot.shapes,
                 internal::ObstacleModels(s)),
         offsets_(Offsets(s)) {
-    robot_.resize(s.robot.shapes.size());
-    for (auto& r : robot_) {
-      r.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 2);
-      r.J(0, 0) = 1;
-      r.J(1, 1) = 1;
-    }
+    PlanarRobotStates(offsets_, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), robot_);  // sizes robot_ once
     names_ = PairNames(s);
   }
 
   void Step(const ControllerInput& in, ControllerOutput* out) override {
-    for (size_t i = 0; i < robot_.size(); ++i) {
-      robot_[i].state.X_WR = Pose(in.p_robot + offsets_[i], Eigen::Matrix3d::Identity());
-      robot_[i].state.v_WR = in.v_robot;
-    }
+    PlanarRobotStates(offsets_, in.p_robot, in.v_robot, robot_);
     const FilterOutput& f = filter_.Step(robot_, in.obstacles, in.u_ref);
     out->u = f.u.head<2>();
     out->status = FilterStatusName(f.status);
