@@ -37,9 +37,9 @@ Validated by CvKalmanFilter(...) (ValueError naming "cv_kalman.<field>").
             return s;
           }),
           py::arg("measurement_covariance") = py::none(), py::arg("process_noise_density") = py::none(),
-          py::arg("initial_velocity_std") = 1.0, py::arg("gate_chi2") = kInf,
-          "CvKalmanSettings(measurement_covariance=0.05^2 I, process_noise_density=I, initial_velocity_std=1, "
-          "gate_chi2=inf).");
+          py::arg("initial_velocity_std") = estimation_defaults::kInitialVelocityStd, py::arg("gate_chi2") = kInf,
+          "CvKalmanSettings(measurement_covariance=0.05^2 I, process_noise_density=0.1 I, initial_velocity_std=5, "
+          "gate_chi2=inf): the defaults of tvcbf/estimation/defaults.h, as the scenario files'.");
   EigenProperty(cvs, "measurement_covariance", &CvKalmanSettings::measurement_covariance, "measurement_covariance",
                 "R (3, 3), m^2, symmetric positive definite.");
   EigenProperty(cvs, "process_noise_density", &CvKalmanSettings::process_noise_density, "process_noise_density",
@@ -124,11 +124,12 @@ Validated by PoseEkf(...) (ValueError naming "pose_ekf.<field>").
           }),
           py::arg("position_measurement_covariance") = py::none(),
           py::arg("rotation_measurement_covariance") = py::none(), py::arg("acceleration_noise_density") = py::none(),
-          py::arg("angular_acceleration_noise_density") = py::none(), py::arg("initial_velocity_std") = 1.0,
-          py::arg("initial_angular_velocity_std") = 1.0, py::arg("gate_chi2") = kInf,
+          py::arg("angular_acceleration_noise_density") = py::none(), py::arg("initial_velocity_std") = estimation_defaults::kInitialVelocityStd,
+          py::arg("initial_angular_velocity_std") = estimation_defaults::kInitialAngularVelocityStd,
+          py::arg("gate_chi2") = kInf,
           "PoseEkfSettings(position_measurement_covariance=0.05^2 I, rotation_measurement_covariance=0.05^2 I, "
-          "acceleration_noise_density=I, angular_acceleration_noise_density=I, initial_velocity_std=1, "
-          "initial_angular_velocity_std=1, gate_chi2=inf).");
+          "acceleration_noise_density=0.1 I, angular_acceleration_noise_density=0.1 I, initial_velocity_std=5, "
+          "initial_angular_velocity_std=2, gate_chi2=inf): the defaults of tvcbf/estimation/defaults.h.");
   EigenProperty(pes, "position_measurement_covariance", &PoseEkfSettings::position_measurement_covariance,
                 "position_measurement_covariance", "R_p (3, 3), m^2.");
   EigenProperty(pes, "rotation_measurement_covariance", &PoseEkfSettings::rotation_measurement_covariance,

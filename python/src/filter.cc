@@ -70,6 +70,23 @@ struct PySafetyFilter {
         filter(config, std::move(robot_shapes), std::move(obstacles)) {}
   int num_robot, num_obstacles;
   SafetyFilter filter;
+  bool warned_k_without_covariance = false;
+
+  /// One RuntimeWarning per filter the first time k > 0 meets a zero covariance.
+  const FilterOutput& Checked(const FilterOutput& out) {
+    if (out.num_k_without_covariance > 0 && !warned_k_without_covariance) {
+      warned_k_without_covariance = true;
+      const int rc = PyErr_WarnEx(PyExc_RuntimeWarning,
+                   ("SafetyFilter.step: k > 0 but " + std::to_string(out.num_k_without_covariance) +
+                    " obstacle(s) have a zero position_covariance, so k has no effect on them (psi_D is the mean); "
+                    "fill it from the estimator, e.g. ObstacleState.from_estimate(kf.estimate), or set k = 0 "
+                    "(FilterOutput.num_k_without_covariance counts them every tick; warned once per filter)")
+                       .c_str(),
+                   1);
+      if (rc < 0) throw py::error_already_set();  // warnings turned into errors
+    }
+    return out;
+  }
 };
 
 }  // namespace
@@ -521,6 +538,8 @@ primitives. status "scaling_failed": alpha = 0, h = -self_beta, zero gradients.
   out.def_readonly("num_pairs", &FilterOutput::num_pairs, "Number of obstacle pairs (len(pairs)).");
   out.def_readonly("num_self_pairs", &FilterOutput::num_self_pairs, "Number of self-collision pairs (len(self)).");
   out.def_readonly("num_culled", &FilterOutput::num_culled, "Obstacle pairs culled this tick (status 'culled').");
+  out.def_readonly("num_k_without_covariance", &FilterOutput::num_k_without_covariance,
+                   "Obstacles with k > 0 but a zero covariance this tick (k has no effect on them; step warns once).");
   out.def_readonly("num_solves", &FilterOutput::num_solves, "QP solves this tick.");
   out.def_readonly("escaped", &FilterOutput::escaped, "escape='horizon', relaxed tick: the command is the escape's.");
   out.def_readonly("escape_candidates", &FilterOutput::escape_candidates, "Escape candidates scored this tick.");
@@ -557,9 +576,9 @@ of U nearest to zero) on failure.
         if (u_min.is_none() != u_max.is_none()) {
           throw InputError("u_min and u_max must be given together");
         }
-        if (u_min.is_none()) return FilterOutput(f.filter.Step(robot, obstacles, ur));
-        return FilterOutput(
-            f.filter.Step(robot, obstacles, ur, ToVector(u_min, "u_min", n), ToVector(u_max, "u_max", n)));
+        if (u_min.is_none()) return FilterOutput(f.Checked(f.filter.Step(robot, obstacles, ur)));
+        return FilterOutput(f.Checked(
+            f.filter.Step(robot, obstacles, ur, ToVector(u_min, "u_min", n), ToVector(u_max, "u_max", n))));
       },
       py::arg("robot"), py::arg("obstacles"), py::arg("u_ref"), py::arg("u_min") = py::none(),
       py::arg("u_max") = py::none(), R"doc(

@@ -27,6 +27,8 @@
 
 #include <Eigen/Core>
 
+#include "tvcbf/estimation/defaults.h"
+
 #include "tvcbf/geometry/pose.h"  // Vector6d
 #include "tvcbf/common/enum_names.h"
 
@@ -49,14 +51,15 @@ constexpr const auto& NamesOf(MeasurementStatus) { return kMeasurementStatusName
 
 struct CvKalmanSettings {
   /// R: covariance of a position measurement (m^2), symmetric positive definite.
-  Eigen::Matrix3d measurement_covariance = 0.05 * 0.05 * Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d measurement_covariance = estimation_defaults::kPositionMeasurementStd *
+                                           estimation_defaults::kPositionMeasurementStd * Eigen::Matrix3d::Identity();
   /// q: spectral density of the white-noise acceleration (m^2/s^3), symmetric
   /// positive semidefinite (0 = exactly constant velocity). Per-axis densities:
   /// `Eigen::Vector3d(qx, qy, qz).asDiagonal()`.
-  Eigen::Matrix3d process_noise_density = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d process_noise_density = estimation_defaults::kProcessNoise * Eigen::Matrix3d::Identity();
   /// Standard deviation (m/s, per axis, > 0) of the initial velocity about the
   /// initial velocity (0 unless given to Initialize).
-  double initial_velocity_std = 1.0;
+  double initial_velocity_std = estimation_defaults::kInitialVelocityStd;
   /// Mahalanobis gate: a measurement whose normalised innovation squared
   /// y^T S^-1 y exceeds this (chi-square, 3 dof) is rejected as an outlier.
   /// > 0; +infinity (the default) disables gating. E.g. 16.27 rejects 0.1%

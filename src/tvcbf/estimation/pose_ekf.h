@@ -43,6 +43,7 @@
 #include <optional>
 
 #include "tvcbf/estimation/cv_kalman.h"  // MeasurementStatus
+#include "tvcbf/estimation/defaults.h"
 #include "tvcbf/geometry/pose.h"
 
 namespace tvcbf {
@@ -51,20 +52,25 @@ using Matrix12d = Eigen::Matrix<double, 12, 12>;
 
 struct PoseEkfSettings {
   /// R_p: covariance of a measured position (m^2), symmetric positive definite.
-  Eigen::Matrix3d position_measurement_covariance = 0.05 * 0.05 * Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d position_measurement_covariance = estimation_defaults::kPositionMeasurementStd *
+                                                    estimation_defaults::kPositionMeasurementStd *
+                                                    Eigen::Matrix3d::Identity();
   /// R_r: covariance of a measured orientation as a world-frame small rotation
   /// (rad^2): R(z_q) = exp([n]x) R_true, n ~ N(0, R_r). Symmetric positive definite.
-  Eigen::Matrix3d rotation_measurement_covariance = 0.05 * 0.05 * Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d rotation_measurement_covariance = estimation_defaults::kRotationMeasurementStd *
+                                                    estimation_defaults::kRotationMeasurementStd *
+                                                    Eigen::Matrix3d::Identity();
   /// q_a: spectral density of the white linear acceleration (m^2/s^3),
   /// symmetric positive semidefinite (0 = exactly constant velocity).
-  Eigen::Matrix3d acceleration_noise_density = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d acceleration_noise_density = estimation_defaults::kProcessNoise * Eigen::Matrix3d::Identity();
   /// q_w: spectral density of the white angular acceleration, world frame
   /// (rad^2/s^3), symmetric positive semidefinite (0 = exactly constant w).
-  Eigen::Matrix3d angular_acceleration_noise_density = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d angular_acceleration_noise_density =
+      estimation_defaults::kAngularProcessNoise * Eigen::Matrix3d::Identity();
   /// Standard deviation (m/s, per axis, > 0) of the initial velocity.
-  double initial_velocity_std = 1.0;
+  double initial_velocity_std = estimation_defaults::kInitialVelocityStd;
   /// Standard deviation (rad/s, per axis, > 0) of the initial angular velocity.
-  double initial_angular_velocity_std = 1.0;
+  double initial_angular_velocity_std = estimation_defaults::kInitialAngularVelocityStd;
   /// Mahalanobis gate on the 6-dof innovation: a measurement with
   /// y^T S^-1 y above this (chi-square, 6 dof) is rejected as an outlier.
   /// > 0; +infinity (the default) disables gating. E.g. 22.46 rejects 0.1%

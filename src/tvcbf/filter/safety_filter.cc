@@ -292,9 +292,17 @@ const FilterOutput& SafetyFilter::Step(const std::vector<RobotPrimitiveState>& r
     valid = Finite(o.X_WO) && o.v_WO.allFinite() && o.w_WO.allFinite() && o.Sigma_p.allFinite() &&
             (!IsPoseDangerMode(config_.danger) || (o.Sigma_theta.allFinite() && o.Sigma_ptheta.allFinite()));
   }
+  out_.num_k_without_covariance = 0;
   if (!valid) {
     Fallback(FilterStatus::kInvalidInput);
     return out_;
+  }
+  for (size_t j = 0; j < obstacles.size(); ++j) {
+    const ObstacleState& o = obstacles[j];
+    if (obstacles_[j].params->k > 0 && o.Sigma_p.isZero(0) &&
+        (!IsPoseDangerMode(config_.danger) || o.Sigma_theta.isZero(0))) {
+      ++out_.num_k_without_covariance;
+    }
   }
   if (cull_) return StepCulled(robot, obstacles, u_ref, u_min, u_max);
 

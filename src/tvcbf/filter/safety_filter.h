@@ -254,6 +254,11 @@ struct FilterOutput {
   int num_self_pairs = 0;            ///< self pairs (size of `self`)
   int num_culled = 0;                ///< obstacle pairs culled this tick (status kCulled)
   int num_solves = 0;                ///< CbfQp solves this tick (> 1: culled rows bound at the first solution, or the escape's blend)
+  /// Obstacles with k > 0 whose covariance is zero this tick (Sigma_p, and
+  /// for the pose danger modes Sigma_theta too): for them psi_D is the mean
+  /// and k has no effect (a covariance not filled in, e.g. ObstacleState
+  /// built by hand; ObstacleStateFrom fills it from an estimate).
+  int num_k_without_covariance = 0;
   /// escape = horizon, on a relaxed tick: the command is the escape's (a
   /// candidate, or the blend QP's solution near it), not the relaxation's.
   bool escaped = false;

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <filesystem>
+#include <fstream>
 #include <string_view>
 
 #include "tvcbf/io/urdf_loader.h"
@@ -131,7 +132,29 @@ void ApplyCollisionFile(const std::string& file, RobotModel* robot) {
   }
 }
 
+namespace {
+
+// A URDF handed to the robot-file loader: by extension, or text starting with '<'.
+bool LooksLikeUrdf(const std::string& file) {
+  const size_t dot = file.find_last_of('.');
+  const std::string ext = dot == std::string::npos ? std::string() : file.substr(dot + 1);
+  if (ext == "urdf" || ext == "xacro") return true;
+  std::ifstream in(file, std::ios::binary);
+  char buf[512];
+  in.read(buf, sizeof buf);
+  std::string head(buf, static_cast<size_t>(in.gcount()));
+  if (head.rfind("\xEF\xBB\xBF", 0) == 0) head.erase(0, 3);
+  const size_t i = head.find_first_not_of(" \t\r\n");
+  return i != std::string::npos && head[i] == '<';
+}
+
+}  // namespace
+
 RobotModel LoadRobotFile(const std::string& file) {
+  if (LooksLikeUrdf(file)) {
+    throw RobotFileError(file + ": this is a URDF (XML), and LoadRobotFile reads robot files (YAML: urdf, "
+                                "base_link, tip_link, primitives); load a URDF with io::LoadUrdfRobot (urdf_robot.h)");
+  }
   json doc;
   try {
     doc = LoadYamlFile(file);  // messages start with the file

@@ -110,6 +110,12 @@ void ParseRobot(const json& r, sim::RobotSpec* robot) {
   for (size_t i = 0; i < prims.size(); ++i) {
     static constexpr std::array<std::string_view, 1> kOffset = {"offset"};
     const std::string pp = At(Join(p, "primitives"), i);
+    // Rejected before its parameters are asked for (a missing C would hide why).
+    if (prims[i].is_object() && prims[i].value("type", json()) == json(ShapeTypeName(ShapeType::kPaddedPolygon))) {
+      ThrowInputError<JsonInputError>(Join(pp, "type"),
+                                     "must not be padded_polygon for a robot primitive: every run checks contact "
+                                     "with FCL, which has no padded polygon (use a polytope or a capsule)");
+    }
     robot->shapes.push_back(ParseShape(prims[i], pp, kOffset));
     robot->offsets.push_back(Vec3(prims[i], pp, "offset", Eigen::Vector3d::Zero()));
     any_offset = any_offset || prims[i].contains("offset");

@@ -22,6 +22,7 @@
 
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/barrier/barrier.h"
+#include "tvcbf/estimation/defaults.h"
 #include "tvcbf/filter/cbf_qp.h"
 #include "tvcbf/filter/escape.h"
 #include "tvcbf/common/enum_names.h"
@@ -166,10 +167,11 @@ constexpr const auto& NamesOf(EstimatorType) { return kEstimatorTypeNames; }
 
 struct EstimatorSpec {
   EstimatorType type = EstimatorType::kKalman;
-  double process_noise = 0.1;           ///< q, m^2/s^3, per axis (planar kalman: x, y; z gets 1e-6 of it)
-  double angular_process_noise = 0.1;   ///< pose_ekf: rad^2/s^3 per axis
-  double initial_angular_velocity_std = 2.0;  ///< pose_ekf: rad/s
-  double initial_velocity_std = 5.0;    ///< m/s
+  /// q, m^2/s^3, per axis (planar kalman: x, y; z gets 1e-6 of it)
+  double process_noise = estimation_defaults::kProcessNoise;
+  double angular_process_noise = estimation_defaults::kAngularProcessNoise;  ///< pose_ekf: rad^2/s^3 per axis
+  double initial_angular_velocity_std = estimation_defaults::kInitialAngularVelocityStd;  ///< pose_ekf: rad/s
+  double initial_velocity_std = estimation_defaults::kInitialVelocityStd;                 ///< m/s
   double gate_chi2 = 0;                 ///< 0: no gating
   /// The estimate handed to the controller is predicted this many control
   /// periods ahead (the paper's FR3 loop predicts one step).

@@ -96,7 +96,8 @@ TEST(CvKalman, InitializeWithVelocity) {
   const Vector3d v0(0.3, 0.2, -0.1);
   EXPECT_EQ(f.Initialize(1.0, Vector3d(1, 2, 3), v0), MeasurementStatus::kAccepted);
   EXPECT_EQ(f.velocity(), v0);
-  EXPECT_EQ(f.estimate().velocity_covariance(), Matrix3d::Identity());
+  const double sv = f.settings().initial_velocity_std;  // the default (estimation/defaults.h)
+  EXPECT_EQ(f.estimate().velocity_covariance(), sv * sv * Matrix3d::Identity());
   // Re-initialising at an earlier time starts a new track.
   EXPECT_EQ(f.Initialize(0.0, Vector3d(0, 0, 0)), MeasurementStatus::kAccepted);
   EXPECT_EQ(f.time(), 0.0);

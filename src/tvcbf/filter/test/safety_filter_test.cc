@@ -164,6 +164,32 @@ TEST(SafetyFilter, PerObstacleParamsOverrideGlobal) {
   EXPECT_NEAR(out.pairs[1].h, 4.0 - 2.0, 1e-9);
 }
 
+// k > 0 with a zero covariance does nothing (psi_D is the mean): the output counts
+// such obstacles, per obstacle's own k, and the rows equal those of k = 0.
+TEST(SafetyFilter, CountsKWithoutCovariance) {
+  SafetyFilterConfig c = PlanarConfig(-1, 1, -1, 1);
+  c.params.k = 1.0;
+  ObstacleModel a, b;
+  a.shapes = b.shapes = {Shape::Sphere(1.0)};
+  b.params = BarrierParams{};
+  b.params->k = 0;  // k = 0 on the second obstacle: never counted
+  SafetyFilter f(c, {Shape::Sphere(0.5)}, {a, b});
+  std::vector<RobotPrimitiveState> robot{Planar({0, 0, 0}, {0, 0})};
+  std::vector<ObstacleState> obs(2);
+  obs[0].X_WO = Pose(Eigen::Vector3d(3, 0, 0), Eigen::Matrix3d::Identity());
+  obs[1].X_WO = Pose(Eigen::Vector3d(-3, 0, 0), Eigen::Matrix3d::Identity());
+  obs[0].v_WO = Eigen::Vector3d(-1, 0, 0);
+  EXPECT_EQ(f.Step(robot, obs, Eigen::Vector2d(1, 0)).num_k_without_covariance, 1);
+  const double h_zero = f.output().pairs[0].h;
+  obs[0].Sigma_p = 0.01 * Eigen::Matrix3d::Identity();
+  EXPECT_EQ(f.Step(robot, obs, Eigen::Vector2d(1, 0)).num_k_without_covariance, 0);
+  EXPECT_LT(f.output().pairs[0].h, h_zero);  // the covariance moves psi_D towards the robot
+  // Invalid input resets the count (fallback tick).
+  obs[0].Sigma_p.setZero();
+  obs[0].v_WO.x() = NAN;
+  EXPECT_EQ(f.Step(robot, obs, Eigen::Vector2d(1, 0)).num_k_without_covariance, 0);
+}
+
 TEST(SafetyFilter, ConfigValidationNamesField) {
   ObstacleModel o;
   o.shapes = {Shape::Sphere(1.0)};

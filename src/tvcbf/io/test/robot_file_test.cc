@@ -57,6 +57,31 @@ TEST(RobotFile, LoadsTheFr3CollisionModel) {
   EXPECT_EQ(robot.chain.base_pose().translation(), Eigen::Vector3d::Zero());
 }
 
+// A URDF given where a robot YAML is expected: an error that says so (not a YAML syntax error),
+// by extension and by content (a URDF copied to a .yaml name).
+TEST(RobotFile, UrdfGivenForARobotFileSaysSo) {
+  const std::string urdf = kModels + "/fr3.urdf";
+  try {
+    LoadRobotFile(urdf);
+    FAIL();
+  } catch (const RobotFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("this is a URDF"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("LoadUrdfRobot"), std::string::npos) << e.what();
+  }
+  const std::string copy = ::testing::TempDir() + "/fr3_copy.yaml";
+  {
+    std::ifstream in(urdf);
+    std::ofstream out(copy);
+    out << "\n  " << in.rdbuf();
+  }
+  try {
+    LoadRobotFile(copy);
+    FAIL();
+  } catch (const RobotFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("this is a URDF"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobotFile, BasePose) {
   const RobotModel robot = Parse(std::string(kHead) +
                                  "base_pose: {position: [0.1, 0, 0.7], quaternion: [0, 0, 0, 1]}\n"

@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "tvcbf/estimation/cv_kalman.h"
+#include "tvcbf/estimation/pose_ekf.h"
+
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/baselines/mpc.h"
 #include "tvcbf/estimation/cv_kalman.h"
@@ -79,6 +82,21 @@ TEST(ScenarioFile, ParsesTheMinimalFile) {
   EXPECT_EQ(s.controller.params.k, 1.0);
   EXPECT_EQ(s.controller.params.beta, 1.03);  // default
   EXPECT_EQ(s.robot.shapes[0].type(), ShapeType::kSphere);
+}
+
+// One set of estimator defaults: a file without an estimator section gets the
+// values CvKalmanSettings and PoseEkfSettings start from (estimation/defaults.h).
+TEST(ScenarioFile, EstimatorDefaultsAreTheLibrarys) {
+  const sim::Scenario s = Parse(kMinimal);
+  const CvKalmanSettings kf;
+  const PoseEkfSettings ekf;
+  EXPECT_EQ(s.estimator.process_noise, kf.process_noise_density(0, 0));
+  EXPECT_EQ(s.estimator.initial_velocity_std, kf.initial_velocity_std);
+  EXPECT_EQ(s.estimator.process_noise, ekf.acceleration_noise_density(0, 0));
+  EXPECT_EQ(s.estimator.angular_process_noise, ekf.angular_acceleration_noise_density(0, 0));
+  EXPECT_EQ(s.estimator.initial_velocity_std, ekf.initial_velocity_std);
+  EXPECT_EQ(s.estimator.initial_angular_velocity_std, ekf.initial_angular_velocity_std);
+  EXPECT_TRUE(kf.process_noise_density.isDiagonal());
 }
 
 TEST(ScenarioFile, OverridesByPath) {
