@@ -3,8 +3,10 @@
 // the wrist, in a hand-written loop: pose EKF on the board's measured pose,
 // forward kinematics and primitive Jacobians, PD reference towards qbar, the
 // joint-velocity and joint-position limits as input bounds, and the TVCBF-QP
-// over every primitive x board pair (k = 3 on the EKF's covariance). The
-// plant is an ideal integrator q += dt u.
+// over every primitive x board pair (k = 3 on the EKF's covariance); the
+// ground truth alpha* of every primitive x the board at its true pose from the
+// all-pairs query (ComputeRobotScalings). The plant is an ideal integrator
+// q += dt u.
 // Usage: example_fr3_loop [ROBOT_FILE]   (default: the source tree's FR3)
 // The Python twin is examples/python/fr3_loop.py (same output).
 
@@ -20,6 +22,7 @@
 #include "tvcbf/filter/safety_filter.h"
 #include "tvcbf/kinematics/serial_chain.h"
 #include "tvcbf/io/robot_file.h"
+#include "tvcbf/query/robot_scaling.h"
 
 #ifndef TVCBF_SOURCE_DIR
 #define TVCBF_SOURCE_DIR "."
@@ -71,6 +74,9 @@ int main(int argc, char** argv) {
   std::vector<RobotPrimitiveState> robot(P);
   for (auto& r : robot) r.J = Matrix6Xd::Zero(6, n);
   std::vector<ObstacleState> obstacles(1);
+  const std::vector<Shape> board_shapes = {board};
+  std::vector<Pose> X_true(1);
+  RobotScalingData truth(model, 1);
   std::map<std::string, int> counts;
   double min_h = kInf, min_alpha_true = kInf, max_dev = 0;
   int min_h_primitive = -1;
@@ -91,10 +97,11 @@ int main(int argc, char** argv) {
       PrimitiveJacobian(model, data, i, robot[i].J);
       robot[i].state.X_WR = data.X_WP[i];
       robot[i].state.v_WR = robot[i].J.topRows<3>() * qdot;
-      // Ground truth at the board's true pose.
-      const Pose X_true(board_p, Eigen::Matrix3d::Identity());
-      min_alpha_true = std::min(min_alpha_true, ComputeScaling(model.shapes[i], data.X_WP[i], board, X_true).alpha);
     }
+    // Ground truth: every primitive x the board at its true pose in one call (the all-pairs query).
+    X_true[0] = Pose(board_p, Eigen::Matrix3d::Identity());
+    ComputeRobotScalings(model, data, board_shapes, X_true, RobotScalingSettings{}, truth);
+    for (const RobotObstaclePair& p : truth.pairs) min_alpha_true = std::min(min_alpha_true, p.result.alpha);
     // PD reference and input bounds (velocity limits, position limits as g (q_lim - q)).
     const Eigen::VectorXd u_ref = kp * (qbar - q) - kd * qdot;
     for (int j = 0; j < n; ++j) {

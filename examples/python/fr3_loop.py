@@ -76,7 +76,9 @@ def main(argv):
         for i in range(P):
             J = tvcbf.primitive_jacobian(model, data, i)
             robot.append(tvcbf.RobotPrimitiveState(pose=poses[i], velocity=J[:3] @ qdot, jacobian=J))
-            min_alpha_true = min(min_alpha_true, tvcbf.compute_scaling(model.shapes[i], poses[i], board, X_true).alpha)
+        # Every primitive x the board at its true pose in one call (the all-pairs query).
+        truth = tvcbf.compute_robot_scalings(model, data, [board], [X_true])
+        min_alpha_true = min([min_alpha_true] + [p.alpha for p in truth])
         # PD reference and input bounds (velocity limits, position limits as g (q_lim - q)).
         u_ref = kp * (qbar - q) - kd * qdot
         lb = np.maximum(-v_max, g * (q_min - q))

@@ -6,7 +6,9 @@ Geometry and collision (tvcbf/geometry, tvcbf/collision)
     Pose, exp_so3, Shape (Shape.sphere, .capsule, .cylinder, .cone, .ellipsoid,
     .ellipsoid_from_matrix, .box, .polytope, .padded_polygon; support, gauge,
     bounding_radius, type_name), ScalingSettings, ScalingResult,
-    compute_scaling(A, X_A, B, X_B, scale_A=1, scale_B=1, method="raycast"|"ipm").
+    compute_scaling(A, X_A, B, X_B, scale_A=1, scale_B=1, method="raycast"|"ipm");
+    distance(A, X_A, B, X_B) -> SignedDistanceResult (FCL ground truth:
+    signed distance and witness points).
 
 Barrier and safety filter (tvcbf/barrier, tvcbf/filter)
     BarrierParams, ObstacleState, PrimitiveState, PairOptions, PairBarrier,
@@ -30,7 +32,10 @@ Robots and kinematics (tvcbf/io, tvcbf/kinematics; docs/quickstart.md)
     self_collision_pairs(model, q, margin=0.01, disabled=[]);
     RobotData(model), forward_kinematics(model, data, q), primitive_poses,
     primitive_jacobian(model, data, i) -> (6, nq), frame_jacobian,
-    point_jacobian, joint_inertia_diagonal(model, data).
+    point_jacobian, joint_inertia_diagonal(model, data);
+    compute_robot_scalings(model, data, obstacles, poses, beta=1.03) ->
+    list[RobotObstaclePair] (alpha*, h, dalpha_dq = grad^T J, pose gradients),
+    scaling_joint_gradient(model, data, i, grad) -> d alpha*/dq.
 
 Meshes and convex hulls (tvcbf/io/mesh_file.h, tvcbf/hull)
     load_mesh(path, scale=[1, 1, 1]) -> (vertices (n, 3), triangles (m, 3)),
@@ -84,6 +89,7 @@ from ._tvcbf import (
     SafetyFilterConfig,
     ObstacleModel,
     RobotPrimitiveState,
+    planar_robot_states,
     SelfPairBarrier,
     FilterOutput,
     SafetyFilter,
@@ -97,6 +103,9 @@ from ._tvcbf import (
     # kinematics
     RobotModel,
     RobotData,
+    RobotObstaclePair,
+    compute_robot_scalings,
+    scaling_joint_gradient,
     load_robot,
     load_urdf_robot,
     parse_urdf_robot,

@@ -199,9 +199,26 @@ ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
                          {"outline_xy", Outline(o.shapes[l], X.translation(), X.rotation())}});
       }
     }
-    g["obstacles"].push_back({{"name", o.name}, {"primitives", prims}});
+    // static: the obstacle never moves (motion type static, or constant velocity with both velocities zero).
+    const bool fixed = o.motion.type == sim::MotionType::kConstantVelocity && o.motion.velocity.isZero(0) &&
+                       o.motion.angular_velocity.isZero(0);
+    g["obstacles"].push_back({{"name", o.name}, {"static", fixed}, {"primitives", prims}});
   }
   g["pairs"] = sim::PairNames(s);
+  // A readable label per pair, parallel to "pairs": "<robot primitive> x <obstacle>[ p<l>]".
+  ordered_json labels = ordered_json::array();
+  const size_t num_robot = arm ? static_cast<size_t>(s.arm.model->num_primitives()) : s.robot.shapes.size();
+  for (size_t i = 0; i < num_robot; ++i) {
+    std::string r = "r" + std::to_string(i);
+    if (arm && !s.arm.model->attachments[i].name.empty()) r = s.arm.model->attachments[i].name;
+    if (!arm && num_robot == 1) r = "robot";
+    for (const sim::ObstacleSpec& o : s.obstacles) {
+      for (size_t l = 0; l < o.shapes.size(); ++l) {
+        labels.push_back(r + " x " + o.name + (o.shapes.size() > 1 ? " p" + std::to_string(l) : std::string()));
+      }
+    }
+  }
+  g["pair_labels"] = labels;
   ordered_json hc = ordered_json::array();
   for (const auto& c : log.columns) {
     if (c.rfind("h_ctrl_", 0) == 0) hc.push_back(c.substr(7));

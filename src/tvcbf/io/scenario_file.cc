@@ -256,8 +256,20 @@ void ParseReference(const json& r, sim::ReferenceSpec* ref) {
 sim::Motion ParseMotion(const json& m, const std::string& p) {
   sim::Motion motion;
   RequireObject(m, p);
+  // type: static, a fixed pose (position, quaternion): constant velocity with
+  // both velocities zero, and nothing else accepted.
+  if (const auto t = m.find("type"); t != m.end() && *t == "static") {
+    Keys(m, p, {"type", "position", "quaternion"});
+    motion.p0 = Vec3(m, p, "position", motion.p0);
+    if (const auto it = m.find("quaternion"); it != m.end()) motion.q0 = ParseVector4(*it, Join(p, "quaternion"));
+    return motion;
+  }
   Keys(m, p, {"type", "position", "quaternion", "velocity", "angular_velocity", "times", "points", "amplitude",
               "frequency", "phase"});
+  if (const auto t = m.find("type"); t != m.end() && !(t->is_string() && EnumFromName<sim::MotionType>(t->get<std::string>()))) {
+    ThrowInputError<JsonInputError>(Join(p, "type"), "must be one of " + EnumNameList<sim::MotionType>() +
+                                                         ", static; got " + DescribeJson(*t));
+  }
   motion.type = Enum(m, p, "type", motion.type);
   motion.p0 = Vec3(m, p, "position", motion.p0);
   if (const auto it = m.find("quaternion"); it != m.end()) motion.q0 = ParseVector4(*it, Join(p, "quaternion"));

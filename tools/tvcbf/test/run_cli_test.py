@@ -67,6 +67,24 @@ class RunCommand(TempDirTestCase):
         # With U = {u_x >= 0} the command never goes backwards.
         self.assertGreaterEqual(min(float(x["u_x"]) for x in rows), -1e-9)
 
+    def test_geometry_names_pairs_and_static_obstacles(self):
+        """geometry.json: every obstacle says whether it is static (motion type static, or no velocity), and
+        pair_labels, parallel to pairs, names each pair by its robot primitive and obstacle."""
+        d = self.out("walls")
+        r = run(scenario("walls_spinning_planar"), "--out", d, "--quiet")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        g = load_json(os.path.join(d, "geometry.json"))
+        self.assertEqual([(o["name"], o["static"]) for o in g["obstacles"]],
+                         [("wall_north", True), ("wall_south", True), ("spinner", False)])
+        self.assertEqual(len(g["pair_labels"]), len(g["pairs"]))
+        self.assertEqual(g["pairs"][4], "r1_o1_p0")
+        self.assertEqual(g["pair_labels"][4], "r1 x wall_south")
+        d2 = self.out("circles_geometry")
+        self.assertEqual(run(scenario("circles_tvcbf"), "--out", d2, "--quiet").returncode, 0)
+        g2 = load_json(os.path.join(d2, "geometry.json"))
+        self.assertEqual(g2["pair_labels"], ["robot x " + g2["obstacles"][0]["name"]])
+        self.assertFalse(g2["obstacles"][0]["static"])
+
     def test_static_cbf_collides_tvcbf_does_not(self):
         res = {}
         for name in ("circles_tvcbf", "circles_static"):
