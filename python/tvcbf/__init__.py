@@ -75,6 +75,8 @@ from ._tvcbf import (
     ScalingSettings,
     ScalingResult,
     compute_scaling,
+    SignedDistanceResult,
+    distance,
     # barrier and filter
     BarrierParams,
     ObstacleState,
