@@ -68,6 +68,9 @@ ROBOT_COLOR = "tab:blue"
 CHAIN_COLOR = "#0b2e59"
 ROBOT_PATH_COLOR = "#8ab8e6"
 OBS_COLOR = "tab:orange"
+# One colour per obstacle (geometry.json's order), static obstacles grey; the robot keeps blue.
+OBS_PALETTE = ["tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"]
+STATIC_COLOR = "0.55"
 OBS_EDGE_COLOR = "#b34700"
 OBS_PATH_COLOR = "#ffbf80"
 UNSAFE_COLOR = "#ffcccc"
@@ -292,7 +295,7 @@ def load_run(d):
             s["edges"] = s["edges"] @ R.T + pos
             s["reach"] = float(np.linalg.norm(s["faces"], axis=2).max())
             parts.append(s)
-        obstacles.append(dict(name=str(o.get("name") or "obs%d" % j), prims=parts))
+        obstacles.append(dict(name=str(o.get("name") or "obs%d" % j), prims=parts, static=bool(o.get("static", False))))
 
     n_prim = 0
     while "prim%d_x" % n_prim in header:
@@ -683,6 +686,14 @@ def view_window(run):
 
 # ----------------------------------------------------------------------------- figures
 
+def obstacle_color(run, j):
+    """Obstacle j's colour: its own from the palette, grey when static."""
+    obs = run["obstacles"]
+    if obs[j]["static"]:
+        return STATIC_COLOR
+    return OBS_PALETTE[sum(1 for i in range(j) if not obs[i]["static"]) % len(OBS_PALETTE)]
+
+
 def draw_snapshot(ax, run, k, lo, hi, light):
     n = run["num"]
     faces, colors, edges = [], [], []
@@ -692,9 +703,10 @@ def draw_snapshot(ax, run, k, lo, hi, light):
         X = pose(n, "obs%d_" % j, k)
         if X is not None:
             p, R = X
+            own_rgb = np.array(to_rgb(obstacle_color(run, j))) if len(run["obstacles"]) <= LEGEND_LIMIT else obs_rgb
             for s in obs["prims"]:
                 f = s["faces"] @ R.T + p
-                rgba = shaded(f, f.reshape(-1, 3).mean(axis=0), obs_rgb, OBS_ALPHA, light)
+                rgba = shaded(f, f.reshape(-1, 3).mean(axis=0), own_rgb, OBS_ALPHA, light)
                 for poly, c in zip(f, rgba):
                     poly = clip_polygon(poly, lo, hi)
                     if poly is not None:
@@ -878,8 +890,8 @@ def plot_distance(run, path):
         d = min_over(run, "dist", j=j)
         if d is None:
             continue
-        col = colors[(j if labelled is None else labelled.index(j)) % len(colors)]
-        label = obs["name"]
+        col = obstacle_color(run, j) if labelled is None else colors[labelled.index(j) % len(colors)]
+        label = obs["name"] + (" (static)" if obs["static"] else "")
         k = mark_min(ax, t, d, col)
         if k is not None:
             label += "  (min %.3f m at %.2f s)" % (d[k], t[k])

@@ -35,6 +35,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.colors import to_rgb  # noqa: E402
 from matplotlib.ticker import MultipleLocator  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -58,6 +59,9 @@ ROBOT_COLOR = "tab:blue"
 ROBOT_PATH_COLOR = "#8ab8e6"
 OBS_COLOR = "tab:orange"
 OBS_PATH_COLOR = "#ffbf80"
+# One colour per obstacle (geometry.json's order), static obstacles grey; the robot keeps blue.
+OBS_PALETTE = ["tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"]
+STATIC_COLOR = "0.55"
 OBS_EST_COLOR = "#b34700"
 UNSAFE_COLOR = "#ffcccc"
 # Cluttered runs (e.g. scenarios/crowd_planar.yaml, 100 obstacles): with more than LEGEND_LIMIT
@@ -175,14 +179,50 @@ def load_run(d):
             goal = [float(goal[0]), float(goal[1])]
         except (TypeError, ValueError, IndexError):
             raise InputError("%s: \"goal\" must be [x, y, z] or null" % geo_path)
+    names = [str(o.get("name") or "o%d" % j) for j, o in enumerate(geo["obstacles"])]
+    static = [bool(o.get("static", False)) for o in geo["obstacles"]]
+    pairs, labels = geo.get("pairs") or [], geo.get("pair_labels") or []
+    pair_labels = dict(zip(pairs, labels)) if len(pairs) == len(labels) else {}
     return dict(dir=d, header=header, num=num, summ=summ, robot=robot, obstacles=obstacles, n_obs=n_obs,
-                goal=goal)
+                goal=goal, names=names, static=static, pair_labels=pair_labels)
 
 
 # ----------------------------------------------------------------------------- helpers
 
 def columns(run, prefix):
     return [c for c in run["header"] if c.startswith(prefix)]
+
+
+SERIES_RE = re.compile(r"^(h_ctrl|h_true|dist)_(r(\d+)_o(\d+)_p(\d+))$")
+
+
+def obstacle_color(run, j):
+    """Obstacle j's colour: its own from the palette, grey when static."""
+    if run["static"][j]:
+        return STATIC_COLOR
+    moving = sum(1 for i in range(j) if not run["static"][i])
+    return OBS_PALETTE[moving % len(OBS_PALETTE)]
+
+
+def series_label(run, col):
+    """A log column named by its pair: "h_true: r0 x wall_north" (geometry.json's pair_labels)."""
+    m = SERIES_RE.match(col)
+    if not m or m.group(2) not in run["pair_labels"]:
+        return col
+    return "%s: %s" % (m.group(1), run["pair_labels"][m.group(2)])
+
+
+def series_color(run, col):
+    """The colour of the pair's obstacle, lighter for the robot's later primitives (None: matplotlib's)."""
+    m = SERIES_RE.match(col)
+    if not m:
+        return None
+    i, j = int(m.group(3)), int(m.group(4))
+    if j >= len(run["static"]):
+        return None
+    r, g, b = to_rgb(obstacle_color(run, j))
+    w = min(0.6, 0.25 * i)
+    return (r + (1 - r) * w, g + (1 - g) * w, b + (1 - b) * w)
 
 
 def finite(a):
@@ -334,8 +374,11 @@ def plot_snapshots(run, path):
             if all(map(math.isfinite, (ox, oy, th))):
                 for i, xy in enumerate(run["obstacles"][j]):
                     p = transform(xy, ox, oy, th)
-                    ax.fill(p[:, 0], p[:, 1], color=OBS_COLOR, alpha=0.75, lw=0.8,
-                            label="obstacle" if i == 0 and j == 0 else None)
+                    if crowded:  # one legend entry for all, as before
+                        lab = "obstacle" if i == 0 and j == 0 else None
+                    else:
+                        lab = (run["names"][j] + (" (static)" if run["static"][j] else "")) if i == 0 else None
+                    ax.fill(p[:, 0], p[:, 1], color=obstacle_color(run, j), alpha=0.75, lw=0.8, label=lab)
         if math.isfinite(rx[k]) and math.isfinite(ry[k]):
             for i, xy in enumerate(run["robot"]):
                 ax.fill(xy[:, 0] + rx[k], xy[:, 1] + ry[k], color=ROBOT_COLOR, alpha=0.6, lw=0.8,
@@ -371,7 +414,7 @@ def nearest(values, count):
     return set(sorted(range(len(values)), key=lambda i: mins[i])[:count])
 
 
-def plot_series(ax, t, cols, vals, labelled, other_label, **style):
+def plot_series(run, ax, t, cols, vals, labelled, other_label, **style):
     """Plots vals; only the indices in `labelled` get a colour and a legend entry, the others are
     thin grey lines under one `other_label` entry (drawn first, below the labelled ones)."""
     others = [i for i in range(len(cols)) if i not in labelled]
@@ -380,16 +423,18 @@ def plot_series(ax, t, cols, vals, labelled, other_label, **style):
                 label=(other_label % len(others)) if n == 0 else None)
     for i in range(len(cols)):
         if i in labelled:
-            ax.plot(t, vals[i], lw=1.2, label=cols[i], zorder=2, **style)
+            ax.plot(t, vals[i], lw=1.2, label=series_label(run, cols[i]), color=series_color(run, cols[i]), zorder=2,
+                    **style)
 
 
-def mark_min(ax, t, cols, values, what):
+def mark_min(ax, t, cols, values, what, run=None):
     m = np.column_stack(values)
     if not np.isfinite(m).any():
         return
     k, c = np.unravel_index(np.nanargmin(m), m.shape)
     ax.plot(t[k], m[k, c], "kv", ms=6)
-    ax.annotate("min %s = %.3f\n(%s, t = %.2f s)" % (what, m[k, c], cols[c], t[k]), (t[k], m[k, c]),
+    name = series_label(run, cols[c]) if run is not None else cols[c]
+    ax.annotate("min %s = %.3f\n(%s, t = %.2f s)" % (what, m[k, c], name, t[k]), (t[k], m[k, c]),
                 xytext=(8, 8), textcoords="offset points", fontsize=7)
 
 
@@ -398,14 +443,14 @@ def distance_panel(ax, run, mask):
     cols = distance_columns(run)
     vals = [finite(run["num"][c]) for c in cols]
     if len(cols) > LEGEND_LIMIT:
-        plot_series(ax, t, cols, vals, nearest(vals, LEGEND_NEAREST), "%d farther pairs")
+        plot_series(run, ax, t, cols, vals, nearest(vals, LEGEND_NEAREST), "%d farther pairs")
     else:
         for c, v in zip(cols, vals):
-            ax.plot(t, v, lw=1.2, label=c)
+            ax.plot(t, v, lw=1.2, label=series_label(run, c), color=series_color(run, c))
     ax.axhline(0.0, color="k", ls="--", lw=1.0)
     shade(ax, t, mask)
     if cols:
-        mark_min(ax, t, cols, vals, "distance")
+        mark_min(ax, t, cols, vals, "distance", run)
         zoom_near_zero(ax, vals, 5.0, " m")
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_xlabel("t [s]")
@@ -445,17 +490,18 @@ def plot_h(run, path):
         low = {key[i].split("_", 2)[2] for i in nearest([finite(run["num"][c]) for c in key], LEGEND_NEAREST)}
         for cols_, style, what in ((ctrl, {}, "%d other h_ctrl"), (true, {"ls": "-." if ctrl else "-"}, "%d other h_true")):
             vals = [finite(run["num"][c]) for c in cols_]
-            plot_series(top, t, cols_, vals, {i for i, c in enumerate(cols_) if c.split("_", 2)[2] in low}, what,
+            plot_series(run, top, t, cols_, vals, {i for i, c in enumerate(cols_) if c.split("_", 2)[2] in low}, what,
                         **style)
     else:
         for c in ctrl:
-            top.plot(t, finite(run["num"][c]), lw=1.2, label=c)
+            top.plot(t, finite(run["num"][c]), lw=1.2, label=series_label(run, c), color=series_color(run, c))
         for c in true:
-            top.plot(t, finite(run["num"][c]), lw=1.2, ls="-." if ctrl else "-", label=c)
+            top.plot(t, finite(run["num"][c]), lw=1.2, ls="-." if ctrl else "-", label=series_label(run, c),
+                     color=series_color(run, c))
     top.axhline(0.0, color="k", ls="--", lw=1.0)
     shade(top, t, mask, "any h_true < 0")
     if true:
-        mark_min(top, t, true, [finite(run["num"][c]) for c in true], "h_true")
+        mark_min(top, t, true, [finite(run["num"][c]) for c in true], "h_true", run)
     zoom_near_zero(top, [finite(run["num"][c]) for c in ctrl + true], 5.0, "")
     if ctrl or true:
         top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)

@@ -183,6 +183,32 @@ class PlotScriptsTest(unittest.TestCase):
                 self.assertGreater(img.shape[0], 100)
                 self.assertGreater(float(np.var(img[..., :3])), 1e-3, "%s looks blank" % path)
 
+    def test_series_and_obstacles_named_and_coloured(self):
+        """Legends name pairs by geometry.json's pair_labels; each obstacle has its own colour, static ones grey;
+        a geometry.json without the labels (older runs) falls back to the column names."""
+        import importlib.util
+        spec = importlib.util.spec_from_file_location("plot_run", PLOT)
+        pr = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(pr)
+        d = self.dirs[0]
+        legacy = pr.load_run(d)
+        self.assertEqual(pr.series_label(legacy, "h_true_r0_o0_p0"), "h_true_r0_o0_p0")
+        with open(os.path.join(d, "geometry.json")) as f:
+            g = json.load(f)
+        g["pair_labels"] = ["robot x box"]
+        g["obstacles"][0]["static"] = True
+        with open(os.path.join(d, "geometry.json"), "w") as f:
+            json.dump(g, f)
+        named = pr.load_run(d)
+        self.assertEqual(pr.series_label(named, "h_true_r0_o0_p0"), "h_true: robot x box")
+        self.assertEqual(pr.series_label(named, "dist_r0_o0_p0"), "dist: robot x box")
+        self.assertEqual(pr.obstacle_color(named, 0), pr.STATIC_COLOR)
+        named["static"] = [False, False, True, False]
+        self.assertEqual([pr.obstacle_color(named, j) for j in range(4)],
+                         [pr.OBS_PALETTE[0], pr.OBS_PALETTE[1], pr.STATIC_COLOR, pr.OBS_PALETTE[2]])
+        r = run(PLOT, d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+
     def test_summary_table(self):
         out = os.path.join(self.tmp, "out", "summary.md")
         r = run(TABLE, "--out", out, *self.dirs)

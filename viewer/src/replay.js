@@ -28,7 +28,24 @@ import {
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { ConvexGeometry } from 'three/addons/geometries/ConvexGeometry.js';
 
-const COLORS = { robot: 0x3a78c2, robotHit: 0xd0342c, obs: 0xe07b39, est: 0x1f9e4a, goal: 0x8e44ad };
+const COLORS = { robot: 0x3a78c2, robotHit: 0xd0342c, obs: 0xe07b39, est: 0x1f9e4a, goal: 0x8e44ad, static: 0x9a9a9a };
+// One colour per moving obstacle (geometry.json's order); static obstacles ("static": true) grey.
+const OBS_PALETTE = [0xe07b39, 0x2ca02c, 0xd62728, 0x9467bd, 0x8c564b, 0xe377c2, 0xbcbd22, 0x17becf];
+
+function obstacleColor(G, j) {
+  const obs = (G && G.obstacles) || [];
+  if (obs[j] && obs[j].static === true) return COLORS.static;
+  let moving = 0;
+  for (let i = 0; i < j; i++) if (!(obs[i] && obs[i].static === true)) moving++;
+  return OBS_PALETTE[moving % OBS_PALETTE.length];
+}
+
+// "r0_o2_p0" -> geometry.json's readable label ("hand x board"), else the column's own name.
+function pairLabel(G, pair) {
+  const pairs = (G && G.pairs) || [], labels = (G && G.pair_labels) || [];
+  const i = pairs.indexOf(pair);
+  return i >= 0 && typeof labels[i] === 'string' && pairs.length === labels.length ? labels[i] : pair;
+}
 const $ = (id) => document.getElementById(id);
 
 // ------------------------------------------------------------------ status
@@ -401,7 +418,7 @@ function buildScene(D, container) {
     const tru = new Group(), est = new Group();
     for (const p of o.primitives || []) {
       const geom = geometryOf(p);
-      const a = solid(geom, COLORS.obs), b = wire(geom, COLORS.est);
+      const a = solid(geom, obstacleColor(G, j)), b = wire(geom, COLORS.est);
       for (const m of [a, b]) {
         if (Array.isArray(p.position)) m.position.set(num(p.position[0]), num(p.position[1]), num(p.position[2]));
         if (Array.isArray(p.quaternion)) {
@@ -434,7 +451,7 @@ function buildScene(D, container) {
     addPath(cols.robot_x, cols.robot_y, cols.robot_z, COLORS.robot);
   }
   obstacles.forEach((o, j) => {
-    addPath(cols['obs' + j + '_x'], cols['obs' + j + '_y'], cols['obs' + j + '_z'], COLORS.obs);
+    addPath(cols['obs' + j + '_x'], cols['obs' + j + '_y'], cols['obs' + j + '_z'], obstacleColor(G, j));
     addPath(cols['obs' + j + '_est_x'], cols['obs' + j + '_est_y'], cols['obs' + j + '_est_z'], COLORS.est);
   });
 
@@ -586,8 +603,9 @@ function buildPlot(D, canvas, legendEl, onSeek) {
   const colorOf = new Map();
   pairs.forEach((p) => colorOf.set(p, seriesColor(colorOf.size)));
   ctrl.forEach((p) => { if (!colorOf.has(p)) colorOf.set(p, seriesColor(colorOf.size)); });
-  for (const p of pairs) series.push({ label: 'h_true ' + p, data: cols['h_true_' + p], color: colorOf.get(p), dashed: false, on: true });
-  for (const p of ctrl) series.push({ label: 'h_ctrl ' + p, data: cols['h_ctrl_' + p], color: colorOf.get(p), dashed: true, on: true });
+  const G = D.geometry;
+  for (const p of pairs) series.push({ label: 'h_true ' + pairLabel(G, p), data: cols['h_true_' + p], color: colorOf.get(p), dashed: false, on: true });
+  for (const p of ctrl) series.push({ label: 'h_ctrl ' + pairLabel(G, p), data: cols['h_ctrl_' + p], color: colorOf.get(p), dashed: true, on: true });
 
   const t0 = num(t[0]), t1 = Math.max(num(t[n - 1]), t0 + 1e-9);
   let ymin = 0, ymax = 0;
@@ -793,7 +811,7 @@ function main() {
       const v = cols[c][frame];
       if (typeof v === 'number' && v < hmin) { hmin = v; hname = c.slice(7); }
     }
-    if (hname) bits.push('min h_true ' + fmt(hmin) + ' (' + hname + ')');
+    if (hname) bits.push('min h_true ' + fmt(hmin) + ' (' + pairLabel(D.geometry, hname) + ')');
     if (cols.min_dist) {
       const md = cols.min_dist[frame];
       bits.push(typeof md === 'number' && md <= 0 ? '<span class="bad">distance ' + fmt(md) + ' m: collision</span>' : 'min distance ' + fmt(md) + ' m');
