@@ -189,7 +189,10 @@ orientation covariances and their cross covariance (danger='pose' modes).
 )doc");
   Copyable(obs);
 
-  py::class_<PrimitiveState> prim(m, "PrimitiveState", "A robot primitive's pose X_WR and origin velocity v_WR.");
+  py::class_<PrimitiveState> prim(m, "PrimitiveState",
+                                 "A robot primitive's pose X_WR and origin velocity v_WR, for evaluate_pair (one pair). "
+                                 "SafetyFilter.step takes RobotPrimitiveState, which adds the Jacobian J (planar robots: "
+                                 "planar_robot_states).");
   prim.def(py::init([](std::optional<Pose> pose, ArrayLike velocity) {
              PrimitiveState s;
              s.X_WR = PoseOr(pose);
