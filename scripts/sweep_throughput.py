@@ -5,6 +5,7 @@ locally (one process), and on a dask.distributed LocalCluster with 1 and 2
 worker processes; Dask's overhead per run against the local Python loop.
 
 Usage: /usr/bin/python3 scripts/sweep_throughput.py [--build build] [--seeds 200] [--scenario circles_noise_aware]
+                                                   [--trim BYTES] [--mmap BYTES]
 """
 import argparse
 import os
@@ -19,6 +20,8 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--seeds", type=int, default=200)
     ap.add_argument("--scenario", default="circles_noise_aware")
+    ap.add_argument("--trim", type=int, default=128 << 20, help="workers' MALLOC_TRIM_THRESHOLD_ (Dask's: 65536)")
+    ap.add_argument("--mmap", type=int, default=32 << 20, help="workers' MALLOC_MMAP_THRESHOLD_")
     a = ap.parse_args()
     sys.path.insert(0, os.path.join(a.build, "python"))
     import tvcbf
@@ -37,6 +40,11 @@ def main():
     tvcbf.sweep(f, grid, seeds=a.seeds)
     local = n / (time.monotonic() - t0)
     rows.append(("tvcbf.sweep, local (one process)", local))
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which makes glibc hand memory
+    # back after every run (about 20 % slower runs here); docs/cluster.md, "Worker memory settings".
+    import dask
+    dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": a.trim,
+                     "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": a.mmap})
     for workers in (1, 2):
         with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                       dashboard_address=None) as c, distributed.Client(c) as client:

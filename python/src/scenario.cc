@@ -103,6 +103,17 @@ change it with overrides (load_scenario(file, ["controller.k=2"])).
   sc.def_property_readonly(
       "resolved", [](const PyScenario& s) { return JsonToPython(s.resolved); },
       "The scenario tree as run (YAML as a dict, overrides applied).");
+  sc.def(
+      "with_seed",
+      [](const PyScenario& s, std::uint64_t seed) {
+        PyScenario c = s;
+        c.scenario.seed = seed;
+        if (c.resolved.is_object()) c.resolved["seed"] = seed;
+        return c;
+      },
+      py::arg("seed"),
+      "A copy with another seed of the sensor noise: the same run as load_scenario(file, overrides + "
+      "['seed=<seed>']) without parsing the file again (what tvcbf sweep does per run).");
   sc.def("__repr__", [](const PyScenario& s) {
     return "<Scenario " + s.scenario.name + " (" + sim::ControllerName(s.scenario.controller) + ") from " + s.file +
            ">";
@@ -171,6 +182,24 @@ summary.json (non-finite numbers as None).
       py::arg("scenario"), R"doc(
 Runs a scenario (the simulation of `tvcbf run`, without writing files) and
 returns a RunResult. The GIL is released while it runs.
+)doc");
+  m.def(
+      "run_summary",
+      [](const PyScenario& s) {
+        sim::RunResult result;
+        {
+          py::gil_scoped_release release;
+          try {
+            result = sim::RunScenario(s.scenario);
+          } catch (const std::invalid_argument& e) {
+            throw InputError(s.file + ": " + e.what());
+          }
+        }
+        return JsonToPython(io::SummaryToJson(result.summary, s.scenario.description));
+      },
+      py::arg("scenario"), R"doc(
+Runs a scenario as run_scenario does and returns only its summary (the dict
+of summary.json), without converting the log: what sweeps need per run.
 )doc");
 }
 

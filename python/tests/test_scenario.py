@@ -166,3 +166,16 @@ def test_escape_from_the_scenario(source_dir):
     assert 0 < runs["horizon"].summary["escaped_ticks"] <= runs["horizon"].summary["status_counts"]["relaxed"]
     with pytest.raises(tvcbf.ScenarioError, match="controller.escape_horizon"):
         tvcbf.load_scenario(f, ["controller.escape_horizon=0"])
+
+
+def test_with_seed_and_run_summary_equal_loading_with_the_seed(source_dir):
+    """Scenario.with_seed(s) + run_summary is the run of load_scenario(file, ['seed=s']) (what sweeps use)."""
+    f = str(source_dir / "scenarios" / "circles_noise_aware.yaml")
+    base = tvcbf.load_scenario(f, ["duration=2.0"])
+    for s in (2, 7):
+        a = tvcbf.run_summary(base.with_seed(s))
+        b = tvcbf.run_scenario(tvcbf.load_scenario(f, ["duration=2.0", "seed=%d" % s])).summary
+        a.pop("step_time_us"), b.pop("step_time_us")
+        assert a == b and a["seed"] == s
+    assert base.seed == tvcbf.load_scenario(f).seed  # with_seed copies
+    assert base.with_seed(9).resolved["seed"] == 9

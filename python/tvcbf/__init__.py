@@ -131,6 +131,7 @@ from ._tvcbf import (
     RunResult,
     load_scenario,
     run_scenario,
+    run_summary,
 )
 from ._sweep import sweep  # noqa: E402 (pure Python; pandas, and dask.distributed with a client)
 

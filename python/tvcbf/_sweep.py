@@ -1,13 +1,14 @@
 """tvcbf.sweep: a grid of settings x seeds, locally or on a Dask cluster
 (docs/cluster.md). pandas is needed; dask.distributed only with a client.
-Each run is load_scenario(file, overrides + the point's) with seed = s,
-run_scenario: exactly what `tvcbf sweep` and `tvcbf run --seed s --set ...`
-give (the same summary, but for the measured step times)."""
+Each run is load_scenario(file, overrides + the point's) (parsed once per
+task) .with_seed(s), run with run_summary: exactly what `tvcbf sweep` and
+`tvcbf run --seed s --set ...` give (the same summary, but for the measured
+step times)."""
 
 import itertools
 import math
 
-from ._tvcbf import load_scenario, run_scenario
+from ._tvcbf import load_scenario
 
 
 def _yaml(v):
@@ -23,13 +24,19 @@ def _yaml(v):
 
 def _run_chunk(file, sets, point, grid, seeds):
     """One task: the runs of one grid point for a list of seeds (module level, so workers can import it)."""
-    from ._tvcbf import load_scenario as load, run_scenario as run  # noqa: F811 (in the worker)
+    from ._tvcbf import load_scenario as load, run_summary  # noqa: F811 (in the worker)
     out = []
+    base, base_error = None, None
+    try:
+        base = load(file, list(sets))  # parsed once per chunk; each run sets its seed (as tvcbf sweep)
+    except Exception as e:  # every run of the chunk records the error
+        base_error = str(e)
     for s in seeds:
         rec = {"point": point, "grid": dict(grid)}
         try:
-            summary = run(load(file, list(sets) + ["seed=%d" % s])).summary
-            rec.update(summary)
+            if base is None:
+                raise ValueError(base_error)
+            rec.update(run_summary(base.with_seed(s)))
         except Exception as e:  # recorded and counted, never dropped
             rec["seed"] = s
             rec["error"] = str(e)
