@@ -43,8 +43,9 @@ Meshes and convex hulls (tvcbf/io/mesh_file.h, tvcbf/hull)
     p_MC, hull_facets, approximated, hausdorff).
 
 Scenarios (docs/scenarios.md)
-    load_scenario(file, overrides=[]) -> Scenario, run_scenario(scenario) ->
-    RunResult (columns, data (rows, cols), qp_status, status, summary dict);
+    load_scenario(file, overrides=[]) -> Scenario (.with_seed(s)), run_scenario(scenario) ->
+    RunResult (columns, data (rows, cols), qp_status, status, summary dict),
+    run_summary(scenario) -> the summary dict only;
     sweep(file, grid={path: [values]}, seeds=N, client=None) -> (points,
     runs) pandas DataFrames, locally or on a dask.distributed Client
     (docs/cluster.md).
