@@ -6,10 +6,13 @@
 // scenario file (kinematic plant) through a fresh ArmController.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "tvcbf/io/robot_file.h"
 #include "tvcbf/io/scenario_file.h"
+#include "tvcbf/query/robot_scaling.h"
 #include "tvcbf/sim/arm_sim.h"
 
 #ifndef TVCBF_SOURCE_DIR
@@ -57,6 +60,34 @@ BENCHMARK_CAPTURE(BM_ArmTick, fr3_clutter, "fr3_clutter");
 // The same without the estimator's share (the true obstacle poses, no pose
 // EKF: 50 obstacles x 2 motion-capture updates per tick in fr3_clutter).
 BENCHMARK_CAPTURE(BM_ArmTick, fr3_clutter_truth, "fr3_clutter", std::vector<std::string>{"estimator.type=truth"});
+
+// The all-pairs query (docs/arm.md): FK + alpha*, h and d alpha*/dq of every FR3
+// primitive x N boxes and spheres around the arm.
+void BM_Fr3AllPairs(benchmark::State& state) {
+  using namespace tvcbf;
+  const RobotModel model = io::LoadRobotFile(std::string(TVCBF_SOURCE_DIR) + "/models/fr3/collision.yaml");
+  RobotData data(model);
+  const int n = static_cast<int>(state.range(0));
+  std::vector<Shape> obstacles;
+  std::vector<Pose> X_WO;
+  for (int j = 0; j < n; ++j) {
+    const double a = 2 * M_PI * j / n;
+    obstacles.push_back(j % 2 ? Shape::Sphere(0.08) : Shape::Box({0.2, 0.15, 0.1}));
+    X_WO.emplace_back(Eigen::Vector3d(0.3 + 0.5 * std::cos(a), 0.5 * std::sin(a), 0.2 + 0.6 * (j % 3) / 2.0),
+                      ExpSO3(Eigen::Vector3d(0.3 * j, 0.1, 0)));
+  }
+  RobotScalingData out(model, n);
+  Eigen::VectorXd q(7);
+  q << 0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4;
+  for (auto _ : state) {
+    q[0] += 1e-6;
+    ForwardKinematics(model, data, q);
+    ComputeRobotScalings(model, data, obstacles, X_WO, RobotScalingSettings{}, out);
+    benchmark::DoNotOptimize(out.pairs.back().dalpha_dq.data());
+  }
+  state.counters["pairs"] = static_cast<double>(out.pairs.size());
+}
+BENCHMARK(BM_Fr3AllPairs)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
