@@ -18,7 +18,7 @@ import os
 import subprocess
 import sys
 
-from safety_report import load  # batch.json and runs.jsonl of a batch directory
+from safety_report import load_batch  # batch.json and runs.jsonl of a batch directory
 
 CIRCLES = ["circles_tvcbf", "circles_static", "circles_noise_aware", "circles_noise_unaware",
            "circles_limits_inflated", "circles_limits_plain"]
@@ -35,7 +35,7 @@ def batch(tvcbf, scenario, seeds, out, sets):
         for s in sets:
             cmd += ["--set", s]
         subprocess.run(cmd, check=True)
-    b, runs = load(out)
+    b, runs = load_batch(out)
     b["max_abs_y_median"] = median([r.get("summary", r).get("max_abs_y", float("nan")) for r in runs])
     b["time_to_goal_median"] = median([r.get("summary", r).get("time_to_goal", -1) for r in runs
                                        if r.get("summary", r).get("goal_reached")])

@@ -69,6 +69,15 @@ B_VALUES = ["0", "1", "2", "3", "4", "6"]
 RHOS = ["1e6", "1"]
 
 
+def load_batch(d):
+    """(batch.json, runs.jsonl records) of a `tvcbf batch` directory (scripts/relaxation_study.py)."""
+    with open(os.path.join(d, "batch.json")) as f:
+        b = json.load(f)
+    with open(os.path.join(d, "runs.jsonl")) as f:
+        runs = [json.loads(line) for line in f if line.strip()]
+    return b, runs
+
+
 _SWEEPS = {}
 
 
@@ -149,6 +158,9 @@ def scenario_k_and_dof(definition, grid):
                 k = float(stripped.split(":", 1)[1])
             if section == "robot" and stripped.replace('"', "") == "type: arm":
                 dof = 3
+    for override in definition.get("set", []):  # --set comes after the file, the grid after --set
+        if override.startswith("controller.k="):
+            k = float(override.split("=", 1)[1])
     if "controller.k" in grid:
         k = float(grid["controller.k"])
     return k, dof
@@ -275,7 +287,8 @@ def main():
                     label="1 - Prob_k (the paper's bound on the unsafe rate)")
         axs[0].set_ylim(-0.02 * top, top)
         axs[0].set_xlabel("k")
-        axs[0].set_ylabel("rate over 1000 seeds (%)")
+        seeds = sorted({b["runs"] for b, _ in ks.values()})
+        axs[0].set_ylabel(f"rate over {'/'.join(map(str, seeds))} seeds (%)")
         axs[0].legend(fontsize=6, loc="upper right")
         axs[0].set_title("Safety against k (the bound runs off the top for k < 2)")
         axs[1].set_xlabel("k")

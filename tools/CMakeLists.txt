@@ -26,7 +26,7 @@ target_link_libraries(tvcbf_cli PRIVATE tvcbf_tool)
 target_compile_definitions(tvcbf_cli PRIVATE TVCBF_VERSION="${PROJECT_VERSION}")
 target_compile_options(tvcbf_cli PRIVATE ${TVCBF_WARNINGS})
 
-tvcbf_test(batch_test SOURCES tvcbf/test/batch_test.cc LIBS tvcbf_tool)
+tvcbf_test(batch_test DATA SOURCES tvcbf/test/batch_test.cc tvcbf/test/sweep_test.cc LIBS tvcbf_tool)
 if(TVCBF_BUILD_TESTS)
   # The command-line contract, exercised through the built tool.
   set(_t ${CMAKE_CURRENT_SOURCE_DIR}/tvcbf/test)

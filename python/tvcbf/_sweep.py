@@ -7,17 +7,23 @@ step times)."""
 
 import itertools
 import math
+import numbers
 
 from ._tvcbf import load_scenario
 
 
 def _yaml(v):
-    """A Python value as the YAML text an override takes."""
+    """A Python value as the YAML text an override takes (numpy scalars and arrays as their Python values)."""
+    if hasattr(v, "tolist") and not isinstance(v, str):
+        v = v.tolist()
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_yaml(x) for x in v) + "]"
-    if isinstance(v, float):
+    if isinstance(v, numbers.Integral):
+        return str(int(v))
+    if isinstance(v, numbers.Real):
+        v = float(v)
         return repr(v) if math.isfinite(v) else (".nan" if v != v else (".inf" if v > 0 else "-.inf"))
     return str(v)
 
@@ -45,12 +51,23 @@ def _run_chunk(file, sets, point, grid, seeds):
 
 
 def _wilson(k, n, z=1.96):
+    """Wilson score interval, as tvcbf/common/statistics.h (exactly 0 at k = 0, 1 at k = n)."""
     if n == 0:
         return (float("nan"), float("nan"))
     p = k / n
     c = (p + z * z / (2 * n)) / (1 + z * z / n)
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return (max(0.0, c - h), min(1.0, c + h))
+    return (0.0 if k == 0 else max(0.0, c - h), 1.0 if k == n else min(1.0, c + h))
+
+
+_MAX_SEED = 2 ** 64 - 1
+
+
+def _count(name, v, least):
+    """An integer argument (not a bool, not a float), >= least."""
+    if isinstance(v, bool) or not isinstance(v, numbers.Integral) or int(v) < least:
+        raise ValueError("sweep: %s must be an integer >= %d, got %r" % (name, least, v))
+    return int(v)
 
 
 def sweep(scenario_file, grid, seeds, client=None, first_seed=None, overrides=(), chunk_size=None):
@@ -74,16 +91,19 @@ def sweep(scenario_file, grid, seeds, client=None, first_seed=None, overrides=()
     per grid point, the grid columns, runs, failed, collisions,
     collision_rate, collision_ci95_lo / _hi (Wilson 95 %), unsafe_runs
     (min_h_true < 0 or not finite), unsafe_rate, unsafe_ci95_lo / _hi, and
-    min / p05 / median / p95 / max of min_distance and min_h_true.
+    min / p05 / median / p95 / max of min_distance, min_h_true,
+    step_time_us_median, time_to_goal and max_abs_y (sweep.csv's columns).
     """
-    import pandas as pd
+    import pandas  # noqa: F401 (needed for the result: fail before running)
 
     if not grid:
         raise ValueError("sweep: grid must have at least one path, got " + repr(grid))
-    seeds = int(seeds)
-    if seeds < 1:
-        raise ValueError("sweep: seeds must be an integer >= 1, got %r" % (seeds,))
+    seeds = _count("seeds", seeds, 1)
+    if first_seed is not None:
+        first_seed = _count("first_seed", first_seed, 0)
     paths = list(grid)
+    if "seed" in paths:
+        raise ValueError("sweep: grid['seed']: use seeds= / first_seed= for the seeds")
     values = []
     for p in paths:
         vs = list(grid[p])
@@ -96,9 +116,13 @@ def sweep(scenario_file, grid, seeds, client=None, first_seed=None, overrides=()
         sets = list(overrides) + ["%s=%s" % (p, v) for p, v in zip(paths, pt)]
         load_scenario(scenario_file, sets)  # validates: raises ScenarioError naming the field
         sets_of.append(sets)
-    s0 = int(first_seed) if first_seed is not None else load_scenario(scenario_file, sets_of[0]).seed
+    s0 = first_seed if first_seed is not None else load_scenario(scenario_file, sets_of[0]).seed
+    if s0 + seeds - 1 > _MAX_SEED:
+        raise ValueError("sweep: seeds=%d from seed %d goes past the largest seed 2^64 - 1" % (seeds, s0))
     all_seeds = list(range(s0, s0 + seeds))
-    if chunk_size is None:
+    if chunk_size is not None:
+        chunk_size = _count("chunk_size", chunk_size, 1)
+    else:
         workers = len(client.scheduler_info()["workers"]) if client is not None else 1
         chunk_size = max(1, math.ceil(seeds / (4 * max(workers, 1))))
     tasks = []
@@ -113,6 +137,13 @@ def sweep(scenario_file, grid, seeds, client=None, first_seed=None, overrides=()
         results = client.gather(futures)
     records = [r for chunk in results for r in chunk]
     records.sort(key=lambda r: (r["point"], r["seed"]))
+
+    return _tables(paths, points, records)
+
+
+def _tables(paths, points, records):
+    """(points, runs) DataFrames of sweep() from the run records (sorted by point, seed)."""
+    import pandas as pd
 
     rows = []
     for r in records:
@@ -152,7 +183,7 @@ def sweep(scenario_file, grid, seeds, client=None, first_seed=None, overrides=()
         row["collision_ci95_lo"], row["collision_ci95_hi"] = _wilson(k, n)
         row.update({"unsafe_runs": u, "unsafe_rate": u / n if n else float("nan")})
         row["unsafe_ci95_lo"], row["unsafe_ci95_hi"] = _wilson(u, n)
-        quantiles([r.get("min_distance") for r in ok], "min_distance", row)
-        quantiles([r.get("min_h_true") for r in ok], "min_h_true", row)
+        for key in ("min_distance", "min_h_true", "step_time_us_median", "time_to_goal", "max_abs_y"):
+            quantiles([r["step_time_us"]["median"] if key == "step_time_us_median" else r.get(key) for r in ok], key, row)
         prows.append(row)
     return pd.DataFrame(prows), runs

@@ -56,16 +56,49 @@ std::vector<std::vector<size_t>> Points(const std::vector<GridAxis>& grid) {
   return points;
 }
 
+// FNV-1a (64 bit) of a file's bytes, as 16 hex digits: the scenario's
+// identity in sweep.json (the same file reached by another path is the same
+// sweep; an edited file is not).
+std::string FileHash(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw BatchUsageError(std::string(kPrefix) + "cannot read " + file);
+  std::uint64_t h = 14695981039346656037ull;
+  char buf[1 << 14];
+  while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 // The sweep's definition, as sweep.json holds it (shards of one sweep share it).
 ordered_json Definition(const std::string& file, const std::vector<std::string>& set, const std::vector<GridAxis>& grid,
                         std::uint64_t first, std::uint64_t count) {
   ordered_json d;
   d["file"] = file;
+  d["file_fnv1a"] = FileHash(file);
   d["set"] = set;
   d["grid"] = ordered_json::array();
   for (const GridAxis& a : grid) d["grid"].push_back({{"path", a.path}, {"values", a.values}});
   d["seeds"] = {{"first", first}, {"count", count}};
   return d;
+}
+
+// What makes two definitions different sweeps ("" if they are one sweep): the
+// scenario file's content, --set, --grid or the seeds. The file's path is not
+// compared (shards may reach the file by different paths).
+std::string SweepDifference(const ordered_json& a, const ordered_json& b) {
+  if (a.at("file_fnv1a") != b.at("file_fnv1a")) {
+    return "the scenario file's content differs (" + a["file"].get<std::string>() + " " + a["file_fnv1a"].get<std::string>() +
+           " vs " + b["file"].get<std::string>() + " " + b["file_fnv1a"].get<std::string>() + ")";
+  }
+  if (a.at("set") != b.at("set")) return "--set differs (" + a["set"].dump() + " vs " + b["set"].dump() + ")";
+  if (a.at("grid") != b.at("grid")) return "--grid differs (" + a["grid"].dump() + " vs " + b["grid"].dump() + ")";
+  if (a.at("seeds") != b.at("seeds")) return "the seeds differ (" + a["seeds"].dump() + " vs " + b["seeds"].dump() + ")";
+  return "";
 }
 
 std::vector<GridAxis> GridOf(const ordered_json& def) {
@@ -237,7 +270,7 @@ ordered_json ReadJsonFile(const fs::path& file) {
 // The definition part of a sweep.json (without shard and counts).
 ordered_json DefinitionOf(const ordered_json& sweep) {
   ordered_json d;
-  for (const char* k : {"file", "set", "grid", "seeds"}) {
+  for (const char* k : {"file", "file_fnv1a", "set", "grid", "seeds"}) {
     if (!sweep.contains(k)) throw BatchUsageError(std::string(kPrefix) + "sweep.json has no \"" + k + "\"");
     d[k] = sweep[k];
   }
@@ -306,7 +339,7 @@ std::pair<std::uint64_t, std::uint64_t> SlurmShard() {
   return {id - min, count};
 }
 
-int RunSweep(const SweepOptions& o) {
+int RunSweep(const SweepOptions& o, const SweepRunner& runner) {
   const std::string prefix = kPrefix;
   if (o.grid.empty()) throw BatchUsageError(prefix + "at least one --grid PATH=V1,V2,... is required");
   if (o.seeds == 0) throw BatchUsageError(prefix + "--seeds must be an integer >= 1, got 0");
@@ -359,9 +392,10 @@ int RunSweep(const SweepOptions& o) {
   std::set<std::pair<std::uint64_t, std::uint64_t>> have;
   if (o.resume && fs::exists(dir / "sweep.json")) {
     const ordered_json old = ReadJsonFile(dir / "sweep.json");
-    if (DefinitionOf(old) != def) {
-      throw BatchUsageError(prefix + "--resume: " + (dir / "sweep.json").string() +
-                            " is a different sweep (file, --set, --grid or seeds differ); use another --out");
+    const std::string difference = SweepDifference(DefinitionOf(old), def);
+    if (!difference.empty()) {
+      throw BatchUsageError(prefix + "--resume: " + (dir / "sweep.json").string() + " is a different sweep: " +
+                            difference + "; use another --out");
     }
     const std::string shard = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
     if (old.value("shard", std::string()) != shard) {
@@ -373,6 +407,7 @@ int RunSweep(const SweepOptions& o) {
     while (std::getline(in, line)) {
       Record r;
       if (!ParseRecord(line, P, &r)) continue;  // e.g. the line a kill cut short
+      if (r.failed) continue;                   // a failed run is run again
       if (have.insert({r.point, r.seed}).second) records.push_back(std::move(r));
     }
   }
@@ -418,7 +453,7 @@ int RunSweep(const SweepOptions& o) {
       try {
         sim::Scenario s = scenarios[p];
         s.seed = seed;
-        const sim::RunResult r = sim::RunScenario(s);
+        const sim::RunResult r = runner ? runner(s) : sim::RunScenario(s);
         const ordered_json summary = io::SummaryToJson(r.summary, s.description);
         for (auto it = summary.begin(); it != summary.end(); ++it) rec[it.key()] = it.value();
       } catch (const std::exception& e) {  // recorded and counted, never dropped
@@ -485,9 +520,8 @@ int RunSweepMerge(const SweepMergeOptions& o) {
     if (def.is_null()) {
       def = this_def;
       P = Points(GridOf(def)).size();
-    } else if (this_def != def) {
-      throw BatchUsageError(prefix + d + " is a shard of a different sweep than " + o.dirs.front() +
-                            " (file, --set, --grid or seeds differ)");
+    } else if (const std::string difference = SweepDifference(def, this_def); !difference.empty()) {
+      throw BatchUsageError(prefix + d + " is a shard of a different sweep than " + o.dirs.front() + ": " + difference);
     }
     std::ifstream in(fs::path(d) / "runs.jsonl");
     if (!in) throw BatchUsageError(prefix + "cannot read " + (fs::path(d) / "runs.jsonl").string());

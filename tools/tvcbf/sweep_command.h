@@ -9,7 +9,7 @@
 //                   {PATH: VALUE, ...}, then the run's summary.json fields},
 //                   or {"point", "grid", "seed", "error"} for a run that
 //                   failed; rewritten in (point, seed) order at the end;
-//   DIR/sweep.json  the sweep's definition (file, set, grid, seeds, shard)
+//   DIR/sweep.json  the sweep's definition (file, file_fnv1a, set, grid, seeds, shard)
 //                   and its counts (no timings: merged = unsharded, byte for byte);
 //   DIR/sweep.csv   one row per grid point: runs, failed runs, collision and
 //                   unsafe rates with Wilson 95 % intervals, quantiles of
@@ -19,14 +19,17 @@
 // fastest); `--shard i/n` runs the jobs with j % n == i; `--shard slurm`
 // takes i, n from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT (i counted
 // from SLURM_ARRAY_TASK_MIN, default 0). `--resume` keeps the runs already
-// in DIR/runs.jsonl of the same sweep and runs only the others.
+// in DIR/runs.jsonl of the same sweep and runs only the others (failed runs
+// are run again). One sweep = the same scenario file content (FNV-1a hash in
+// sweep.json; the path may differ), --set, --grid and seeds.
 //
 // `tvcbf sweep merge DIR... --out DIR` joins the shards of one sweep (they
-// must have the same file, set, grid and seeds, and together hold every run
+// must be one sweep, and together hold every run
 // exactly once); the merged directory equals the unsharded sweep's byte for
 // byte. Formats: docs/cluster.md.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -34,6 +37,7 @@
 
 #include "tvcbf/batch_command.h"
 #include "tvcbf/command.h"
+#include "tvcbf/sim/run.h"
 
 namespace tvcbf::tool {
 
@@ -72,7 +76,13 @@ GridAxis ParseGrid(const std::string& text);
 /// naming the variable when one is missing or not an integer.
 std::pair<std::uint64_t, std::uint64_t> SlurmShard();
 
-int RunSweep(const SweepOptions& options);
+/// Runs one grid point x seed; the default (empty) is sim::RunScenario. A
+/// runner that throws makes that run a recorded failure.
+using SweepRunner = std::function<sim::RunResult(const sim::Scenario&)>;
+
+/// The sweep. Returns kExitOk, or kExitFailure when a run failed or a file
+/// cannot be written; throws BatchUsageError for bad options.
+int RunSweep(const SweepOptions& options, const SweepRunner& runner = {});
 int RunSweepMerge(const SweepMergeOptions& options);
 
 Command AddSweepCommand(CLI::App& app);
