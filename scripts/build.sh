@@ -6,8 +6,9 @@ kind="${1:-release}"
 jobs="${TVCBF_JOBS:-$(nproc)}"
 case "$kind" in
   release) dir=build; flags=(-DCMAKE_BUILD_TYPE=Release) ;;
-  # -g1 (line tables: stack traces keep file:line) compiles ~30 % faster than -g under ASan.
-  sanitize) dir=build-asan; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" -DTVCBF_SANITIZE=ON -DTVCBF_BUILD_BENCHMARKS=OFF) ;;
+  # -O1 -g1 under ASan: line tables (stack traces keep file:line); -g1 compiles ~30 % faster than -g,
+  # -O1 ~33 % faster than -O2 (scaling_fcl_test.cc: 203 s against 303 s), the tests run a little slower.
+  sanitize) dir=build-asan; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DTVCBF_SANITIZE=ON -DTVCBF_BUILD_BENCHMARKS=OFF) ;;
   *) echo "unknown build kind '$kind' (release|sanitize)" >&2; exit 2 ;;
 esac
 cmake -S . -B "$dir" "${flags[@]}" > /dev/null

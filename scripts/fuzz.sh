@@ -14,9 +14,10 @@ dir="${TVCBF_FUZZ_BUILD_DIR:-build-fuzz}"
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(fuzz_scenario_loader fuzz_scaling_query fuzz_scaling_solver fuzz_urdf_robot)
 
-# RelWithDebInfo without -DNDEBUG: Eigen's and the library's assertions stay on.
+# RelWithDebInfo without -DNDEBUG: Eigen's and the library's assertions stay on; line tables only
+# (-gline-tables-only: stack traces keep file:line).
 CC=clang CXX=clang++ cmake -S . -B "$dir" -DTVCBF_FUZZ=ON -DTVCBF_VIEWER=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" > /dev/null
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" > /dev/null
 cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
 
 # A smaller quarantine than ASan's 256 MB: with it the RSS of a long run levels off well below

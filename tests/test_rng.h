@@ -25,4 +25,16 @@ struct Rng {
   }
 };
 
+/// How many random scenes a heavy randomised test runs: all n in a normal
+/// build, half of them (at least 1) under AddressSanitizer, where the same
+/// scenes take ~10x as long. The release build's run covers every scene; the
+/// sanitizer build still runs every code path the scenes reach.
+inline int ScenesFor(int n) {
+#if defined(__SANITIZE_ADDRESS__)
+  return n > 1 ? (n + 1) / 2 : n;
+#else
+  return n;
+#endif
+}
+
 }  // namespace tvcbf::testing

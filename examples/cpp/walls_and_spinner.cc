@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tvcbf/io/scenario_file.h"
+#include "tvcbf/sim/motion.h"
 #include "tvcbf/sim/run.h"
 
 #ifndef TVCBF_SOURCE_DIR
@@ -35,8 +36,8 @@ int main(int argc, char** argv) {
       if (name.rfind("dist_r", 0) != 0 || name.find(tag) == std::string::npos) continue;
       for (int row = 0; row < r.log.rows(); ++row) d = std::min(d, r.log.at(row, static_cast<int>(c)));
     }
-    const bool fixed = s.obstacles[j].motion.velocity.isZero(0) && s.obstacles[j].motion.angular_velocity.isZero(0);
-    std::printf("  %-10s (%s) closest %.4f m\n", s.obstacles[j].name.c_str(), fixed ? "static" : "moving", d);
+    std::printf("  %-10s (%s) closest %.4f m\n", s.obstacles[j].name.c_str(),
+                sim::IsStatic(s.obstacles[j].motion) ? "static" : "moving", d);
   }
   return m.collided ? 1 : 0;
 }

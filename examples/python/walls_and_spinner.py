@@ -26,13 +26,9 @@ def main():
           % (s.name, "COLLIDED" if m["collided"] else "safe", m["min_distance"], m["min_h_true"],
              "reached" if m["goal_reached"] else "not reached",
              m["time_to_goal"] if m["time_to_goal"] is not None else -1, m["ticks"]))
-    motions = s.resolved["obstacles"]
-    for j, name in enumerate(s.obstacle_names):
+    for j, (name, fixed) in enumerate(zip(s.obstacle_names, s.obstacle_static)):
         cols = [c for c in r.columns if c.startswith("dist_r") and ("_o%d_" % j) in c]
         d = min(float(r[c].min()) for c in cols)
-        mo = motions[j]["motion"]
-        fixed = mo.get("type") == "static" or (not any(mo.get("velocity", [0, 0, 0]))
-                                               and not any(mo.get("angular_velocity", [0, 0, 0])))
         print("  %-10s (%s) closest %.4f m" % (name, "static" if fixed else "moving", d))
     return 1 if m["collided"] else 0
 

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "common.h"
+#include "tvcbf/common/format.h"
 #include "tvcbf/estimation/cv_kalman.h"
 #include "tvcbf/estimation/pose_ekf.h"
 
@@ -38,8 +39,15 @@ Validated by CvKalmanFilter(...) (ValueError naming "cv_kalman.<field>").
           }),
           py::arg("measurement_covariance") = py::none(), py::arg("process_noise_density") = py::none(),
           py::arg("initial_velocity_std") = estimation_defaults::kInitialVelocityStd, py::arg("gate_chi2") = kInf,
-          "CvKalmanSettings(measurement_covariance=0.05^2 I, process_noise_density=0.1 I, initial_velocity_std=5, "
-          "gate_chi2=inf): the defaults of tvcbf/estimation/defaults.h, as the scenario files'.");
+          []() {
+            namespace d = estimation_defaults;
+            static const std::string doc = "CvKalmanSettings(measurement_covariance=" + FormatNumber(d::kPositionMeasurementStd) +
+                                           "^2 I, process_noise_density=" + FormatNumber(d::kProcessNoise) +
+                                           " I, initial_velocity_std=" + FormatNumber(d::kInitialVelocityStd) +
+                                           ", gate_chi2=inf): the defaults of tvcbf/estimation/defaults.h, as the "
+                                           "scenario files'.";
+            return doc.c_str();
+          }());
   EigenProperty(cvs, "measurement_covariance", &CvKalmanSettings::measurement_covariance, "measurement_covariance",
                 "R (3, 3), m^2, symmetric positive definite.");
   EigenProperty(cvs, "process_noise_density", &CvKalmanSettings::process_noise_density, "process_noise_density",
@@ -127,9 +135,18 @@ Validated by PoseEkf(...) (ValueError naming "pose_ekf.<field>").
           py::arg("angular_acceleration_noise_density") = py::none(), py::arg("initial_velocity_std") = estimation_defaults::kInitialVelocityStd,
           py::arg("initial_angular_velocity_std") = estimation_defaults::kInitialAngularVelocityStd,
           py::arg("gate_chi2") = kInf,
-          "PoseEkfSettings(position_measurement_covariance=0.05^2 I, rotation_measurement_covariance=0.05^2 I, "
-          "acceleration_noise_density=0.1 I, angular_acceleration_noise_density=0.1 I, initial_velocity_std=5, "
-          "initial_angular_velocity_std=2, gate_chi2=inf): the defaults of tvcbf/estimation/defaults.h.");
+          []() {
+            namespace d = estimation_defaults;
+            static const std::string doc =
+                "PoseEkfSettings(position_measurement_covariance=" + FormatNumber(d::kPositionMeasurementStd) +
+                "^2 I, rotation_measurement_covariance=" + FormatNumber(d::kRotationMeasurementStd) +
+                "^2 I, acceleration_noise_density=" + FormatNumber(d::kProcessNoise) +
+                " I, angular_acceleration_noise_density=" + FormatNumber(d::kAngularProcessNoise) +
+                " I, initial_velocity_std=" + FormatNumber(d::kInitialVelocityStd) +
+                ", initial_angular_velocity_std=" + FormatNumber(d::kInitialAngularVelocityStd) +
+                ", gate_chi2=inf): the defaults of tvcbf/estimation/defaults.h.";
+            return doc.c_str();
+          }());
   EigenProperty(pes, "position_measurement_covariance", &PoseEkfSettings::position_measurement_covariance,
                 "position_measurement_covariance", "R_p (3, 3), m^2.");
   EigenProperty(pes, "rotation_measurement_covariance", &PoseEkfSettings::rotation_measurement_covariance,

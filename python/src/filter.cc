@@ -101,9 +101,10 @@ actuation-aware inflation s_a = max(1, b a_v) (0: off).
   params.def(py::init([](double gamma, double beta, double k, double b, double gamma2) {
                return BarrierParams{gamma, beta, k, b, gamma2};
              }),
-             py::arg("gamma") = 1.0, py::arg("beta") = 1.03, py::arg("k") = 0.0, py::arg("b") = 0.0,
-             py::arg("gamma2") = 1.0,
-             "BarrierParams(gamma=1.0, beta=1.03, k=0.0, b=0.0, gamma2=1.0); not validated until used (or validate()).");
+             py::arg("gamma") = BarrierParams{}.gamma, py::arg("beta") = BarrierParams{}.beta,
+             py::arg("k") = BarrierParams{}.k, py::arg("b") = BarrierParams{}.b, py::arg("gamma2") = BarrierParams{}.gamma2,
+             "BarrierParams(gamma, beta, k, b, gamma2) with BarrierParams' C++ defaults (the signature shows them); "
+             "not validated until used (or validate()).");
   params.def_readwrite("gamma", &BarrierParams::gamma, "Class-K gain (> 0).");
   params.def_readwrite("beta", &BarrierParams::beta, "Offset of h = alpha* - beta (> 0).");
   params.def_readwrite("k", &BarrierParams::k, "Mahalanobis radius of psi_D (>= 0; 0 disables).");

@@ -128,8 +128,12 @@ Workspace of a RobotModel: the results of the last forward_kinematics
 )doc");
   data.def(py::init<const RobotModel&>(), py::arg("model"), "RobotData(model), at no configuration yet.");
   data.def_property_readonly(
-      "q", [](const RobotData& d) -> Eigen::VectorXd { return d.chain.q; },
-      "The configuration of the last forward_kinematics (nq,).");
+      "q",
+      [](const RobotData& d) -> Eigen::VectorXd {
+        RequirePoses(d.chain.has_kinematics, "RobotData.q");
+        return d.chain.q;
+      },
+      "The configuration of the last forward_kinematics (nq,); RuntimeError before the first forward_kinematics.");
   data.def_property_readonly(
       "frame_poses",
       [](const RobotData& d) {
@@ -148,7 +152,12 @@ Workspace of a RobotModel: the results of the last forward_kinematics
       "has_kinematics", [](const RobotData& d) { return d.chain.has_kinematics; },
       "Whether forward_kinematics has run on this data (every query needs it).");
   data.def_property_readonly(
-      "joint_axes", [](const RobotData& d) { return AxisRows(d.chain.axis_W); }, "World axis of every joint (nq, 3).");
+      "joint_axes",
+      [](const RobotData& d) {
+        RequirePoses(d.chain.has_kinematics, "RobotData.joint_axes");
+        return AxisRows(d.chain.axis_W);
+      },
+      "World axis of every joint (nq, 3); RuntimeError before the first forward_kinematics.");
   Copyable(data);
 
   m.def(
@@ -252,7 +261,7 @@ point. dalpha_dq is zero unless ok.
         ComputeRobotScalings(model, data, obstacles, poses, s, out);
         return out.pairs;
       },
-      py::arg("model"), py::arg("data"), py::arg("obstacles"), py::arg("poses"), py::arg("beta") = 1.03,
+      py::arg("model"), py::arg("data"), py::arg("obstacles"), py::arg("poses"), py::arg("beta") = RobotScalingSettings{}.beta,
       py::arg("settings") = py::none(), R"doc(
 alpha* of every robot primitive x obstacle pair at the last forward_kinematics
 (obstacles[j] at poses[j]), with h = alpha* - beta, d alpha*/dq and the pose

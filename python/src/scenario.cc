@@ -8,6 +8,7 @@
 #include "tvcbf/io/run_output.h"
 #include "tvcbf/io/scenario_file.h"
 #include "tvcbf/sim/arm_sim.h"
+#include "tvcbf/sim/motion.h"
 #include "tvcbf/sim/run.h"
 #include "tvcbf/common/check.h"
 
@@ -77,6 +78,15 @@ change it with overrides (load_scenario(file, ["controller.k=2"])).
         return n;
       },
       "Obstacle names.");
+  sc.def_property_readonly(
+      "obstacle_static",
+      [](const PyScenario& s) {
+        std::vector<bool> f;
+        for (const auto& o : s.scenario.obstacles) f.push_back(sim::IsStatic(o.motion));
+        return f;
+      },
+      "Per obstacle: True when its motion never moves it (type static, or no velocity, one waypoint, no "
+      "amplitude; no angular velocity): geometry.json's \"static\".");
   sc.def_property_readonly(
       "pair_names", [](const PyScenario& s) { return sim::PairNames(s.scenario); },
       "Ground-truth pair names r{i}_o{j}_p{l}, in log column order.");

@@ -65,6 +65,7 @@ def test_queries_before_forward_kinematics_raise(fr3):
     for call in (lambda: tvcbf.primitive_jacobian(fr3, data, 0), lambda: data.primitive_poses,
                  lambda: data.frame_poses, lambda: tvcbf.frame_jacobian(fr3, data, 1),
                  lambda: tvcbf.joint_inertia_diagonal(fr3, data), lambda: tvcbf.primitive_poses(fr3, data),
+                 lambda: data.q, lambda: data.joint_axes,
                  lambda: tvcbf.compute_robot_scalings(fr3, data, [tvcbf.Shape.sphere(0.1)], [tvcbf.Pose([1, 0, 0])])):
         with pytest.raises(RuntimeError, match="forward_kinematics|ForwardKinematics"):
             call()
@@ -142,8 +143,9 @@ def test_k_without_covariance_warns_once():
         out = flt.step(robot, bare, [1, 0])
         flt.step(robot, bare, [1, 0])
     assert out.num_k_without_covariance == 1
-    assert len([x for x in w if issubclass(x.category, RuntimeWarning)]) == 1
-    assert "zero position_covariance" in str(w[0].message)
+    runtime = [x for x in w if issubclass(x.category, RuntimeWarning)]
+    assert len(runtime) == 1
+    assert "zero position_covariance" in str(runtime[0].message)
     covered = [tvcbf.ObstacleState(pose=tvcbf.Pose([3, 0, 0]), velocity=[-1, 0, 0],
                                    position_covariance=0.01 * np.eye(3))]
     assert flt.step(robot, covered, [1, 0]).num_k_without_covariance == 0

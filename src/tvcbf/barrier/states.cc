@@ -52,8 +52,9 @@ ObstacleState ObstacleStateFrom(const PoseEstimate& estimate, double fd_dt) {
 
 void PlanarRobotStates(const std::vector<Eigen::Vector3d>& offsets, const Eigen::Vector3d& p_WB,
                        const Eigen::Vector3d& v_WB, std::vector<RobotPrimitiveState>& states) {
-  TVCBF_THROW_UNLESS(p_WB.allFinite(), "p_WB", "must be finite, got " + FormatVector(p_WB));
-  TVCBF_THROW_UNLESS(v_WB.allFinite(), "v_WB", "must be finite, got " + FormatVector(v_WB));
+  // p_WB and v_WB go through as they are: a non-finite robot state is a
+  // numerical failure of the loop, which SafetyFilter::Step reports
+  // (invalid_input, the fallback command) rather than an exception here.
   if (states.size() != offsets.size()) states.resize(offsets.size());
   for (size_t i = 0; i < offsets.size(); ++i) {
     TVCBF_THROW_UNLESS(offsets[i].allFinite(), "offsets[" + std::to_string(i) + "]",

@@ -36,8 +36,11 @@ ObstacleState ObstacleStateFrom(const PoseEstimate& estimate, double fd_dt = 0);
 /// body at p_WB with velocity v_WB (z = 0 for a planar robot). Pose
 /// (p_WB + offsets[i], identity), origin velocity v_WB and the 6 x 2 Jacobian
 /// [v; w] = J u with J = [e_x e_y; 0] (u = (v_x, v_y)). `states` is resized to
-/// offsets.size() (the allocation happens once). Throws std::invalid_argument
-/// on non-finite input, naming it.
+/// offsets.size() (the allocation happens once). Throws InputError naming
+/// offsets[i] when it is not finite (configuration); a non-finite p_WB or
+/// v_WB is copied into the states as it is, so that SafetyFilter::Step
+/// reports it (FilterStatus::kInvalidInput with the fallback command), as
+/// for any non-finite state in the control loop.
 void PlanarRobotStates(const std::vector<Eigen::Vector3d>& offsets, const Eigen::Vector3d& p_WB,
                        const Eigen::Vector3d& v_WB, std::vector<RobotPrimitiveState>& states);
 

@@ -127,18 +127,37 @@ FclShape MakeFclShape(const Shape& s, double alpha) {
   return out;
 }
 
-double FclSignedDistance(const FclShape& a, const Pose& X_WA, const FclShape& b, const Pose& X_WB) {
+namespace {
+
+// FCL's distance query and, when it finds no positive distance, its collision
+// query with libccd for the penetration depth: the one recipe of
+// FclSignedDistance and SignedDistance.
+struct FclPairQuery {
+  fcl::DistanceResultd distance;
+  fcl::CollisionResultd collision;  ///< queried only when not separated
+  bool separated = false;
+};
+
+FclPairQuery QueryPair(const FclShape& a, const Pose& X_WA, const FclShape& b, const Pose& X_WB, bool nearest_points) {
   const fcl::Transform3d Xa = FclTransform(X_WA, a), Xb = FclTransform(X_WB, b);
-  fcl::DistanceRequestd request(/*enable_nearest_points=*/false, /*enable_signed_distance=*/false, 0.0, 0.0, 1e-6,
-                                fcl::GST_INDEP);
-  fcl::DistanceResultd result;
-  fcl::distance(a.geometry.get(), Xa, b.geometry.get(), Xb, request, result);
-  if (result.min_distance > 0) return result.min_distance;
-  fcl::CollisionRequestd creq(/*num_max_contacts=*/1, /*enable_contact=*/true);
-  creq.gjk_solver_type = fcl::GST_LIBCCD;
-  fcl::CollisionResultd cres;
-  fcl::collide(a.geometry.get(), Xa, b.geometry.get(), Xb, creq, cres);
-  if (cres.numContacts() > 0) return -std::abs(cres.getContact(0).penetration_depth);
+  fcl::DistanceRequestd request(nearest_points, /*enable_signed_distance=*/false, 0.0, 0.0, 1e-6, fcl::GST_INDEP);
+  FclPairQuery q;
+  fcl::distance(a.geometry.get(), Xa, b.geometry.get(), Xb, request, q.distance);
+  q.separated = q.distance.min_distance > 0;
+  if (!q.separated) {
+    fcl::CollisionRequestd creq(/*num_max_contacts=*/1, /*enable_contact=*/true);
+    creq.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::collide(a.geometry.get(), Xa, b.geometry.get(), Xb, creq, q.collision);
+  }
+  return q;
+}
+
+}  // namespace
+
+double FclSignedDistance(const FclShape& a, const Pose& X_WA, const FclShape& b, const Pose& X_WB) {
+  const FclPairQuery q = QueryPair(a, X_WA, b, X_WB, /*nearest_points=*/false);
+  if (q.separated) return q.distance.min_distance;
+  if (q.collision.numContacts() > 0) return -std::abs(q.collision.getContact(0).penetration_depth);
   return 0.0;
 }
 
@@ -147,31 +166,22 @@ SignedDistanceResult SignedDistance(const Shape& A, const Pose& X_WA, const Shap
   RequireRigid(X_WB, "X_WB");
   TVCBF_THROW_UNLESS(FclRepresentable(A.type()), "A", "must not be a padded_polygon (FCL has no such shape)");
   TVCBF_THROW_UNLESS(FclRepresentable(B.type()), "B", "must not be a padded_polygon (FCL has no such shape)");
-  const FclShape a = MakeFclShape(A), b = MakeFclShape(B);
-  const fcl::Transform3d Xa = FclTransform(X_WA, a), Xb = FclTransform(X_WB, b);
-  fcl::DistanceRequestd request(/*enable_nearest_points=*/true, /*enable_signed_distance=*/false, 0.0, 0.0, 1e-6,
-                                fcl::GST_INDEP);
-  fcl::DistanceResultd result;
-  fcl::distance(a.geometry.get(), Xa, b.geometry.get(), Xb, request, result);
+  const FclPairQuery q = QueryPair(MakeFclShape(A), X_WA, MakeFclShape(B), X_WB, /*nearest_points=*/true);
   SignedDistanceResult r;
-  if (result.min_distance > 0) {
-    r.distance = result.min_distance;
-    r.p_A = result.nearest_points[0];  // world frame (FCL >= 0.6)
-    r.p_B = result.nearest_points[1];
+  if (q.separated) {
+    r.distance = q.distance.min_distance;
+    r.p_A = q.distance.nearest_points[0];  // world frame (FCL >= 0.6)
+    r.p_B = q.distance.nearest_points[1];
     return r;
   }
   r.contact = true;
-  fcl::CollisionRequestd creq(/*num_max_contacts=*/1, /*enable_contact=*/true);
-  creq.gjk_solver_type = fcl::GST_LIBCCD;
-  fcl::CollisionResultd cres;
-  fcl::collide(a.geometry.get(), Xa, b.geometry.get(), Xb, creq, cres);
-  if (cres.numContacts() == 0) {
-    r.p_A = r.p_B = result.nearest_points[0];
+  if (q.collision.numContacts() == 0) {
+    r.p_A = r.p_B = q.distance.nearest_points[0];
     return r;
   }
   // FCL's contact point is solver-specific (not the middle of the overlap):
   // the witnesses are the shapes' support points along the contact normal.
-  const fcl::Contactd& c = cres.getContact(0);
+  const fcl::Contactd& c = q.collision.getContact(0);
   const Eigen::Vector3d n = c.normal.normalized();
   r.distance = -std::abs(c.penetration_depth);
   r.p_A = X_WA.ToWorld(A.Support(X_WA.rotation().transpose() * n));

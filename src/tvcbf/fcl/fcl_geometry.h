@@ -69,5 +69,4 @@ inline fcl::Transform3d FclTransform(const Pose& X_WB, const FclShape& f) { retu
 /// penetration depth (GST_LIBCCD contact), or 0 if FCL gives none.
 double FclSignedDistance(const FclShape& a, const Pose& X_WA, const FclShape& b, const Pose& X_WB);
 
-
 }  // namespace tvcbf

@@ -199,10 +199,7 @@ ordered_json GeometryToJson(const sim::Scenario& s, const sim::RunLog& log) {
                          {"outline_xy", Outline(o.shapes[l], X.translation(), X.rotation())}});
       }
     }
-    // static: the obstacle never moves (motion type static, or constant velocity with both velocities zero).
-    const bool fixed = o.motion.type == sim::MotionType::kConstantVelocity && o.motion.velocity.isZero(0) &&
-                       o.motion.angular_velocity.isZero(0);
-    g["obstacles"].push_back({{"name", o.name}, {"static", fixed}, {"primitives", prims}});
+    g["obstacles"].push_back({{"name", o.name}, {"static", sim::IsStatic(o.motion)}, {"primitives", prims}});
   }
   g["pairs"] = sim::PairNames(s);
   // A readable label per pair, parallel to "pairs": "<robot primitive> x <obstacle>[ p<l>]".

@@ -113,8 +113,8 @@ void ParseRobot(const json& r, sim::RobotSpec* robot) {
     // Rejected before its parameters are asked for (a missing C would hide why).
     if (prims[i].is_object() && prims[i].value("type", json()) == json(ShapeTypeName(ShapeType::kPaddedPolygon))) {
       ThrowInputError<JsonInputError>(Join(pp, "type"),
-                                     "must not be padded_polygon for a robot primitive: every run checks contact "
-                                     "with FCL, which has no padded polygon (use a polytope or a capsule)");
+                                     std::string("must not be padded_polygon for a robot primitive: ") +
+                                         sim::kPaddedPolygonReason);
     }
     robot->shapes.push_back(ParseShape(prims[i], pp, kOffset));
     robot->offsets.push_back(Vec3(prims[i], pp, "offset", Eigen::Vector3d::Zero()));

@@ -49,6 +49,22 @@ void Validate(const Motion& m, const std::string& where) {
   }
 }
 
+bool IsStatic(const Motion& m) {
+  if (!m.angular_velocity.isZero(0)) return false;
+  switch (m.type) {
+    case MotionType::kConstantVelocity:
+      return m.velocity.isZero(0);
+    case MotionType::kWaypoints:
+      for (const Eigen::Vector3d& p : m.points) {
+        if (p != m.points.front()) return false;
+      }
+      return true;
+    case MotionType::kSinusoid:
+      return m.velocity.isZero(0) && (m.amplitude.isZero(0) || m.frequency == 0);
+  }
+  return false;
+}
+
 MotionState Evaluate(const Motion& m, double t) {
   MotionState s;
   Eigen::Vector3d p = m.p0;

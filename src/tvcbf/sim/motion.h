@@ -41,6 +41,13 @@ struct Motion {
 /// Throws std::invalid_argument naming `where`.field and the value.
 void Validate(const Motion& motion, const std::string& where);
 
+/// True when the motion never moves its obstacle (scenario `type: static`,
+/// or any type whose position and orientation stay put): no angular velocity,
+/// and no velocity (constant velocity), one point (waypoints) or no
+/// amplitude or frequency (sinusoid). The one definition of the static flag
+/// in geometry.json, the figures and the examples.
+bool IsStatic(const Motion& motion);
+
 struct MotionState {
   Pose X_WO;
   Eigen::Vector3d v_WO = Eigen::Vector3d::Zero();

@@ -87,8 +87,8 @@ void ValidateArm(const Scenario& s) {
   }
   for (size_t i = 0; i < a.model->shapes.size(); ++i) {
     if (a.model->shapes[i].type() == ShapeType::kPaddedPolygon) {
-      ThrowInputError("robot.model", "has a padded polygon as primitives." + std::to_string(i) +
-                              ", which has no FCL form for the ground truth; use a polytope");
+      ThrowInputError("robot.model", "primitives." + std::to_string(i) +
+                                         " must not be a padded polygon for a robot primitive: " + kPaddedPolygonReason);
     }
   }
 }
@@ -176,7 +176,7 @@ void Validate(const Scenario& s) {
     for (size_t i = 0; i < o.shapes.size(); ++i) {
       if (o.shapes[i].type() == ShapeType::kPaddedPolygon) {
         ThrowInputError(w + ".primitives." + std::to_string(i),
-             "must not be a padded polygon (it has no FCL form for the ground truth); use a polytope");
+                        std::string("must not be a padded polygon: ") + kPaddedPolygonReason);
       }
     }
     Validate(o.motion, w + ".motion");
@@ -257,7 +257,7 @@ void ValidatePlanar(const Scenario& s) {
   for (size_t i = 0; i < s.robot.shapes.size(); ++i) {
     if (s.robot.shapes[i].type() == ShapeType::kPaddedPolygon) {
       ThrowInputError("robot.primitives." + std::to_string(i),
-           "must not be a padded polygon (it has no FCL form for the ground truth); use a polytope");
+                      std::string("must not be a padded polygon for a robot primitive: ") + kPaddedPolygonReason);
     }
   }
   if (s.controller.type == ControllerType::kCircularCbf) {

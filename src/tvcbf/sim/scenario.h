@@ -210,6 +210,11 @@ struct ControllerSpec {
   baselines::MpcSettings mpc;        ///< kMpc
 };
 
+/// Why a run rejects a padded-polygon primitive (robot, planar or arm, and
+/// obstacles): the one reason of the loader's and Validate's messages.
+inline constexpr const char* kPaddedPolygonReason =
+    "every run checks contact with FCL, which has no padded polygon (use a polytope or a capsule)";
+
 struct Scenario {
   std::string name;
   std::string description;

@@ -83,7 +83,10 @@ TEST(States, PlanarRobot) {
       EXPECT_TRUE(dp.isApprox(s[i].J.col(k).head<3>(), 1e-9));
     }
   }
-  EXPECT_THROW(PlanarRobotStates(offsets, Eigen::Vector3d(NAN, 0, 0), v, s), InputError);
+  // A non-finite body state goes through (SafetyFilter::Step reports it as invalid_input).
+  PlanarRobotStates(offsets, Eigen::Vector3d(NAN, 0, 0), v, s);
+  EXPECT_TRUE(std::isnan(s[0].state.X_WR.translation().x()));
+  EXPECT_EQ(s[1].state.v_WR, v);
   try {
     PlanarRobotStates({Eigen::Vector3d(INFINITY, 0, 0)}, p, v, s);
     FAIL();

@@ -26,6 +26,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using testing::Rng;
+using testing::ScenesFor;
 
 Shape RandomShape(Rng& r) {
   switch (r.I(0, 7)) {
@@ -226,7 +227,7 @@ void Compare(Scene sc, Rng& r, Tally& t, const std::string& what) {
 void RunScenes(const Opts& o, int scenes, unsigned seed, const char* name) {
   Rng r(seed);
   Tally t;
-  for (int s = 0; s < scenes; ++s) {
+  for (int s = 0; s < ScenesFor(scenes); ++s) {
     Compare(MakeScene(r, o), r, t, std::string(name) + " scene " + std::to_string(s));
     if (::testing::Test::HasFatalFailure()) return;
   }

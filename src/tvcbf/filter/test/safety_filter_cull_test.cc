@@ -25,6 +25,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using testing::Rng;
+using testing::ScenesFor;
 
 Shape RandomShape(Rng& r, int type) {
   switch (type) {
@@ -377,7 +378,7 @@ void CompareOnScene(Scene sc, Tally* tally, const std::string& what) {
 void RunScenes(const SceneOptions& so, int num_scenes, unsigned seed, const char* name, double min_fraction) {
   Rng r(seed);
   Tally t;
-  for (int s = 0; s < num_scenes; ++s) {
+  for (int s = 0; s < ScenesFor(num_scenes); ++s) {
     CompareOnScene(MakeScene(r, so), &t, std::string(name) + " scene " + std::to_string(s));
     if (::testing::Test::HasFatalFailure()) return;
   }

@@ -7,10 +7,11 @@
 #include <random>
 #include <string>
 
+#include <gtest/gtest.h>
+
+#include "tvcbf/barrier/states.h"
 #include "tvcbf/common/check.h"
 #include "tvcbf/kinematics/serial_chain.h"
-
-#include <gtest/gtest.h>
 
 namespace tvcbf {
 namespace {
@@ -145,6 +146,13 @@ TEST(SafetyFilter, NonFiniteInputGivesFallback) {
   std::vector<ObstacleState> none;
   EXPECT_EQ(f.Step(robot, none, Eigen::Vector2d(1, 0)).status, FilterStatus::kInvalidInput);
   EXPECT_EQ(f.Step(robot, obs, Eigen::Vector2d(1, 0)).status, FilterStatus::kOk);
+  // A non-finite robot state through PlanarRobotStates: a status, not an exception.
+  PlanarRobotStates({Eigen::Vector3d::Zero()}, Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d::Zero(), robot);
+  const FilterOutput& bad = f.Step(robot, obs, Eigen::Vector2d(1, 0));
+  EXPECT_EQ(bad.status, FilterStatus::kInvalidInput);
+  EXPECT_TRUE(bad.u.isApprox(Eigen::Vector2d(0, 0.2)));
+  PlanarRobotStates({Eigen::Vector3d(0, 0, 0)}, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, std::nan("")), robot);
+  EXPECT_EQ(f.Step(robot, obs, Eigen::Vector2d(1, 0)).status, FilterStatus::kInvalidInput);
 }
 
 TEST(SafetyFilter, PerObstacleParamsOverrideGlobal) {

@@ -14,7 +14,6 @@
 
 #include "tvcbf/barrier/barrier.h"
 #include "tvcbf/baselines/mpc.h"
-#include "tvcbf/estimation/cv_kalman.h"
 #include "tvcbf/io/shape_json.h"
 #include "tvcbf/qp/dense_qp.h"
 #include "tvcbf/sim/motion.h"

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -246,6 +247,36 @@ TEST(Motion, VelocityIsTheDerivativeOfPosition) {
   // Rotation: yaw of 0.8 rad/s after 1 s.
   const Eigen::Matrix3d R = Evaluate(sn, 1.0).X_WO.rotation();
   EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), 0.8, 1e-12);
+}
+
+// IsStatic agrees with the motion itself: static exactly when the pose at
+// several times equals the pose at 0.
+TEST(Motion, IsStaticIffThePoseNeverChanges) {
+  std::vector<Motion> cases(8);
+  cases[0].velocity = Eigen::Vector3d(0, 0, 0);                       // constant velocity, zero
+  cases[1].velocity = Eigen::Vector3d(0.1, 0, 0);                     // moving
+  cases[2].angular_velocity = Eigen::Vector3d(0, 0, 0.5);             // spinning in place
+  cases[3].type = MotionType::kWaypoints;                             // one point twice
+  cases[3].times = {0, 1};
+  cases[3].points = {Eigen::Vector3d(1, 2, 0), Eigen::Vector3d(1, 2, 0)};
+  cases[4] = cases[3];
+  cases[4].points[1].x() = 1.5;                                       // two points
+  cases[5].type = MotionType::kSinusoid;                              // zero amplitude
+  cases[5].frequency = 1;
+  cases[6] = cases[5];
+  cases[6].amplitude = Eigen::Vector3d(0, 0.2, 0);                    // oscillating
+  cases[7] = cases[6];
+  cases[7].frequency = 0;                                             // frozen sinusoid
+  for (size_t i = 0; i < cases.size(); ++i) {
+    bool moves = false;
+    const Pose X0 = Evaluate(cases[i], 0).X_WO;
+    for (double t : {0.3, 0.77, 1.5, 4.0}) {
+      const Pose X = Evaluate(cases[i], t).X_WO;
+      moves = moves || (X.translation() - X0.translation()).norm() > 1e-12 ||
+              (X.rotation() - X0.rotation()).norm() > 1e-12;
+    }
+    EXPECT_EQ(IsStatic(cases[i]), !moves) << "case " << i;
+  }
 }
 
 TEST(FclGeometry, SignedDistanceOfSpheresAndBoxes) {
