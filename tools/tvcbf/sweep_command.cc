@@ -271,7 +271,10 @@ ordered_json ReadJsonFile(const fs::path& file) {
 ordered_json DefinitionOf(const ordered_json& sweep) {
   ordered_json d;
   for (const char* k : {"file", "file_fnv1a", "set", "grid", "seeds"}) {
-    if (!sweep.contains(k)) throw BatchUsageError(std::string(kPrefix) + "sweep.json has no \"" + k + "\"");
+    if (!sweep.contains(k)) {
+      throw BatchUsageError(std::string(kPrefix) + "sweep.json has no \"" + k +
+                            "\" (not a sweep directory, or one written by an older tvcbf sweep: run it again into a new --out)");
+    }
     d[k] = sweep[k];
   }
   return d;
