@@ -26,9 +26,9 @@ struct Rng {
 };
 
 /// How many random scenes a heavy randomised test runs: all n in a normal
-/// build, half of them (at least 1) under AddressSanitizer, where the same
-/// scenes take ~10x as long. The release build's run covers every scene; the
-/// sanitizer build still runs every code path the scenes reach.
+/// build, the first half (the same seeds, at least 1) under AddressSanitizer,
+/// where these tests are the slowest of the suite (SafetyFilterCull.* up to
+/// 44 s each). Every scene is checked by the release build's run.
 inline int ScenesFor(int n) {
 #if defined(__SANITIZE_ADDRESS__)
   return n > 1 ? (n + 1) / 2 : n;
